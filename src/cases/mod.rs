@@ -1,0 +1,126 @@
+//! Reference cases for `bubbly validate`: each drives a [`Simulation`] of a shipped scene
+//! and compares what it measures with an analytic or published number.
+
+mod hysing;
+mod laplace;
+
+use crate::{Scene, SimulationError};
+use serde::Serialize;
+
+/// One measured metric against its reference (the `bubbly validate --json` contract).
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseResult {
+    /// Case name.
+    pub case: String,
+    /// Metric name.
+    pub metric: String,
+    /// Measured value.
+    pub value: f64,
+    /// Reference value.
+    pub reference: f64,
+    /// `|value - reference| / |reference|`.
+    pub rel_error: f64,
+    /// Allowed relative error.
+    pub tolerance: f64,
+    /// `rel_error <= tolerance`.
+    pub pass: bool,
+    /// Fluid particles.
+    pub particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall-clock seconds of the run.
+    pub wall_s: f64,
+}
+
+/// A case's knobs: resolution and how strict to be.
+#[derive(Clone, Debug)]
+pub struct CaseOptions {
+    /// R/Δx; `None` keeps the scene's.
+    pub resolution: Option<f64>,
+    /// Stop at this time instead of the case's end (for short test runs).
+    pub end_time: Option<f64>,
+    /// Scales every tolerance (1 for the stated targets; tests use looser).
+    pub tolerance_scale: f64,
+    /// Extra `KEY=VALUE` scene overrides.
+    pub overrides: Vec<String>,
+}
+
+impl Default for CaseOptions {
+    fn default() -> Self {
+        CaseOptions { resolution: None, end_time: None, tolerance_scale: 1.0, overrides: Vec::new() }
+    }
+}
+
+/// Called with (sim time, end time) as a case runs.
+pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
+
+/// The case names `bubbly validate` accepts.
+pub const CASES: [&str; 3] = ["laplace", "hysing1", "pysph_square"];
+
+/// Runs case `name`.
+pub fn run(name: &str, opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResult>, CaseError> {
+    match name {
+        "laplace" => laplace::run(laplace::SQUARE_DROPLET, "laplace", opts, progress),
+        "pysph_square" => laplace::run(laplace::PYSPH_SQUARE, "pysph_square", opts, progress),
+        "hysing1" => hysing::run(opts, progress),
+        other => Err(CaseError::Unknown(other.to_string())),
+    }
+}
+
+/// Why a case could not produce its metrics.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    /// Not a known case.
+    #[error("unknown case `{0}`; known cases: {CASES:?}")]
+    Unknown(String),
+    /// The scene failed to build or the run stopped.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// The measurement itself failed.
+    #[error("{0}")]
+    Measurement(String),
+}
+
+/// A shipped scene embedded in the binary, so `validate` runs from any directory.
+pub(crate) struct EmbeddedScene {
+    pub file: &'static str,
+    pub text: &'static str,
+}
+
+impl EmbeddedScene {
+    /// The scene with Δx set from `resolution = R/Δx` and the extra overrides applied.
+    pub(crate) fn load(&self, radius: f64, opts: &CaseOptions) -> Result<Scene, SimulationError> {
+        let mut overrides = opts.overrides.clone();
+        if let Some(n) = opts.resolution {
+            overrides.push(format!("numerics.dx={}", radius / n));
+        }
+        if let Some(t) = opts.end_time {
+            overrides.push(format!("numerics.end_time={t}"));
+        }
+        Ok(Scene::parse(self.text, self.file, &overrides)?)
+    }
+}
+
+/// Builds a result row.
+pub(crate) fn result(case: &str, metric: &str, value: f64, reference: f64, tolerance: f64, run: &RunStats) -> CaseResult {
+    let rel_error = ((value - reference) / reference).abs();
+    CaseResult {
+        case: case.to_string(),
+        metric: metric.to_string(),
+        value,
+        reference,
+        rel_error,
+        tolerance,
+        pass: rel_error <= tolerance,
+        particles: run.particles,
+        steps: run.steps,
+        wall_s: run.wall_s,
+    }
+}
+
+/// Size and cost of a case run.
+pub(crate) struct RunStats {
+    pub particles: usize,
+    pub steps: u64,
+    pub wall_s: f64,
+}

@@ -1,0 +1,33 @@
+//! # bubbly
+//!
+//! A multiphase weakly-compressible SPH solver (Sun et al. 2025) for oil–water–gas bubbly
+//! flows, built to run as a co-simulation component.
+//!
+//! The library is the product; the `bubbly` binary is a thin CLI over it. Layers, top down:
+//! - [`Simulation`]: the embedding API — build from a scene, step, advance to a time, read state.
+//! - [`scene`]: TOML scene files, overrides, validation, building a solver.
+//! - [`analysis`]: bubble and droplet measurements (area, centroid, circularity, pressure jump).
+//! - [`cases`]: reference cases for `bubbly validate` (they drive a `Simulation` like any user).
+//! - [`sph`]: the numerics, with no I/O.
+//!
+//! ```no_run
+//! use bubbly::{Scene, Simulation};
+//! let scene = Scene::load("config/scenes/square_droplet.toml".as_ref(), &[]).unwrap();
+//! let mut sim = Simulation::new(scene).unwrap();
+//! sim.advance_to(0.1).unwrap();
+//! println!("{:?}", sim.diagnostics());
+//! ```
+
+pub mod analysis;
+pub mod bench;
+pub mod cases;
+pub mod output;
+pub mod real;
+pub mod scene;
+mod simulation;
+pub mod sph;
+
+pub use scene::{Scene, SceneError};
+pub use simulation::{Simulation, SimulationError};
+pub use sph::health::SimError;
+pub use sph::solver::{Diagnostics, StepReport};

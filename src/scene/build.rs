@@ -1,0 +1,191 @@
+//! From a validated scene to a solver configuration and the initial particles.
+
+use super::{Body, Scene, SceneError};
+use crate::real::{Real, Vec2, real, vec2};
+use crate::sph::boundary::Boundaries;
+use crate::sph::eos::{self, SoundSpeedInputs, Tait};
+use crate::sph::kernel::Kernel;
+use crate::sph::particles::{Particles, PhaseProps};
+use crate::sph::physics::momentum::MomentumTerms;
+use crate::sph::physics::shifting::Shifting;
+use crate::sph::physics::surface_tension::SurfaceTensionParams;
+use crate::sph::physics::viscosity::PairViscosity;
+use crate::sph::solver::SolverConfig;
+use rand::{RngExt, SeedableRng};
+
+/// A scene turned into what the solver needs.
+pub struct BuiltScene {
+    /// Solver configuration.
+    pub config: SolverConfig,
+    /// Initial particles (lattice filled by the bodies, jittered if asked).
+    pub particles: Particles,
+    /// Phase names by phase index.
+    pub phase_names: Vec<String>,
+}
+
+impl Body {
+    fn contains(&self, p: [f64; 2]) -> bool {
+        if let Some(r) = &self.rectangle {
+            return p[0] >= r.min[0] && p[0] <= r.max[0] && p[1] >= r.min[1] && p[1] <= r.max[1];
+        }
+        if let Some(s) = &self.square {
+            let h = 0.5 * s.side;
+            return (p[0] - s.center[0]).abs() <= h && (p[1] - s.center[1]).abs() <= h;
+        }
+        if let Some(c) = &self.circle {
+            let (dx, dy) = (p[0] - c.center[0], p[1] - c.center[1]);
+            return dx * dx + dy * dy <= c.radius * c.radius;
+        }
+        false
+    }
+}
+
+impl Scene {
+    /// The particle spacing actually used: `numerics.dx` rounded so that the domain width
+    /// holds a whole number of particles (the height must then too).
+    pub fn effective_dx(&self) -> Result<f64, SceneError> {
+        let size = [self.domain.max[0] - self.domain.min[0], self.domain.max[1] - self.domain.min[1]];
+        let nx = (size[0] / self.numerics.dx).round().max(1.0);
+        let dx = size[0] / nx;
+        let ny = size[1] / dx;
+        if (ny - ny.round()).abs() > 1e-6 * ny {
+            return Err(SceneError::Invalid {
+                file: self.name.clone(),
+                key: "numerics.dx".into(),
+                value: self.numerics.dx.to_string(),
+                allowed: format!(
+                    "the domain {} x {} must hold whole numbers of particles; with {nx} across, Δx = {dx} gives {ny:.3} rows",
+                    size[0], size[1]
+                ),
+            });
+        }
+        Ok(dx)
+    }
+
+    /// Builds the solver configuration and the initial particles.
+    pub fn build(&self) -> Result<BuiltScene, SceneError> {
+        let dx = self.effective_dx()?;
+        let phase_names: Vec<String> = self.phase.keys().cloned().collect();
+        let specs: Vec<_> = self.phase.values().collect();
+        let heavy = (0..specs.len()).max_by(|&a, &b| specs[a].density.total_cmp(&specs[b].density)).expect("phases");
+        let lightest = specs.iter().map(|p| p.density).fold(f64::INFINITY, f64::min);
+        let sigma = self.surface_tension_coefficient();
+        let gravity = self.gravity_vector();
+        let ch = &self.characteristic;
+
+        let inputs = SoundSpeedInputs {
+            velocity: real(ch.velocity),
+            gravity: gravity.map_or(0.0, |g| vec2(g).length()),
+            length: real(ch.length),
+            surface_tension: real(sigma.unwrap_or(0.0)),
+            radius: real(ch.radius),
+        };
+        let rho_h = real(specs[heavy].density);
+        let gamma_h = real(specs[heavy].eos_exponent);
+        let c_heavy = self
+            .eos
+            .sound_speed
+            .or(specs[heavy].sound_speed)
+            .map(real)
+            .unwrap_or_else(|| eos::heavy_sound_speed(&inputs, rho_h));
+        let background = match self.eos.background_pressure {
+            Some(pb) => real(pb),
+            None => match sigma {
+                Some(s) => eos::background_pressure(real(self.eos.background_alpha), rho_h, real(lightest), real(s), real(ch.radius)),
+                None => 0.0,
+            },
+        };
+
+        let mut phases = Vec::new();
+        let mut eos_list = Vec::new();
+        for (name, spec) in self.phase.iter() {
+            let rho0 = real(spec.density);
+            let gamma = real(spec.eos_exponent);
+            let c = match spec.sound_speed {
+                Some(c) => real(c),
+                None => eos::matched_sound_speed(c_heavy, rho_h, gamma_h, rho0, gamma),
+            };
+            eos_list.push(Tait::new(rho0, gamma, c, background));
+            phases.push(PhaseProps {
+                name: name.clone(),
+                rest_density: rho0,
+                viscosity: real(spec.viscosity),
+                gamma,
+                sound_speed: c,
+                mass: rho0 * real(dx * dx),
+            });
+        }
+
+        let mu: Vec<Real> = phases.iter().map(|p| p.viscosity).collect();
+        let momentum = MomentumTerms {
+            viscosity: mu.iter().any(|&m| m > 0.0).then(|| PairViscosity::new(&mu)),
+            repulsion: self.repulsion.as_ref().filter(|r| r.enabled).map(|r| real(r.coefficient)),
+            gravity: gravity.map_or(Vec2::ZERO, vec2),
+        };
+        let shifting = self.shifting.as_ref().filter(|s| s.enabled).map(|s| Shifting {
+            coefficient: real(s.coefficient),
+            velocity: real(ch.velocity),
+            neighbours: s.neighbours,
+            displacement: Vec::new(),
+        });
+        let b = &self.boundary;
+        let boundaries = Boundaries {
+            lo: vec2(self.domain.min),
+            hi: vec2(self.domain.max),
+            sides: [b.left, b.right, b.bottom, b.top],
+        };
+        let n = &self.numerics;
+        let config = SolverConfig {
+            kernel: Kernel::new(n.kernel, real(n.h_over_dx * dx)),
+            dx: real(dx),
+            phases,
+            eos: eos_list,
+            boundaries,
+            momentum,
+            surface_tension: self.surface_tension.as_ref().filter(|s| s.enabled).map(|s| SurfaceTensionParams {
+                sigma: real(s.coefficient),
+                curvature: s.curvature,
+            }),
+            shifting,
+            cfl: real(n.cfl),
+            characteristic_velocity: real(ch.velocity),
+            max_density_error: real(n.max_density_error),
+            reorder_interval: n.reorder_interval,
+        };
+        let particles = self.fill(dx)?;
+        Ok(BuiltScene { config, particles, phase_names })
+    }
+
+    /// Lattice points at cell centres, each taking the phase of the last body containing it.
+    fn fill(&self, dx: f64) -> Result<Particles, SceneError> {
+        let lo = self.domain.min;
+        let nx = ((self.domain.max[0] - lo[0]) / dx).round() as usize;
+        let ny = ((self.domain.max[1] - lo[1]) / dx).round() as usize;
+        let index: std::collections::HashMap<&str, u8> =
+            self.phase.keys().enumerate().map(|(k, name)| (name.as_str(), k as u8)).collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.numerics.seed);
+        let jitter = self.numerics.jitter * dx;
+        let (mut pos, mut phase) = (Vec::new(), Vec::new());
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let p = [lo[0] + (ix as f64 + 0.5) * dx, lo[1] + (iy as f64 + 0.5) * dx];
+                let Some(body) = self.body.iter().rev().find(|b| b.contains(p)) else { continue };
+                let mut x = vec2(p);
+                if jitter > 0.0 {
+                    x += Vec2::new(real(rng.random_range(-jitter..jitter)), real(rng.random_range(-jitter..jitter)));
+                }
+                pos.push(x);
+                phase.push(index[body.phase.as_str()]);
+            }
+        }
+        if pos.is_empty() {
+            return Err(SceneError::Invalid {
+                file: self.name.clone(),
+                key: "body".into(),
+                value: format!("{} bodies", self.body.len()),
+                allowed: "the bodies must cover at least one lattice point of the domain".into(),
+            });
+        }
+        Ok(Particles::new(pos, phase))
+    }
+}

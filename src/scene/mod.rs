@@ -1,0 +1,386 @@
+//! Scene files: the TOML schema, `--set` overrides, validation, and building a solver.
+//!
+//! A scene lists the phases, the bodies that fill the domain, the boundary of each side, the
+//! physics modules it needs (a module table that is absent, or has `enabled = false`, is off)
+//! and the numerics. Unknown keys and method tags are errors that name them.
+
+mod build;
+mod overrides;
+mod validate;
+
+pub use build::BuiltScene;
+
+use crate::sph::boundary::SideKind;
+use crate::sph::kernel::KernelKind;
+use crate::sph::physics::shifting::ShiftNeighbours;
+use crate::sph::physics::surface_tension::CurvatureScheme;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+use thiserror::Error;
+
+/// What can be wrong with a scene.
+#[derive(Debug, Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("cannot read scene {file}: {source}")]
+    Io {
+        /// File name.
+        file: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// TOML syntax, an unknown key, an unknown tag or a wrongly typed value.
+    #[error("scene {file}: {message}")]
+    Schema {
+        /// File name.
+        file: String,
+        /// The parser's message (it names the key and, for tags, the allowed ones).
+        message: String,
+    },
+    /// A `--set KEY=VALUE` that cannot be applied.
+    #[error("--set {assignment}: {reason}")]
+    Override {
+        /// The assignment as given.
+        assignment: String,
+        /// Why it failed.
+        reason: String,
+    },
+    /// A value out of its allowed range.
+    #[error("scene {file}: {key} = {value} is invalid: {allowed}")]
+    Invalid {
+        /// File name.
+        file: String,
+        /// Dotted key.
+        key: String,
+        /// The offending value.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+}
+
+/// A whole scene file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name, used in outputs.
+    pub name: String,
+    /// One-line description.
+    #[serde(default)]
+    pub description: String,
+    /// The rectangular domain.
+    pub domain: Domain,
+    /// What each side does.
+    pub boundary: BoundarySpec,
+    /// Phases by name (`[phase.water]`).
+    pub phase: BTreeMap<String, PhaseSpec>,
+    /// Bodies filling the domain, in order: a later body overwrites an earlier one.
+    pub body: Vec<Body>,
+    /// Characteristic scales for the sound speed, background pressure and shifting.
+    #[serde(default)]
+    pub characteristic: Characteristic,
+    /// Equation-of-state settings.
+    #[serde(default)]
+    pub eos: EosSpec,
+    /// Gravity module.
+    pub gravity: Option<GravitySpec>,
+    /// Surface tension module.
+    pub surface_tension: Option<SurfaceTensionSpec>,
+    /// Interface repulsion module.
+    pub repulsion: Option<RepulsionSpec>,
+    /// Particle shifting module.
+    pub shifting: Option<ShiftingSpec>,
+    /// Resolution, kernel, time stepping and output.
+    pub numerics: Numerics,
+}
+
+/// `[domain]`: lower-left and upper-right corners.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Lower-left corner.
+    pub min: [f64; 2],
+    /// Upper-right corner.
+    pub max: [f64; 2],
+}
+
+/// `[boundary]`: one of `no_slip`, `free_slip`, `periodic` per side.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySpec {
+    /// x = min side.
+    pub left: SideKind,
+    /// x = max side.
+    pub right: SideKind,
+    /// y = min side.
+    pub bottom: SideKind,
+    /// y = max side.
+    pub top: SideKind,
+}
+
+/// `[phase.NAME]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseSpec {
+    /// Rest density ρ0.
+    pub density: f64,
+    /// Dynamic viscosity μ.
+    #[serde(default)]
+    pub viscosity: f64,
+    /// EOS exponent γ (7 for liquids, 1.4 for gas).
+    #[serde(default = "default_gamma")]
+    pub eos_exponent: f64,
+    /// Explicit sound speed; default: the heavy phase by Eq 7, the others by Eq 8.
+    pub sound_speed: Option<f64>,
+}
+
+/// `[[body]]`: a phase and exactly one shape.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Name of a `[phase.NAME]`.
+    pub phase: String,
+    /// Axis-aligned rectangle.
+    pub rectangle: Option<Rectangle>,
+    /// Axis-aligned square.
+    pub square: Option<Square>,
+    /// Circle.
+    pub circle: Option<Circle>,
+}
+
+/// Rectangle `{ min = [x, y], max = [x, y] }`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rectangle {
+    /// Lower-left corner.
+    pub min: [f64; 2],
+    /// Upper-right corner.
+    pub max: [f64; 2],
+}
+
+/// Square `{ center = [x, y], side = s }`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Square {
+    /// Centre.
+    pub center: [f64; 2],
+    /// Side length.
+    pub side: f64,
+}
+
+/// Circle `{ center = [x, y], radius = r }`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Circle {
+    /// Centre.
+    pub center: [f64; 2],
+    /// Radius.
+    pub radius: f64,
+}
+
+/// `[characteristic]`: the scales of Eq 7 and Eq 9.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Characteristic {
+    /// Largest expected velocity `U_max`.
+    #[serde(default)]
+    pub velocity: f64,
+    /// Hydrostatic length `L0`.
+    #[serde(default)]
+    pub length: f64,
+    /// Bubble or droplet radius `R`.
+    #[serde(default)]
+    pub radius: f64,
+}
+
+/// `[eos]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EosSpec {
+    /// α of the background pressure (Eq 9), in [10, 60].
+    #[serde(default = "default_alpha")]
+    pub background_alpha: f64,
+    /// Explicit background pressure, replacing Eq 9.
+    pub background_pressure: Option<f64>,
+    /// Explicit heavy-phase sound speed, replacing Eq 7.
+    pub sound_speed: Option<f64>,
+}
+
+impl Default for EosSpec {
+    fn default() -> Self {
+        EosSpec { background_alpha: default_alpha(), background_pressure: None, sound_speed: None }
+    }
+}
+
+/// `[gravity]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GravitySpec {
+    /// Module switch.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Acceleration vector.
+    pub acceleration: [f64; 2],
+}
+
+/// Surface tension models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceTensionModel {
+    /// Two-phase continuum surface force (Eqs 20–28).
+    Csf,
+}
+
+/// `[surface_tension]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceTensionSpec {
+    /// Module switch.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Model tag.
+    #[serde(default = "default_st_model")]
+    pub model: SurfaceTensionModel,
+    /// Coefficient σ.
+    pub coefficient: f64,
+    /// Curvature estimate: `corrected_divergence` (default) or `renormalised` (paper Eq 26).
+    #[serde(default = "default_curvature")]
+    pub curvature: CurvatureScheme,
+}
+
+/// `[repulsion]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RepulsionSpec {
+    /// Module switch.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// ζ, in [0.01, 0.1].
+    #[serde(default = "default_zeta")]
+    pub coefficient: f64,
+}
+
+/// `[shifting]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShiftingSpec {
+    /// Module switch.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// C, in [0, 0.01] in the paper.
+    #[serde(default = "default_shift")]
+    pub coefficient: f64,
+    /// `same_phase` or `all`.
+    #[serde(default = "default_shift_neighbours")]
+    pub neighbours: ShiftNeighbours,
+}
+
+/// `[numerics]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Numerics {
+    /// Particle spacing Δx (rounded so that the domain holds a whole number of particles).
+    pub dx: f64,
+    /// h / Δx.
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+    /// Kernel tag.
+    #[serde(default = "default_kernel")]
+    pub kernel: KernelKind,
+    /// CFL number.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Simulation end time.
+    pub end_time: f64,
+    /// Interval between outputs (diagnostics, frames).
+    pub output_interval: f64,
+    /// Seed of the initial jitter.
+    #[serde(default)]
+    pub seed: u64,
+    /// Random initial displacement, as a fraction of Δx.
+    #[serde(default)]
+    pub jitter: f64,
+    /// Stop when any `|ρ/ρ0 - 1|` exceeds this.
+    #[serde(default = "default_max_density_error")]
+    pub max_density_error: f64,
+    /// Re-sort particles by cell every this many steps (0: never).
+    #[serde(default = "default_reorder")]
+    pub reorder_interval: u64,
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_gamma() -> f64 {
+    7.0
+}
+fn default_alpha() -> f64 {
+    60.0
+}
+fn default_st_model() -> SurfaceTensionModel {
+    SurfaceTensionModel::Csf
+}
+fn default_curvature() -> CurvatureScheme {
+    CurvatureScheme::CorrectedDivergence
+}
+fn default_zeta() -> f64 {
+    0.02
+}
+fn default_shift() -> f64 {
+    0.01
+}
+fn default_shift_neighbours() -> ShiftNeighbours {
+    ShiftNeighbours::SamePhase
+}
+fn default_h_over_dx() -> f64 {
+    1.4
+}
+fn default_kernel() -> KernelKind {
+    KernelKind::Gaussian
+}
+fn default_cfl() -> f64 {
+    0.25
+}
+fn default_max_density_error() -> f64 {
+    0.2
+}
+fn default_reorder() -> u64 {
+    10
+}
+
+impl Scene {
+    /// Reads, overrides (`KEY=VALUE` each) and validates a scene file.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { file: file.clone(), source })?;
+        Scene::parse(&text, &file, overrides)
+    }
+
+    /// Parses scene text (named `file` in messages), applies overrides, validates.
+    pub fn parse(text: &str, file: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        let schema = |e: toml::de::Error| SceneError::Schema { file: file.to_string(), message: e.to_string() };
+        let scene: Scene = if overrides.is_empty() {
+            toml::from_str(text).map_err(schema)?
+        } else {
+            let mut table: toml::Table = toml::from_str(text).map_err(schema)?;
+            for assignment in overrides {
+                overrides::apply(&mut table, assignment)?;
+            }
+            let merged = toml::to_string(&table).expect("a TOML table serialises");
+            toml::from_str(&merged).map_err(schema)?
+        };
+        scene.validate(file)?;
+        Ok(scene)
+    }
+
+    /// True when a module table is present and enabled.
+    pub fn surface_tension_coefficient(&self) -> Option<f64> {
+        self.surface_tension.as_ref().filter(|s| s.enabled).map(|s| s.coefficient)
+    }
+
+    /// Gravity vector when the module is on.
+    pub fn gravity_vector(&self) -> Option<[f64; 2]> {
+        self.gravity.as_ref().filter(|g| g.enabled).map(|g| g.acceleration)
+    }
+}

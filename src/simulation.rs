@@ -1,0 +1,85 @@
+//! The embedding API: a scene's solver with a clock that can land on given times.
+
+use crate::scene::{Scene, SceneError};
+use crate::sph::health::SimError;
+use crate::sph::solver::{Diagnostics, Solver, StepReport};
+use thiserror::Error;
+
+/// Errors of building or running a simulation.
+#[derive(Debug, Error)]
+pub enum SimulationError {
+    /// The scene is invalid.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The run stopped on a bad state.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+/// A running simulation of one scene.
+pub struct Simulation {
+    scene: Scene,
+    solver: Solver,
+    phase_names: Vec<String>,
+}
+
+impl Simulation {
+    /// Builds the solver and initial particles from a validated scene.
+    pub fn new(scene: Scene) -> Result<Self, SceneError> {
+        let built = scene.build()?;
+        let solver = Solver::new(built.config, built.particles);
+        Ok(Simulation { scene, solver, phase_names: built.phase_names })
+    }
+
+    /// The scene this simulation runs.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Phase names by phase index.
+    pub fn phase_names(&self) -> &[String] {
+        &self.phase_names
+    }
+
+    /// Index of the phase called `name`.
+    pub fn phase_index(&self, name: &str) -> Option<u8> {
+        self.phase_names.iter().position(|n| n == name).map(|k| k as u8)
+    }
+
+    /// The solver (state, configuration, module fields).
+    pub fn solver(&self) -> &Solver {
+        &self.solver
+    }
+
+    /// Simulation time.
+    pub fn time(&self) -> f64 {
+        self.solver.time()
+    }
+
+    /// Number of fluid particles.
+    pub fn particle_count(&self) -> usize {
+        self.solver.particles().n_fluid
+    }
+
+    /// One step of the stable length.
+    pub fn step(&mut self) -> Result<StepReport, SimError> {
+        self.solver.step(None)
+    }
+
+    /// Steps until exactly `time`, shortening the last step to land on it.
+    pub fn advance_to(&mut self, time: f64) -> Result<(), SimError> {
+        // A remainder below this is round-off, not a step.
+        let eps = 1e-12 * time.abs().max(1.0);
+        while time - self.solver.time() > eps {
+            let remaining = time - self.solver.time();
+            self.solver.step(Some(remaining))?;
+        }
+        self.solver.land_on(time);
+        Ok(())
+    }
+
+    /// Global diagnostics of the current state.
+    pub fn diagnostics(&self) -> Diagnostics {
+        self.solver.diagnostics()
+    }
+}

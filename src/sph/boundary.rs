@@ -1,0 +1,238 @@
+//! Boundaries as ghost particles: mirror images across walls (free- or no-slip, Eq 42) and
+//! periodic images, rebuilt every step for the fluid particles within reach of a side.
+
+use crate::real::{Real, Vec2};
+use crate::sph::particles::Particles;
+use serde::{Deserialize, Serialize};
+
+/// What a side of the rectangular domain does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SideKind {
+    /// Mirror wall, ghost velocity `-v` (wall at rest).
+    NoSlip,
+    /// Mirror wall, ghost keeps the tangential velocity and reverses the normal one.
+    FreeSlip,
+    /// The opposite side continues the domain.
+    Periodic,
+}
+
+/// The four sides of the domain, `[x_lo, x_hi, y_lo, y_hi]` as `[left, right, bottom, top]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Boundaries {
+    /// Lower-left corner of the domain.
+    pub lo: Vec2,
+    /// Upper-right corner of the domain.
+    pub hi: Vec2,
+    /// `[left, right, bottom, top]`.
+    pub sides: [SideKind; 4],
+}
+
+/// How a ghost derives from its source: `pos = sign * src + offset`, `vel = vel_sign * v`,
+/// and vectors such as normals transform with `sign`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GhostMap {
+    /// Index of the fluid particle this ghost images.
+    pub source: u32,
+    sign: Vec2,
+    offset: Vec2,
+    vel_sign: Vec2,
+}
+
+impl GhostMap {
+    /// Ghost position from the source position.
+    #[inline]
+    pub fn position(&self, src: Vec2) -> Vec2 {
+        self.sign * src + self.offset
+    }
+    /// Ghost velocity from the source velocity.
+    #[inline]
+    pub fn velocity(&self, v: Vec2) -> Vec2 {
+        self.vel_sign * v
+    }
+    /// A geometric vector (normal) of the source, seen at the ghost.
+    #[inline]
+    pub fn vector(&self, v: Vec2) -> Vec2 {
+        self.sign * v
+    }
+}
+
+/// One axis' image of a coordinate: `(sign, offset, slip)`.
+#[derive(Clone, Copy, PartialEq)]
+struct AxisImage {
+    sign: Real,
+    offset: Real,
+    no_slip: bool,
+}
+
+impl Boundaries {
+    /// True when the side pair of `axis` (0 = x, 1 = y) is periodic.
+    pub fn periodic(&self, axis: usize) -> bool {
+        self.sides[2 * axis] == SideKind::Periodic
+    }
+
+    /// Domain extent along each axis.
+    pub fn size(&self) -> Vec2 {
+        self.hi - self.lo
+    }
+
+    /// Images along one axis of coordinate `x` within `margin` of a side (at most two).
+    fn axis_images(&self, axis: usize, x: Real, margin: Real, out: &mut [Option<AxisImage>; 2]) {
+        let (lo, hi) = (self.lo[axis], self.hi[axis]);
+        let len = hi - lo;
+        let image = |side: SideKind, wall: Real, shift: Real| match side {
+            SideKind::Periodic => AxisImage { sign: 1.0, offset: shift, no_slip: false },
+            SideKind::FreeSlip => AxisImage { sign: -1.0, offset: 2.0 * wall, no_slip: false },
+            SideKind::NoSlip => AxisImage { sign: -1.0, offset: 2.0 * wall, no_slip: true },
+        };
+        *out = [None, None];
+        if x < lo + margin {
+            out[0] = Some(image(self.sides[2 * axis], lo, len));
+        }
+        if x > hi - margin {
+            out[1] = Some(image(self.sides[2 * axis + 1], hi, -len));
+        }
+    }
+
+    /// Replaces the ghosts in `particles` with the images of every fluid particle within
+    /// `margin` of a side, recording how each derives from its source in `maps`.
+    pub fn make_ghosts(&self, particles: &mut Particles, margin: Real, maps: &mut Vec<GhostMap>) {
+        particles.clear_ghosts();
+        maps.clear();
+        let (mut ix, mut iy) = ([None; 2], [None; 2]);
+        let identity = AxisImage { sign: 1.0, offset: 0.0, no_slip: false };
+        for i in 0..particles.n_fluid {
+            let p = particles.pos[i];
+            self.axis_images(0, p.x, margin, &mut ix);
+            self.axis_images(1, p.y, margin, &mut iy);
+            if ix == [None, None] && iy == [None, None] {
+                continue;
+            }
+            for ax in [Some(identity), ix[0], ix[1]].into_iter().flatten() {
+                for ay in [Some(identity), iy[0], iy[1]].into_iter().flatten() {
+                    let mirrored_x = ax.sign < 0.0;
+                    let mirrored_y = ay.sign < 0.0;
+                    if ax.offset == 0.0 && ay.offset == 0.0 && !mirrored_x && !mirrored_y {
+                        continue; // the particle itself
+                    }
+                    let sign = Vec2::new(ax.sign, ay.sign);
+                    // No-slip: ghost velocity -v whichever wall; free-slip flips normals only.
+                    let vel_sign = if ax.no_slip || ay.no_slip { Vec2::splat(-1.0) } else { sign };
+                    let map =
+                        GhostMap { source: i as u32, sign, offset: Vec2::new(ax.offset, ay.offset), vel_sign };
+                    particles.push_ghost(i, map.position(p), map.velocity(particles.vel[i]));
+                    maps.push(map);
+                }
+            }
+        }
+    }
+
+    /// Moves the ghosts with their sources (positions and velocities).
+    pub fn update_ghost_kinematics(&self, particles: &mut Particles, maps: &[GhostMap]) {
+        let n = particles.n_fluid;
+        for (k, m) in maps.iter().enumerate() {
+            let s = m.source as usize;
+            particles.pos[n + k] = m.position(particles.pos[s]);
+            particles.vel[n + k] = m.velocity(particles.vel[s]);
+        }
+    }
+
+    /// Copies the EOS state (number density, pressure) from sources to ghosts.
+    pub fn update_ghost_state(&self, particles: &mut Particles, maps: &[GhostMap]) {
+        let n = particles.n_fluid;
+        for (k, m) in maps.iter().enumerate() {
+            let s = m.source as usize;
+            particles.number_density[n + k] = particles.number_density[s];
+            particles.pressure[n + k] = particles.pressure[s];
+        }
+    }
+
+    /// Brings fluid particles that crossed a periodic side back in.
+    pub fn wrap_periodic(&self, pos: &mut [Vec2]) {
+        let size = self.size();
+        for axis in 0..2 {
+            if !self.periodic(axis) {
+                continue;
+            }
+            for p in pos.iter_mut() {
+                if p[axis] < self.lo[axis] {
+                    p[axis] += size[axis];
+                } else if p[axis] >= self.hi[axis] {
+                    p[axis] -= size[axis];
+                }
+            }
+        }
+    }
+
+    /// True when `p` lies inside the domain (walls exclusive of nothing: on the wall counts).
+    pub fn contains(&self, p: Vec2) -> bool {
+        p.x >= self.lo.x && p.x <= self.hi.x && p.y >= self.lo.y && p.y <= self.hi.y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::neighbours::NeighbourList;
+    use rand::{RngExt, SeedableRng};
+
+    fn random_particles(n: usize, size: Vec2, seed: u64) -> Particles {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let pos = (0..n)
+            .map(|_| Vec2::new(rng.random_range(0.0..size.x), rng.random_range(0.0..size.y)))
+            .collect();
+        let mut p = Particles::new(pos, vec![0; n]);
+        for (k, v) in p.vel.iter_mut().enumerate() {
+            *v = Vec2::new(k as Real, -(k as Real));
+        }
+        p
+    }
+
+    #[test]
+    fn periodic_neighbours_equal_minimal_image_brute_force() {
+        let size = Vec2::new(1.0, 0.6);
+        let b = Boundaries { lo: Vec2::ZERO, hi: size, sides: [SideKind::Periodic; 4] };
+        let mut p = random_particles(1500, size, 3);
+        let radius = 0.09;
+        let mut maps = Vec::new();
+        b.make_ghosts(&mut p, radius, &mut maps);
+        let mut nl = NeighbourList::default();
+        let m = Vec2::splat(radius);
+        nl.build(&p.pos, p.n_fluid, radius, b.lo - m, b.hi + m);
+        for i in 0..p.n_fluid {
+            let source = |j: u32| {
+                let j = j as usize;
+                if j < p.n_fluid { j } else { maps[j - p.n_fluid].source as usize }
+            };
+            let mut got: Vec<usize> = nl.of(i).iter().map(|&j| source(j)).collect();
+            got.sort();
+            let mut want: Vec<usize> = (0..p.n_fluid)
+                .filter(|&j| {
+                    let mut d = p.pos[i] - p.pos[j];
+                    d -= size * (d / size).round();
+                    j != i && d.length() < radius
+                })
+                .collect();
+            want.sort();
+            assert_eq!(got, want, "particle {i}");
+        }
+    }
+
+    #[test]
+    fn mirror_ghosts_reflect_position_and_velocity() {
+        let b = Boundaries {
+            lo: Vec2::ZERO,
+            hi: Vec2::ONE,
+            sides: [SideKind::FreeSlip, SideKind::FreeSlip, SideKind::NoSlip, SideKind::NoSlip],
+        };
+        let mut p = Particles::new(vec![Vec2::new(0.05, 0.5), Vec2::new(0.5, 0.97)], vec![0, 0]);
+        p.vel = vec![Vec2::new(1.0, 2.0), Vec2::new(3.0, 4.0)];
+        let mut maps = Vec::new();
+        b.make_ghosts(&mut p, 0.1, &mut maps);
+        assert_eq!(maps.len(), 2);
+        assert_eq!(p.pos[2], Vec2::new(-0.05, 0.5));
+        assert_eq!(p.vel[2], Vec2::new(-1.0, 2.0)); // free slip: normal reversed
+        assert!((p.pos[3] - Vec2::new(0.5, 1.03)).length() < 1e-12);
+        assert_eq!(p.vel[3], Vec2::new(-3.0, -4.0)); // no slip: both reversed
+    }
+}

@@ -1,0 +1,11 @@
+//! Numerics only, no I/O: particles, kernels, neighbour search, EOS, physics modules,
+//! boundaries and the solver that chains them into a predictor–corrector step.
+
+pub mod boundary;
+pub mod eos;
+pub mod health;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod physics;
+pub mod solver;

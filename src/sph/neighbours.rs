@@ -1,0 +1,237 @@
+//! Cell-linked-list neighbour search: particles binned by a counting sort, lists in CSR form.
+//!
+//! Lists are built once per step with a small skin beyond the kernel support and reused by
+//! every pass of both integrator stages. Each list is in a fixed order (cells row by row,
+//! ascending index within a cell), so sums over it do not depend on the thread count.
+
+use crate::real::{Real, Vec2};
+use rayon::prelude::*;
+
+/// Query particles per parallel work item; fixed so the result never depends on threads.
+const CHUNK: usize = 512;
+
+/// A uniform grid of square cells over a rectangle.
+#[derive(Clone, Copy, Debug)]
+pub struct Grid {
+    origin: Vec2,
+    cell: Real,
+    nx: usize,
+    ny: usize,
+}
+
+impl Grid {
+    /// Grid covering `[lo, hi]` with cells of side at least `cell`.
+    pub fn new(lo: Vec2, hi: Vec2, cell: Real) -> Self {
+        let ext = hi - lo;
+        let nx = ((ext.x / cell).floor() as usize).max(1);
+        let ny = ((ext.y / cell).floor() as usize).max(1);
+        // Stretch cells to tile the box exactly; they only grow, so stay >= `cell`.
+        let cell = (ext.x / nx as Real).min(ext.y / ny as Real).max(cell);
+        let nx = ((ext.x / cell).ceil() as usize).max(1);
+        let ny = ((ext.y / cell).ceil() as usize).max(1);
+        Grid { origin: lo, cell, nx, ny }
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// True for a grid with no cells (never, by construction).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Cell coordinates of a point, clamped into the grid.
+    #[inline]
+    fn coords(&self, p: Vec2) -> (usize, usize) {
+        let c = (p - self.origin) / self.cell;
+        let cx = (c.x.max(0.0) as usize).min(self.nx - 1);
+        let cy = (c.y.max(0.0) as usize).min(self.ny - 1);
+        (cx, cy)
+    }
+
+    /// Linear cell index of a point.
+    #[inline]
+    pub fn cell_of(&self, p: Vec2) -> usize {
+        let (cx, cy) = self.coords(p);
+        cy * self.nx + cx
+    }
+}
+
+/// Neighbour lists of the first `n_query` particles among all particles (ghosts included).
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    offsets: Vec<u32>,
+    indices: Vec<u32>,
+    cell_start: Vec<u32>,
+    cell_members: Vec<u32>,
+    particle_cell: Vec<u32>,
+    chunk_lists: Vec<(Vec<u32>, Vec<u32>)>,
+    radius: Real,
+}
+
+impl NeighbourList {
+    /// Rebuilds the lists: for each `i < n_query`, every `j != i` with `|r_i - r_j| < radius`.
+    /// All positions must lie in `[lo, hi]` (points outside are clamped to the edge cells).
+    pub fn build(&mut self, pos: &[Vec2], n_query: usize, radius: Real, lo: Vec2, hi: Vec2) {
+        let grid = Grid::new(lo, hi, radius);
+        self.radius = radius;
+        self.bin(pos, &grid);
+
+        let r2 = radius * radius;
+        let n_chunks = n_query.div_ceil(CHUNK);
+        self.chunk_lists.resize_with(n_chunks, Default::default);
+        let (cell_start, cell_members) = (&self.cell_start, &self.cell_members);
+        self.chunk_lists.par_iter_mut().enumerate().for_each(|(c, (counts, list))| {
+            counts.clear();
+            list.clear();
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n_query) {
+                let before = list.len();
+                let p = pos[i];
+                let (cx, cy) = grid.coords(p);
+                for y in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
+                    for x in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
+                        let cell = y * grid.nx + x;
+                        let members = &cell_members
+                            [cell_start[cell] as usize..cell_start[cell + 1] as usize];
+                        for &j in members {
+                            if j as usize != i && (pos[j as usize] - p).length_squared() < r2 {
+                                list.push(j);
+                            }
+                        }
+                    }
+                }
+                counts.push((list.len() - before) as u32);
+            }
+        });
+
+        self.offsets.clear();
+        self.offsets.push(0);
+        self.indices.clear();
+        let mut total = 0u32;
+        for (counts, list) in &self.chunk_lists[..n_chunks] {
+            for &k in counts {
+                total += k;
+                self.offsets.push(total);
+            }
+            self.indices.extend_from_slice(list);
+        }
+    }
+
+    /// Counting sort of all particles into cells (ascending index within each cell).
+    fn bin(&mut self, pos: &[Vec2], grid: &Grid) {
+        self.particle_cell.clear();
+        self.particle_cell.par_extend(pos.par_iter().map(|&p| grid.cell_of(p) as u32));
+        self.cell_start.clear();
+        self.cell_start.resize(grid.len() + 1, 0);
+        for &c in &self.particle_cell {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..grid.len() {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cell_members.clear();
+        self.cell_members.resize(pos.len(), 0);
+        // Fill from the back with a decrementing cursor in cell_start[c+1], then shift back.
+        for (k, &c) in self.particle_cell.iter().enumerate().rev() {
+            let slot = &mut self.cell_start[c as usize + 1];
+            *slot -= 1;
+            self.cell_members[*slot as usize] = k as u32;
+        }
+        // Now cell_start[c+1] holds the start of cell c; shift down by one.
+        self.cell_start.copy_within(1.., 0);
+        self.cell_start[grid.len()] = pos.len() as u32;
+    }
+
+    /// Neighbours of query particle `i` (self excluded).
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Number of query particles the lists were built for.
+    pub fn n_query(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Total number of stored pairs.
+    pub fn n_pairs(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Radius the lists were built with (kernel support plus skin).
+    pub fn radius(&self) -> Real {
+        self.radius
+    }
+
+    /// Bytes held (capacity) by the lists and the grid.
+    pub fn heap_bytes(&self) -> usize {
+        4 * (self.offsets.capacity()
+            + self.indices.capacity()
+            + self.cell_start.capacity()
+            + self.cell_members.capacity()
+            + self.particle_cell.capacity())
+            + self.chunk_lists.iter().map(|(a, b)| 4 * (a.capacity() + b.capacity())).sum::<usize>()
+    }
+}
+
+/// The order that sorts `pos` by cell (row-major), stable within a cell: applying it keeps
+/// particles that are close in space close in memory.
+pub fn cell_order(pos: &[Vec2], grid: &Grid, order: &mut Vec<u32>, counts: &mut Vec<u32>) {
+    counts.clear();
+    counts.resize(grid.len() + 1, 0);
+    for &p in pos {
+        counts[grid.cell_of(p) + 1] += 1;
+    }
+    for c in 0..grid.len() {
+        counts[c + 1] += counts[c];
+    }
+    order.clear();
+    order.resize(pos.len(), 0);
+    for (k, &p) in pos.iter().enumerate() {
+        let slot = &mut counts[grid.cell_of(p)];
+        order[*slot as usize] = k as u32;
+        *slot += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn lists_equal_brute_force_in_order() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (lo, hi) = (Vec2::new(-1.0, 0.0), Vec2::new(2.0, 1.5));
+        let pos: Vec<Vec2> = (0..3000)
+            .map(|_| Vec2::new(rng.random_range(-1.0..2.0), rng.random_range(0.0..1.5)))
+            .collect();
+        let radius = 0.11;
+        let mut nl = NeighbourList::default();
+        nl.build(&pos, 2000, radius, lo, hi);
+        assert_eq!(nl.n_query(), 2000);
+        for i in 0..2000 {
+            let mut got: Vec<u32> = nl.of(i).to_vec();
+            got.sort();
+            let want: Vec<u32> = (0..pos.len() as u32)
+                .filter(|&j| j as usize != i && (pos[j as usize] - pos[i]).length() < radius)
+                .collect();
+            assert_eq!(got, want, "particle {i}");
+        }
+    }
+
+    #[test]
+    fn cell_order_is_a_permutation_grouped_by_cell() {
+        let pos: Vec<Vec2> = (0..100).map(|k| Vec2::new((k * 37 % 100) as Real / 100.0, 0.5)).collect();
+        let grid = Grid::new(Vec2::ZERO, Vec2::ONE, 0.1);
+        let (mut order, mut counts) = (Vec::new(), Vec::new());
+        cell_order(&pos, &grid, &mut order, &mut counts);
+        let mut seen = order.clone();
+        seen.sort();
+        assert_eq!(seen, (0..100).collect::<Vec<u32>>());
+        let cells: Vec<usize> = order.iter().map(|&k| grid.cell_of(pos[k as usize])).collect();
+        assert!(cells.windows(2).all(|w| w[0] <= w[1]));
+    }
+}

@@ -1,0 +1,329 @@
+//! Two-phase CSF surface tension (Eqs 20–28): density-weighted colour gradient with the
+//! corrected kernel gradient, reproducing-divergence curvature, force `-σ κ n |∇c|`.
+
+use crate::real::{Mat2, Real, Vec2};
+use crate::sph::boundary::GhostMap;
+use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Space dimension `d` in the curvature formula.
+const DIM: Real = 2.0;
+
+/// Below this `|det|` the correction matrix is considered singular and the identity is used.
+const SINGULAR_DET: Real = 1e-3;
+
+/// How the curvature `κ = ∇·n` is estimated from the normals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CurvatureScheme {
+    /// The paper's Eq 26: divergence with the corrected gradient, renormalised by
+    /// `Σ |r| |∇W| V` over the neighbours that have a normal. Biased (+10 % or more) on the
+    /// concave side where that neighbourhood is a thin curved band.
+    Renormalised,
+    /// Divergence corrected by the inverse moment matrix of the neighbours that have a normal:
+    /// exact for a linearly varying normal field whatever the neighbourhood's shape.
+    CorrectedDivergence,
+}
+
+/// The module's settings from the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceTensionParams {
+    /// Coefficient σ.
+    pub sigma: Real,
+    /// Curvature estimate.
+    pub curvature: CurvatureScheme,
+}
+
+/// State of the surface-tension module: exists only when the scene switches it on.
+#[derive(Clone, Debug)]
+pub struct SurfaceTension {
+    /// Surface tension coefficient σ.
+    pub sigma: Real,
+    /// `|∇c|` below which a particle has no normal (`0.01/h`).
+    threshold: Real,
+    /// Colour gradient magnitude `|∇c_i|` (fluid particles).
+    pub grad_c: Vec<Real>,
+    /// Unit normal out of the particle's phase, zero where none (fluid, then ghosts).
+    pub normal: Vec<Vec2>,
+    /// Kernel-gradient correction `L_i` (fluid particles near an interface).
+    correction: Vec<Mat2>,
+    /// Curvature κ_i: `+1/R` inside a circle of radius R, `-1/R` outside.
+    pub curvature: Vec<Real>,
+    scheme: CurvatureScheme,
+}
+
+impl SurfaceTension {
+    /// Module with coefficient `sigma` for kernels of smoothing length `h`.
+    pub fn new(sigma: Real, h: Real, scheme: CurvatureScheme) -> Self {
+        SurfaceTension {
+            scheme,
+            sigma,
+            threshold: 0.01 / h,
+            grad_c: Vec::new(),
+            normal: Vec::new(),
+            correction: Vec::new(),
+            curvature: Vec::new(),
+        }
+    }
+
+    /// Colour gradient, normals and correction matrices of the fluid particles, then ghost
+    /// normals by their mirror maps.
+    pub fn compute_normals(&mut self, p: &Particles, nl: &NeighbourList, kernel: &Kernel, phase_mass: &[Real], maps: &[GhostMap]) {
+        let n = p.n_fluid;
+        self.grad_c.resize(n, 0.0);
+        self.correction.resize(n, Mat2::IDENTITY);
+        self.curvature.resize(n, 0.0);
+        self.normal.resize(n, Vec2::ZERO);
+        let threshold = self.threshold;
+        let support2 = kernel.support() * kernel.support();
+        (&mut self.grad_c[..], &mut self.correction[..], &mut self.normal[..n])
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (grad_c, corr, normal))| {
+                let ph = p.phase[i];
+                let nbrs = nl.of(i);
+                if !nbrs.iter().any(|&j| p.phase[j as usize] != ph) {
+                    *grad_c = 0.0;
+                    *normal = Vec2::ZERO;
+                    return;
+                }
+                let pi = p.pos[i];
+                let vol_i = 1.0 / p.number_density[i];
+                let rho_i = phase_mass[p.phase[i] as usize] * p.number_density[i];
+                let mut m = Mat2::ZERO;
+                let mut g = Vec2::ZERO;
+                for &j in nbrs {
+                    let j = j as usize;
+                    let rij = pi - p.pos[j];
+                    let r2 = rij.length_squared();
+                    if r2 >= support2 {
+                        continue;
+                    }
+                    let r = r2.sqrt();
+                    let grad = rij * (kernel.dw(r) / r);
+                    let vol_j = 1.0 / p.number_density[j];
+                    // M = Σ V_j ∇W ⊗ (r_j - r_i): the corrected gradient L ∇W with L = M⁻¹
+                    // makes Σ V_j (f_j - f_i) L ∇W exact for linear f.
+                    m += outer(grad * vol_j, -rij);
+                    if p.phase[j] != ph {
+                        let rho_j = phase_mass[p.phase[j] as usize] * p.number_density[j];
+                        // (c_ij / 2) with Adami's density-weighted colour c_ij = 2ρ_i/(ρ_i+ρ_j).
+                        let half_c = rho_i / (rho_i + rho_j);
+                        g += (vol_i * vol_i + vol_j * vol_j) * half_c * grad;
+                    }
+                }
+                *corr = invert_or_identity(m);
+                let gc = *corr * g / vol_i;
+                let len = gc.length();
+                *grad_c = len;
+                *normal = if len > threshold { gc / len } else { Vec2::ZERO };
+            });
+        self.normal.truncate(n);
+        for m in maps {
+            let ghost = m.vector(self.normal[m.source as usize]);
+            self.normal.push(ghost);
+        }
+    }
+
+    /// Curvature of every fluid particle that has a normal, over the neighbours that have one
+    /// (sign as in PHYSICS.md: `+1/R` inside a circle, `-1/R` outside).
+    pub fn compute_curvature(&mut self, p: &Particles, nl: &NeighbourList, kernel: &Kernel) {
+        let support2 = kernel.support() * kernel.support();
+        let (normal, correction, scheme) = (&self.normal, &self.correction, self.scheme);
+        self.curvature.par_iter_mut().enumerate().for_each(|(i, kappa)| {
+            let ni = normal[i];
+            if ni == Vec2::ZERO {
+                *kappa = 0.0;
+                return;
+            }
+            let pi = p.pos[i];
+            let ph = p.phase[i];
+            let l = correction[i];
+            // Renormalised (Eq 26): d Σ (φ n_j - n_i)·∇ᶜW V_j / Σ |r| |∇ᶜW| V_j.
+            let (mut num, mut den) = (0.0, 0.0);
+            // Corrected divergence: tr(D M⁻¹), D = Σ V_j (φ n_j - n_i) ⊗ ∇W, M = Σ V_j (r_j - r_i) ⊗ ∇W.
+            let (mut d, mut m) = (Mat2::ZERO, Mat2::ZERO);
+            for &j in nl.of(i) {
+                let j = j as usize;
+                let nj = normal[j];
+                if nj == Vec2::ZERO {
+                    continue;
+                }
+                let rij = pi - p.pos[j];
+                let r2 = rij.length_squared();
+                if r2 >= support2 {
+                    continue;
+                }
+                let r = r2.sqrt();
+                let grad = rij * (kernel.dw(r) / r);
+                let vol_j = 1.0 / p.number_density[j];
+                let phi = if p.phase[j] == ph { 1.0 } else { -1.0 };
+                let dn = phi * nj - ni;
+                match scheme {
+                    CurvatureScheme::Renormalised => {
+                        let g = l * grad;
+                        num += dn.dot(g) * vol_j;
+                        den += r * g.length() * vol_j;
+                    }
+                    CurvatureScheme::CorrectedDivergence => {
+                        d += outer(dn * vol_j, grad);
+                        m += outer(-rij * vol_j, grad);
+                    }
+                }
+            }
+            *kappa = match scheme {
+                CurvatureScheme::Renormalised => if den > 0.0 { DIM * num / den } else { 0.0 },
+                CurvatureScheme::CorrectedDivergence => {
+                    let det = m.determinant();
+                    if det.is_finite() && det.abs() > SINGULAR_DET {
+                        let g = d * m.inverse();
+                        g.x_axis.x + g.y_axis.y
+                    } else {
+                        0.0
+                    }
+                }
+            };
+        });
+    }
+
+    /// Acceleration of fluid particle `i` of density `rho`: `-σ κ n |∇c| / ρ`.
+    #[inline]
+    pub fn acceleration(&self, i: usize, rho: Real) -> Vec2 {
+        -self.sigma * self.curvature[i] * self.grad_c[i] / rho * self.normal[i]
+    }
+
+    /// Bytes held by the module's per-particle fields.
+    pub fn heap_bytes(&self) -> usize {
+        (self.grad_c.capacity() + self.curvature.capacity()) * size_of::<Real>()
+            + self.normal.capacity() * size_of::<Vec2>()
+            + self.correction.capacity() * size_of::<Mat2>()
+    }
+}
+
+/// `a ⊗ b` (`(a ⊗ b) v = a (b · v)`).
+#[inline]
+fn outer(a: Vec2, b: Vec2) -> Mat2 {
+    Mat2::from_cols(a * b.x, a * b.y)
+}
+
+#[inline]
+fn invert_or_identity(m: Mat2) -> Mat2 {
+    let det = m.determinant();
+    if det.is_finite() && det.abs() > SINGULAR_DET { m.inverse() } else { Mat2::IDENTITY }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::real::PI;
+    use crate::sph::kernel::KernelKind;
+
+    /// Square lattice of spacing `dx` over `[-half, half]²`, jittered deterministically.
+    fn lattice(dx: Real, half: Real, jitter: Real) -> Vec<Vec2> {
+        let n = (2.0 * half / dx).round() as i64;
+        let mut out = Vec::new();
+        for a in 0..n {
+            for b in 0..n {
+                let wobble = Vec2::new(((a * 7 + b * 13) % 11) as Real / 11.0 - 0.5, ((a * 5 + b * 3) % 7) as Real / 7.0 - 0.5);
+                out.push(Vec2::new(-half + (a as Real + 0.5) * dx, -half + (b as Real + 0.5) * dx) + jitter * dx * wobble);
+            }
+        }
+        out
+    }
+
+    /// Concentric rings of spacing `dx` out to `r_max`: a smooth circular interface.
+    fn rings(dx: Real, r_max: Real) -> Vec<Vec2> {
+        let mut out = Vec::new();
+        let mut k = 0;
+        loop {
+            let r = (k as Real + 0.5) * dx;
+            if r > r_max {
+                return out;
+            }
+            let n = ((2.0 * PI * r / dx).round() as usize).max(1);
+            for m in 0..n {
+                let a = 2.0 * PI * (m as Real + 0.5 * (k % 2) as Real) / n as Real;
+                out.push(r * Vec2::new(a.cos(), a.sin()));
+            }
+            k += 1;
+        }
+    }
+
+    fn setup(pos: Vec<Vec2>, phase: Vec<u8>, kernel: &Kernel) -> (Particles, NeighbourList) {
+        let mut p = Particles::new(pos, phase);
+        let mut nl = NeighbourList::default();
+        let lo = Vec2::splat(-10.0);
+        nl.build(&p.pos, p.n_fluid, kernel.support(), lo, -lo);
+        let mut sigma = vec![0.0; p.n_fluid];
+        crate::sph::physics::density::number_density(&p.pos, &nl, kernel, &mut sigma);
+        p.number_density = sigma;
+        (p, nl)
+    }
+
+    #[test]
+    fn corrected_gradient_is_exact_for_a_linear_field() {
+        let dx = 0.1;
+        let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * dx);
+        let pos = lattice(dx, 1.0, 0.3);
+        let n = pos.len();
+        let (p, nl) = setup(pos, vec![0; n], &kernel);
+        let f = |x: Vec2| 3.0 * x.x - 2.0 * x.y + 0.5;
+        for i in 0..n {
+            let mut m = Mat2::ZERO;
+            let mut g_plain = Vec2::ZERO;
+            for &j in nl.of(i) {
+                let j = j as usize;
+                let rij = p.pos[i] - p.pos[j];
+                let r = rij.length();
+                let grad = rij * (kernel.dw(r) / r);
+                let vol_j = 1.0 / p.number_density[j];
+                m += outer(grad * vol_j, -rij);
+                g_plain += vol_j * (f(p.pos[j]) - f(p.pos[i])) * grad;
+            }
+            let l = invert_or_identity(m);
+            let g = l * g_plain;
+            // Exact everywhere, even at the edge of the cloud where the plain sum is not.
+            assert!((g - Vec2::new(3.0, -2.0)).length() < 1e-9, "particle {i}: {g}");
+        }
+    }
+
+    /// Mean curvature (times R) of the first rows inside and outside a circle of rings.
+    fn circle_curvature(scheme: CurvatureScheme, dx: Real, radius: Real) -> (Real, Real) {
+        let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * dx);
+        let pos = rings(dx, 2.0 * radius);
+        let phase: Vec<u8> = pos.iter().map(|x| u8::from(x.length() < radius)).collect();
+        let (p, nl) = setup(pos, phase, &kernel);
+        let mass = [dx * dx; 2];
+        let mut st = SurfaceTension::new(1.0, kernel.h(), scheme);
+        st.compute_normals(&p, &nl, &kernel, &mass, &[]);
+        st.compute_curvature(&p, &nl, &kernel);
+        let (mut inside, mut outside) = (Vec::new(), Vec::new());
+        for i in 0..p.n_fluid {
+            let d = p.pos[i].length();
+            if (d - radius).abs() < 1.5 * dx && st.normal[i] != Vec2::ZERO {
+                if p.phase[i] == 1 { inside.push(st.curvature[i]) } else { outside.push(st.curvature[i]) }
+                // Normals point out of the particle's phase.
+                let radial = p.pos[i] / d;
+                let expect = if p.phase[i] == 1 { radial } else { -radial };
+                assert!(st.normal[i].dot(expect) > 0.95, "normal at {}", p.pos[i]);
+            }
+        }
+        let mean = |v: &[Real]| v.iter().sum::<Real>() / v.len() as Real;
+        (mean(&inside) * radius, mean(&outside) * radius)
+    }
+
+    #[test]
+    fn curvature_of_a_circle_is_plus_and_minus_one_over_r() {
+        // R/Δx = 15. The first rows sit at r = R ∓ Δx/2 or so, where 1/r differs from 1/R by
+        // a few per cent: hence 8 % per side, and 2 % on the two sides' average.
+        let (inside, outside) = circle_curvature(CurvatureScheme::CorrectedDivergence, 0.02, 0.3);
+        assert!((inside - 1.0).abs() < 0.08, "inside κR = {inside}");
+        assert!((outside + 1.0).abs() < 0.08, "outside κR = {outside}");
+        assert!((0.5 * (inside - outside) - 1.0).abs() < 0.02, "mean κR = {}", 0.5 * (inside - outside));
+        // The paper's renormalised form: right sign, biased high inside (measured +13 %).
+        let (inside, outside) = circle_curvature(CurvatureScheme::Renormalised, 0.02, 0.3);
+        assert!((inside - 1.0).abs() < 0.2, "renormalised inside κR = {inside}");
+        assert!((outside + 1.0).abs() < 0.08, "renormalised outside κR = {outside}");
+    }
+}
