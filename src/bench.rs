@@ -67,18 +67,31 @@ pub struct BenchOptions {
 
 impl Default for BenchOptions {
     fn default() -> Self {
-        BenchOptions { sizes: vec![10_000, 100_000, 1_000_000], threads: vec![1, 2], work: 1.5e7, peer: true }
+        BenchOptions {
+            sizes: vec![10_000, 100_000, 1_000_000],
+            threads: vec![1, 2],
+            work: 1.5e7,
+            peer: true,
+        }
     }
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool")
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool")
 }
 
 /// Square droplet with about `particles` particles.
 fn square_droplet(particles: usize) -> Simulation {
     let dx = 2.0 / (particles as f64).sqrt();
-    let scene = Scene::parse(SQUARE_DROPLET, "square_droplet.toml", &[format!("numerics.dx={dx}")]).expect("shipped scene");
+    let scene = Scene::parse(
+        SQUARE_DROPLET,
+        "square_droplet.toml",
+        &[format!("numerics.dx={dx}")],
+    )
+    .expect("shipped scene");
     Simulation::new(scene).expect("shipped scene builds")
 }
 
@@ -116,7 +129,8 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     }
     let peer = if opts.peer {
         let threads = 2;
-        let results = pool(threads).install(|| cases::run("pysph_square", &CaseOptions::default(), &mut |_, _| {}))?;
+        let results = pool(threads)
+            .install(|| cases::run("pysph_square", &CaseOptions::default(), &mut |_, _| {}))?;
         let r = &results[0];
         let row = BenchRow {
             case: "pysph_square".into(),
@@ -145,5 +159,8 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     } else {
         None
     };
-    Ok(BenchReport { square_droplet: rows, pysph_square: peer })
+    Ok(BenchReport {
+        square_droplet: rows,
+        pysph_square: peer,
+    })
 }

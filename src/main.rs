@@ -10,7 +10,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "bubbly", version, about = "Multiphase oil–water–gas SPH solver and co-simulation component")]
+#[command(
+    name = "bubbly",
+    version,
+    about = "Multiphase oil–water–gas SPH solver and co-simulation component"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -59,8 +63,18 @@ enum Command {
 
 fn main() -> Result<()> {
     match Cli::parse().command {
-        Command::Run { scene, out, overrides, no_frames } => run(scene, out, overrides, no_frames),
-        Command::Validate { case, resolution, json, overrides } => validate(&case, resolution, json, overrides),
+        Command::Run {
+            scene,
+            out,
+            overrides,
+            no_frames,
+        } => run(scene, out, overrides, no_frames),
+        Command::Validate {
+            case,
+            resolution,
+            json,
+            overrides,
+        } => validate(&case, resolution, json, overrides),
         Command::Bench { json, quick } => run_bench(json, quick),
     }
 }
@@ -80,7 +94,12 @@ fn update_bar(bar: &ProgressBar, t: f64, end: f64, started: Instant) {
     bar.set_message(format!("t = {t:.4}/{end} s, real-time factor {rtf:.3}"));
 }
 
-fn run(scene_path: PathBuf, out: Option<PathBuf>, overrides: Vec<String>, no_frames: bool) -> Result<()> {
+fn run(
+    scene_path: PathBuf,
+    out: Option<PathBuf>,
+    overrides: Vec<String>,
+    no_frames: bool,
+) -> Result<()> {
     let scene = Scene::load(&scene_path, &overrides)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -96,7 +115,9 @@ fn run(scene_path: PathBuf, out: Option<PathBuf>, overrides: Vec<String>, no_fra
         sim.solver().stable_time_step()
     );
     let mut diagnostics = DiagnosticsCsv::create(&out.join("diagnostics.csv"))?;
-    let frames = (!no_frames).then(|| FrameWriter::create(&out.join("frames"))).transpose()?;
+    let frames = (!no_frames)
+        .then(|| FrameWriter::create(&out.join("frames")))
+        .transpose()?;
     diagnostics.write(&sim.diagnostics())?;
     if let Some(f) = &frames {
         f.write(0, &sim)?;
@@ -124,7 +145,10 @@ fn run(scene_path: PathBuf, out: Option<PathBuf>, overrides: Vec<String>, no_fra
     let wall = started.elapsed().as_secs_f64();
     let d = sim.diagnostics();
     let steps = sim.solver().step_count();
-    println!("{name}: done, t = {} in {steps} steps, {wall:.1} s wall", d.time);
+    println!(
+        "{name}: done, t = {} in {steps} steps, {wall:.1} s wall",
+        d.time
+    );
     println!(
         "  {:.3e} particle-steps/s, real-time factor {:.4}, kinetic energy {:.4e}, max |v| {:.4e}, max density error {:.3e}",
         sim.particle_count() as f64 * steps as f64 / wall,
@@ -138,7 +162,11 @@ fn run(scene_path: PathBuf, out: Option<PathBuf>, overrides: Vec<String>, no_fra
 }
 
 fn validate(case: &str, resolution: Option<f64>, json: bool, overrides: Vec<String>) -> Result<()> {
-    let opts = CaseOptions { resolution, overrides, ..Default::default() };
+    let opts = CaseOptions {
+        resolution,
+        overrides,
+        ..Default::default()
+    };
     let started = Instant::now();
     let bar = progress_bar(1.0);
     let results = cases::run(case, &opts, &mut |t, end| {
@@ -168,7 +196,10 @@ fn validate(case: &str, resolution: Option<f64>, json: bool, overrides: Vec<Stri
             );
         }
         if let Some(r) = results.first() {
-            println!("{} particles, {} steps, {:.1} s wall", r.particles, r.steps, r.wall_s);
+            println!(
+                "{} particles, {} steps, {:.1} s wall",
+                r.particles, r.steps, r.wall_s
+            );
         }
     }
     Ok(())

@@ -21,7 +21,10 @@ impl DiagnosticsCsv {
     /// Creates the file and writes its header.
     pub fn create(path: &Path) -> std::io::Result<Self> {
         let mut out = BufWriter::new(File::create(path)?);
-        writeln!(out, "time,dt,step,kinetic_energy,max_speed,max_density_error,total_mass")?;
+        writeln!(
+            out,
+            "time,dt,step,kinetic_energy,max_speed,max_density_error,total_mass"
+        )?;
         Ok(DiagnosticsCsv { out })
     }
 
@@ -45,7 +48,9 @@ impl FrameWriter {
     /// Creates the folder.
     pub fn create(dir: &Path) -> std::io::Result<Self> {
         std::fs::create_dir_all(dir)?;
-        Ok(FrameWriter { dir: dir.to_path_buf() })
+        Ok(FrameWriter {
+            dir: dir.to_path_buf(),
+        })
     }
 
     /// Writes frame `index` of the simulation's current state.
@@ -61,7 +66,14 @@ impl FrameWriter {
             writeln!(
                 out,
                 "{},{},{},{},{},{},{},{}",
-                p.id[i], names[p.phase[i] as usize], x.x, x.y, v.x, v.y, solver.density(i), p.pressure[i]
+                p.id[i],
+                names[p.phase[i] as usize],
+                x.x,
+                x.y,
+                v.x,
+                v.y,
+                solver.density(i),
+                p.pressure[i]
             )?;
         }
         out.flush()?;

@@ -28,7 +28,11 @@ impl Simulation {
     pub fn new(scene: Scene) -> Result<Self, SceneError> {
         let built = scene.build()?;
         let solver = Solver::new(built.config, built.particles);
-        Ok(Simulation { scene, solver, phase_names: built.phase_names })
+        Ok(Simulation {
+            scene,
+            solver,
+            phase_names: built.phase_names,
+        })
     }
 
     /// The scene this simulation runs.
@@ -43,7 +47,10 @@ impl Simulation {
 
     /// Index of the phase called `name`.
     pub fn phase_index(&self, name: &str) -> Option<u8> {
-        self.phase_names.iter().position(|n| n == name).map(|k| k as u8)
+        self.phase_names
+            .iter()
+            .position(|n| n == name)
+            .map(|k| k as u8)
     }
 
     /// The solver (state, configuration, module fields).

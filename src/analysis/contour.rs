@@ -23,7 +23,14 @@ impl ContourMeasure {
 
 /// Measures the contour of phase `phase` over the box `[lo, hi]`, sampled every `spacing`.
 /// The box must enclose the body with a margin of a kernel support so that the contour closes.
-pub fn measure_phase(p: &Particles, phase: u8, kernel: &Kernel, lo: Vec2, hi: Vec2, spacing: Real) -> ContourMeasure {
+pub fn measure_phase(
+    p: &Particles,
+    phase: u8,
+    kernel: &Kernel,
+    lo: Vec2,
+    hi: Vec2,
+    spacing: Real,
+) -> ContourMeasure {
     let nx = ((hi.x - lo.x) / spacing).ceil() as usize + 1;
     let ny = ((hi.y - lo.y) / spacing).ceil() as usize + 1;
     let mut num = vec![0.0; nx * ny];
@@ -31,7 +38,11 @@ pub fn measure_phase(p: &Particles, phase: u8, kernel: &Kernel, lo: Vec2, hi: Ve
     let reach = (kernel.support() / spacing).ceil() as i64;
     for j in 0..p.len() {
         let x = p.pos[j];
-        if x.x < lo.x - kernel.support() || x.x > hi.x + kernel.support() || x.y < lo.y - kernel.support() || x.y > hi.y + kernel.support() {
+        if x.x < lo.x - kernel.support()
+            || x.x > hi.x + kernel.support()
+            || x.y < lo.y - kernel.support()
+            || x.y > hi.y + kernel.support()
+        {
             continue;
         }
         let vol = 1.0 / p.number_density[j];
@@ -50,7 +61,11 @@ pub fn measure_phase(p: &Particles, phase: u8, kernel: &Kernel, lo: Vec2, hi: Ve
             }
         }
     }
-    let f: Vec<Real> = num.iter().zip(&den).map(|(n, d)| if *d > 0.0 { n / d - 0.5 } else { -0.5 }).collect();
+    let f: Vec<Real> = num
+        .iter()
+        .zip(&den)
+        .map(|(n, d)| if *d > 0.0 { n / d - 0.5 } else { -0.5 })
+        .collect();
     marching_squares(&f, nx, ny, lo, spacing)
 }
 
@@ -62,8 +77,18 @@ fn marching_squares(f: &[Real], nx: usize, ny: usize, lo: Vec2, h: Real) -> Cont
     for y in 0..ny - 1 {
         for x in 0..nx - 1 {
             // Corners counter-clockwise: (x,y), (x+1,y), (x+1,y+1), (x,y+1).
-            let v = [f[y * nx + x], f[y * nx + x + 1], f[(y + 1) * nx + x + 1], f[(y + 1) * nx + x]];
-            let c = [node(x, y), node(x + 1, y), node(x + 1, y + 1), node(x, y + 1)];
+            let v = [
+                f[y * nx + x],
+                f[y * nx + x + 1],
+                f[(y + 1) * nx + x + 1],
+                f[(y + 1) * nx + x],
+            ];
+            let c = [
+                node(x, y),
+                node(x + 1, y),
+                node(x + 1, y + 1),
+                node(x, y + 1),
+            ];
             let mut crossings = [Vec2::ZERO; 4];
             let mut count = 0;
             for e in 0..4 {
@@ -79,7 +104,11 @@ fn marching_squares(f: &[Real], nx: usize, ny: usize, lo: Vec2, h: Real) -> Cont
                 // Saddle: when the centre has corner 0's sign, corners 1 and 3 are cut off alone.
                 4 => {
                     let centre = v.iter().sum::<Real>() / 4.0;
-                    if (centre > 0.0) == (v[0] > 0.0) { &[(0, 1), (2, 3)] } else { &[(0, 3), (1, 2)] }
+                    if (centre > 0.0) == (v[0] > 0.0) {
+                        &[(0, 1), (2, 3)]
+                    } else {
+                        &[(0, 3), (1, 2)]
+                    }
                 }
                 _ => &[],
             };
@@ -98,7 +127,10 @@ fn marching_squares(f: &[Real], nx: usize, ny: usize, lo: Vec2, h: Real) -> Cont
             }
         }
     }
-    ContourMeasure { perimeter, area: 0.5 * twice_area }
+    ContourMeasure {
+        perimeter,
+        area: 0.5 * twice_area,
+    }
 }
 
 #[cfg(test)]

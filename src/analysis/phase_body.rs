@@ -38,5 +38,10 @@ pub fn measure(solver: &Solver, phase: u8) -> Option<PhaseBody> {
     let margin = Vec2::splat(2.0 * kernel.support());
     let spacing = 0.5 * solver.config().dx;
     let contour = measure_phase(p, phase, &kernel, lo - margin, hi + margin, spacing);
-    Some(PhaseBody { area, centroid: moment / area, velocity: momentum / area, contour })
+    Some(PhaseBody {
+        area,
+        centroid: moment / area,
+        velocity: momentum / area,
+        contour,
+    })
 }

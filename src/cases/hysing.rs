@@ -1,11 +1,14 @@
 //! Hysing et al. (2009) test case 1: a rising bubble's rise velocity, circularity and centroid.
 
 use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, RunStats, result};
-use crate::analysis::phase_body;
 use crate::Simulation;
+use crate::analysis::phase_body;
 use std::time::Instant;
 
-const SCENE: EmbeddedScene = EmbeddedScene { file: "config/scenes/hysing1.toml", text: include_str!("../../config/scenes/hysing1.toml") };
+const SCENE: EmbeddedScene = EmbeddedScene {
+    file: "config/scenes/hysing1.toml",
+    text: include_str!("../../config/scenes/hysing1.toml"),
+};
 const RADIUS: f64 = 0.25;
 
 /// Reference values (Hysing et al. 2009, test case 1).
@@ -21,7 +24,9 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
     let scene = SCENE.load(RADIUS, opts)?;
     let (end, interval) = (scene.numerics.end_time, scene.numerics.output_interval);
     let mut sim = Simulation::new(scene).map_err(crate::SimulationError::from)?;
-    let gas = sim.phase_index("gas").ok_or_else(|| CaseError::Measurement("hysing1 needs a phase named gas".into()))?;
+    let gas = sim
+        .phase_index("gas")
+        .ok_or_else(|| CaseError::Measurement("hysing1 needs a phase named gas".into()))?;
     let start = Instant::now();
     let (mut vmax, mut t_vmax) = (f64::NEG_INFINITY, 0.0);
     let (mut cmin, mut t_cmin) = (f64::INFINITY, 0.0);
@@ -31,7 +36,8 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
         let t = (k as f64 * interval).min(end);
         sim.advance_to(t).map_err(crate::SimulationError::from)?;
         progress(t, end);
-        let body = phase_body::measure(sim.solver(), gas).ok_or_else(|| CaseError::Measurement("the bubble vanished".into()))?;
+        let body = phase_body::measure(sim.solver(), gas)
+            .ok_or_else(|| CaseError::Measurement("the bubble vanished".into()))?;
         let (v, c) = (body.velocity.y as f64, body.contour.circularity() as f64);
         if v > vmax {
             (vmax, t_vmax) = (v, t);
@@ -45,19 +51,58 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
         }
         k += 1;
     }
-    let stats = RunStats { particles: sim.particle_count(), steps: sim.solver().step_count(), wall_s: start.elapsed().as_secs_f64() };
+    let stats = RunStats {
+        particles: sim.particle_count(),
+        steps: sim.solver().step_count(),
+        wall_s: start.elapsed().as_secs_f64(),
+    };
     let s = opts.tolerance_scale;
     let mut out = vec![
-        result("hysing1", "max_rise_velocity", vmax, MAX_VELOCITY, 0.03 * s, &stats),
-        result("hysing1", "max_rise_velocity_time", t_vmax, MAX_VELOCITY_TIME, 0.10 * s, &stats),
+        result(
+            "hysing1",
+            "max_rise_velocity",
+            vmax,
+            MAX_VELOCITY,
+            0.03 * s,
+            &stats,
+        ),
+        result(
+            "hysing1",
+            "max_rise_velocity_time",
+            t_vmax,
+            MAX_VELOCITY_TIME,
+            0.10 * s,
+            &stats,
+        ),
     ];
     // The circularity minimum and the centroid at t = 3 only exist for runs that get there.
     if end >= 2.2 {
-        out.push(result("hysing1", "min_circularity", cmin, MIN_CIRCULARITY, 0.03 * s, &stats));
-        out.push(result("hysing1", "min_circularity_time", t_cmin, MIN_CIRCULARITY_TIME, 0.10 * s, &stats));
+        out.push(result(
+            "hysing1",
+            "min_circularity",
+            cmin,
+            MIN_CIRCULARITY,
+            0.03 * s,
+            &stats,
+        ));
+        out.push(result(
+            "hysing1",
+            "min_circularity_time",
+            t_cmin,
+            MIN_CIRCULARITY_TIME,
+            0.10 * s,
+            &stats,
+        ));
     }
     if (end - 3.0).abs() < 1e-9 {
-        out.push(result("hysing1", "centroid_height_t3", centroid, CENTROID_AT_3, 0.015 * s, &stats));
+        out.push(result(
+            "hysing1",
+            "centroid_height_t3",
+            centroid,
+            CENTROID_AT_3,
+            0.015 * s,
+            &stats,
+        ));
     }
     Ok(out)
 }

@@ -1,16 +1,20 @@
 //! Laplace cases: a square droplet relaxes; its pressure jump is compared with σ/R.
 
 use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, RunStats, result};
-use crate::analysis::laplace::pressure_jump;
 use crate::Simulation;
+use crate::analysis::laplace::pressure_jump;
 use std::time::Instant;
 
 /// Paper Table 2 square droplet.
-pub(crate) const SQUARE_DROPLET: EmbeddedScene =
-    EmbeddedScene { file: "config/scenes/square_droplet.toml", text: include_str!("../../config/scenes/square_droplet.toml") };
+pub(crate) const SQUARE_DROPLET: EmbeddedScene = EmbeddedScene {
+    file: "config/scenes/square_droplet.toml",
+    text: include_str!("../../config/scenes/square_droplet.toml"),
+};
 /// PySPH's square droplet set-up.
-pub(crate) const PYSPH_SQUARE: EmbeddedScene =
-    EmbeddedScene { file: "config/scenes/pysph_square.toml", text: include_str!("../../config/scenes/pysph_square.toml") };
+pub(crate) const PYSPH_SQUARE: EmbeddedScene = EmbeddedScene {
+    file: "config/scenes/pysph_square.toml",
+    text: include_str!("../../config/scenes/pysph_square.toml"),
+};
 
 /// Target: pressure jump within 3 % of σ/R.
 const TOLERANCE: f64 = 0.03;
@@ -18,13 +22,26 @@ const TOLERANCE: f64 = 0.03;
 const AVERAGE_FRACTION: f64 = 0.3;
 
 /// Runs the droplet to the scene's end and averages the jump over its last 30 %.
-pub(crate) fn run(scene: EmbeddedScene, case: &str, opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResult>, CaseError> {
-    let base = crate::Scene::parse(scene.text, scene.file, &[]).map_err(crate::SimulationError::from)?;
+pub(crate) fn run(
+    scene: EmbeddedScene,
+    case: &str,
+    opts: &CaseOptions,
+    progress: Progress,
+) -> Result<Vec<CaseResult>, CaseError> {
+    let base =
+        crate::Scene::parse(scene.text, scene.file, &[]).map_err(crate::SimulationError::from)?;
     let radius = base.characteristic.radius;
     let scene = scene.load(radius, opts)?;
-    let sigma = scene.surface_tension_coefficient().ok_or_else(|| CaseError::Measurement("the scene has no surface tension".into()))?;
+    let sigma = scene
+        .surface_tension_coefficient()
+        .ok_or_else(|| CaseError::Measurement("the scene has no surface tension".into()))?;
     let (end, interval) = (scene.numerics.end_time, scene.numerics.output_interval);
-    let inner_name = scene.body.last().expect("validated scene has bodies").phase.clone();
+    let inner_name = scene
+        .body
+        .last()
+        .expect("validated scene has bodies")
+        .phase
+        .clone();
     let mut sim = Simulation::new(scene).map_err(crate::SimulationError::from)?;
     let inner = sim.phase_index(&inner_name).expect("body phase exists");
     let start = Instant::now();
@@ -35,7 +52,9 @@ pub(crate) fn run(scene: EmbeddedScene, case: &str, opts: &CaseOptions, progress
         sim.advance_to(t).map_err(crate::SimulationError::from)?;
         progress(t, end);
         if t >= (1.0 - AVERAGE_FRACTION) * end - 1e-12 {
-            let jump = pressure_jump(sim.solver(), inner).ok_or_else(|| CaseError::Measurement("no particles far from the interface".into()))?;
+            let jump = pressure_jump(sim.solver(), inner).ok_or_else(|| {
+                CaseError::Measurement("no particles far from the interface".into())
+            })?;
             sum += jump as f64;
             samples += 1;
         }
@@ -44,7 +63,18 @@ pub(crate) fn run(scene: EmbeddedScene, case: &str, opts: &CaseOptions, progress
         }
         k += 1;
     }
-    let stats = RunStats { particles: sim.particle_count(), steps: sim.solver().step_count(), wall_s: start.elapsed().as_secs_f64() };
+    let stats = RunStats {
+        particles: sim.particle_count(),
+        steps: sim.solver().step_count(),
+        wall_s: start.elapsed().as_secs_f64(),
+    };
     let jump = sum / samples as f64;
-    Ok(vec![result(case, "pressure_jump", jump, sigma / radius, TOLERANCE * opts.tolerance_scale, &stats)])
+    Ok(vec![result(
+        case,
+        "pressure_jump",
+        jump,
+        sigma / radius,
+        TOLERANCE * opts.tolerance_scale,
+        &stats,
+    )])
 }

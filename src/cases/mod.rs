@@ -47,7 +47,12 @@ pub struct CaseOptions {
 
 impl Default for CaseOptions {
     fn default() -> Self {
-        CaseOptions { resolution: None, end_time: None, tolerance_scale: 1.0, overrides: Vec::new() }
+        CaseOptions {
+            resolution: None,
+            end_time: None,
+            tolerance_scale: 1.0,
+            overrides: Vec::new(),
+        }
     }
 }
 
@@ -58,7 +63,11 @@ pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
 pub const CASES: [&str; 3] = ["laplace", "hysing1", "pysph_square"];
 
 /// Runs case `name`.
-pub fn run(name: &str, opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResult>, CaseError> {
+pub fn run(
+    name: &str,
+    opts: &CaseOptions,
+    progress: Progress,
+) -> Result<Vec<CaseResult>, CaseError> {
     match name {
         "laplace" => laplace::run(laplace::SQUARE_DROPLET, "laplace", opts, progress),
         "pysph_square" => laplace::run(laplace::PYSPH_SQUARE, "pysph_square", opts, progress),
@@ -102,7 +111,14 @@ impl EmbeddedScene {
 }
 
 /// Builds a result row.
-pub(crate) fn result(case: &str, metric: &str, value: f64, reference: f64, tolerance: f64, run: &RunStats) -> CaseResult {
+pub(crate) fn result(
+    case: &str,
+    metric: &str,
+    value: f64,
+    reference: f64,
+    tolerance: f64,
+    run: &RunStats,
+) -> CaseResult {
     let rel_error = ((value - reference) / reference).abs();
     CaseResult {
         case: case.to_string(),

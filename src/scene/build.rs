@@ -2,7 +2,7 @@
 
 use super::{Body, Scene, SceneError};
 use crate::real::{Real, Vec2, real, vec2};
-use crate::sph::boundary::Boundaries;
+use crate::sph::boundary::{Boundaries, SideKind};
 use crate::sph::eos::{self, SoundSpeedInputs, Tait};
 use crate::sph::kernel::Kernel;
 use crate::sph::particles::{Particles, PhaseProps};
@@ -44,7 +44,10 @@ impl Scene {
     /// The particle spacing actually used: `numerics.dx` rounded so that the domain width
     /// holds a whole number of particles (the height must then too).
     pub fn effective_dx(&self) -> Result<f64, SceneError> {
-        let size = [self.domain.max[0] - self.domain.min[0], self.domain.max[1] - self.domain.min[1]];
+        let size = [
+            self.domain.max[0] - self.domain.min[0],
+            self.domain.max[1] - self.domain.min[1],
+        ];
         let nx = (size[0] / self.numerics.dx).round().max(1.0);
         let dx = size[0] / nx;
         let ny = size[1] / dx;
@@ -67,8 +70,13 @@ impl Scene {
         let dx = self.effective_dx()?;
         let phase_names: Vec<String> = self.phase.keys().cloned().collect();
         let specs: Vec<_> = self.phase.values().collect();
-        let heavy = (0..specs.len()).max_by(|&a, &b| specs[a].density.total_cmp(&specs[b].density)).expect("phases");
-        let lightest = specs.iter().map(|p| p.density).fold(f64::INFINITY, f64::min);
+        let heavy = (0..specs.len())
+            .max_by(|&a, &b| specs[a].density.total_cmp(&specs[b].density))
+            .expect("phases");
+        let lightest = specs
+            .iter()
+            .map(|p| p.density)
+            .fold(f64::INFINITY, f64::min);
         let sigma = self.surface_tension_coefficient();
         let gravity = self.gravity_vector();
         let ch = &self.characteristic;
@@ -91,7 +99,13 @@ impl Scene {
         let background = match self.eos.background_pressure {
             Some(pb) => real(pb),
             None => match sigma {
-                Some(s) => eos::background_pressure(real(self.eos.background_alpha), rho_h, real(lightest), real(s), real(ch.radius)),
+                Some(s) => eos::background_pressure(
+                    real(self.eos.background_alpha),
+                    rho_h,
+                    real(lightest),
+                    real(s),
+                    real(ch.radius),
+                ),
                 None => 0.0,
             },
         };
@@ -119,15 +133,23 @@ impl Scene {
         let mu: Vec<Real> = phases.iter().map(|p| p.viscosity).collect();
         let momentum = MomentumTerms {
             viscosity: mu.iter().any(|&m| m > 0.0).then(|| PairViscosity::new(&mu)),
-            repulsion: self.repulsion.as_ref().filter(|r| r.enabled).map(|r| real(r.coefficient)),
+            repulsion: self
+                .repulsion
+                .as_ref()
+                .filter(|r| r.enabled)
+                .map(|r| real(r.coefficient)),
             gravity: gravity.map_or(Vec2::ZERO, vec2),
         };
-        let shifting = self.shifting.as_ref().filter(|s| s.enabled).map(|s| Shifting {
-            coefficient: real(s.coefficient),
-            velocity: real(ch.velocity),
-            neighbours: s.neighbours,
-            displacement: Vec::new(),
-        });
+        let shifting = self
+            .shifting
+            .as_ref()
+            .filter(|s| s.enabled)
+            .map(|s| Shifting {
+                coefficient: real(s.coefficient),
+                velocity: real(ch.velocity),
+                neighbours: s.neighbours,
+                displacement: Vec::new(),
+            });
         let b = &self.boundary;
         let boundaries = Boundaries {
             lo: vec2(self.domain.min),
@@ -142,18 +164,58 @@ impl Scene {
             eos: eos_list,
             boundaries,
             momentum,
-            surface_tension: self.surface_tension.as_ref().filter(|s| s.enabled).map(|s| SurfaceTensionParams {
-                sigma: real(s.coefficient),
-                curvature: s.curvature,
-            }),
+            surface_tension: self
+                .surface_tension
+                .as_ref()
+                .filter(|s| s.enabled)
+                .map(|s| SurfaceTensionParams {
+                    sigma: real(s.coefficient),
+                    curvature: s.curvature,
+                }),
             shifting,
             cfl: real(n.cfl),
             characteristic_velocity: real(ch.velocity),
             max_density_error: real(n.max_density_error),
             reorder_interval: n.reorder_interval,
         };
-        let particles = self.fill(dx)?;
-        Ok(BuiltScene { config, particles, phase_names })
+        let mut particles = self.fill(dx)?;
+        if let Some(g) = self
+            .gravity
+            .as_ref()
+            .filter(|g| g.enabled && g.hydrostatic_start)
+        {
+            let walls = b.bottom != SideKind::Periodic && b.top != SideKind::Periodic;
+            if g.acceleration[0] == 0.0 && g.acceleration[1] < 0.0 && walls {
+                compress_hydrostatically(
+                    &mut particles,
+                    &config,
+                    real(dx),
+                    real(-g.acceleration[1]),
+                    rho_h,
+                );
+            }
+        }
+        self.apply_jitter(&mut particles, dx);
+        Ok(BuiltScene {
+            config,
+            particles,
+            phase_names,
+        })
+    }
+
+    /// Random displacements of up to `numerics.jitter × Δx` per axis, from `numerics.seed`.
+    fn apply_jitter(&self, particles: &mut Particles, dx: f64) {
+        let jitter = self.numerics.jitter * dx;
+        if jitter <= 0.0 {
+            return;
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.numerics.seed);
+        for x in &mut particles.pos {
+            *x += Vec2::new(
+                real(rng.random_range(-jitter..jitter)),
+                real(rng.random_range(-jitter..jitter)),
+            );
+        }
     }
 
     /// Lattice points at cell centres, each taking the phase of the last body containing it.
@@ -161,20 +223,23 @@ impl Scene {
         let lo = self.domain.min;
         let nx = ((self.domain.max[0] - lo[0]) / dx).round() as usize;
         let ny = ((self.domain.max[1] - lo[1]) / dx).round() as usize;
-        let index: std::collections::HashMap<&str, u8> =
-            self.phase.keys().enumerate().map(|(k, name)| (name.as_str(), k as u8)).collect();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.numerics.seed);
-        let jitter = self.numerics.jitter * dx;
+        let index: std::collections::HashMap<&str, u8> = self
+            .phase
+            .keys()
+            .enumerate()
+            .map(|(k, name)| (name.as_str(), k as u8))
+            .collect();
         let (mut pos, mut phase) = (Vec::new(), Vec::new());
         for iy in 0..ny {
             for ix in 0..nx {
-                let p = [lo[0] + (ix as f64 + 0.5) * dx, lo[1] + (iy as f64 + 0.5) * dx];
-                let Some(body) = self.body.iter().rev().find(|b| b.contains(p)) else { continue };
-                let mut x = vec2(p);
-                if jitter > 0.0 {
-                    x += Vec2::new(real(rng.random_range(-jitter..jitter)), real(rng.random_range(-jitter..jitter)));
-                }
-                pos.push(x);
+                let p = [
+                    lo[0] + (ix as f64 + 0.5) * dx,
+                    lo[1] + (iy as f64 + 0.5) * dx,
+                ];
+                let Some(body) = self.body.iter().rev().find(|b| b.contains(p)) else {
+                    continue;
+                };
+                pos.push(vec2(p));
                 phase.push(index[body.phase.as_str()]);
             }
         }
@@ -187,5 +252,60 @@ impl Scene {
             });
         }
         Ok(Particles::new(pos, phase))
+    }
+}
+
+/// Moves each lattice column's particles vertically so that their spacing `Δx ρ0/ρ(y)` gives
+/// the hydrostatic density of the heavy phase's pressure profile `P(y) = P_top + ρ_h g (H - y)`,
+/// with `P_top` chosen per column (by bisection) so that the column still spans the domain.
+fn compress_hydrostatically(
+    p: &mut Particles,
+    cfg: &SolverConfig,
+    dx: Real,
+    g: Real,
+    rho_heavy: Real,
+) {
+    let (lo, hi) = (cfg.boundaries.lo, cfg.boundaries.hi);
+    let height = hi.y - lo.y;
+    let mut columns: std::collections::BTreeMap<i64, Vec<usize>> = Default::default();
+    for (i, x) in p.pos.iter().enumerate() {
+        columns
+            .entry(((x.x - lo.x) / dx).floor() as i64)
+            .or_default()
+            .push(i);
+    }
+    let background = cfg.eos[0].pressure(cfg.phases[0].rest_density);
+    for members in columns.values_mut() {
+        members.sort_by(|&a, &b| p.pos[b].y.total_cmp(&p.pos[a].y)); // top first
+        // Stack the column from the top for a given top pressure; returns its total height.
+        let stack = |p_top: Real, pos: Option<&mut Vec<Vec2>>| {
+            let mut depth = 0.0;
+            let mut out = pos;
+            for &i in members.iter() {
+                let ph = p.phase[i] as usize;
+                let (eos, rho0) = (&cfg.eos[ph], cfg.phases[ph].rest_density);
+                // Pressure at the particle's centre, estimated at the middle of its slot.
+                let guess = depth + 0.5 * dx;
+                let rho = eos.density(p_top + rho_heavy * g * guess);
+                let dy = dx * rho0 / rho;
+                if let Some(pos) = out.as_deref_mut() {
+                    pos[i].y = hi.y - depth - 0.5 * dy;
+                }
+                depth += dy;
+            }
+            depth
+        };
+        let span = rho_heavy * g * height;
+        let (mut a, mut b) = (background - span, background + span);
+        for _ in 0..60 {
+            let mid = 0.5 * (a + b);
+            // Higher top pressure compresses more: the column gets shorter.
+            if stack(mid, None) > height {
+                a = mid
+            } else {
+                b = mid
+            }
+        }
+        stack(0.5 * (a + b), Some(&mut p.pos));
     }
 }

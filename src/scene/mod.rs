@@ -209,7 +209,11 @@ pub struct EosSpec {
 
 impl Default for EosSpec {
     fn default() -> Self {
-        EosSpec { background_alpha: default_alpha(), background_pressure: None, sound_speed: None }
+        EosSpec {
+            background_alpha: default_alpha(),
+            background_pressure: None,
+            sound_speed: None,
+        }
     }
 }
 
@@ -222,6 +226,12 @@ pub struct GravitySpec {
     pub enabled: bool,
     /// Acceleration vector.
     pub acceleration: [f64; 2],
+    /// Start from hydrostatic equilibrium: each lattice column is compressed so that its
+    /// summation density gives the heavy phase's hydrostatic pressure and it still spans the
+    /// domain. Without it a uniform start rings with an acoustic mode of amplitude ~ gH/c.
+    /// Needs gravity along y and walls at bottom and top.
+    #[serde(default = "yes")]
+    pub hydrostatic_start: bool,
 }
 
 /// Surface tension models.
@@ -353,13 +363,19 @@ impl Scene {
     /// Reads, overrides (`KEY=VALUE` each) and validates a scene file.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { file: file.clone(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            file: file.clone(),
+            source,
+        })?;
         Scene::parse(&text, &file, overrides)
     }
 
     /// Parses scene text (named `file` in messages), applies overrides, validates.
     pub fn parse(text: &str, file: &str, overrides: &[String]) -> Result<Scene, SceneError> {
-        let schema = |e: toml::de::Error| SceneError::Schema { file: file.to_string(), message: e.to_string() };
+        let schema = |e: toml::de::Error| SceneError::Schema {
+            file: file.to_string(),
+            message: e.to_string(),
+        };
         let scene: Scene = if overrides.is_empty() {
             toml::from_str(text).map_err(schema)?
         } else {
@@ -376,11 +392,17 @@ impl Scene {
 
     /// True when a module table is present and enabled.
     pub fn surface_tension_coefficient(&self) -> Option<f64> {
-        self.surface_tension.as_ref().filter(|s| s.enabled).map(|s| s.coefficient)
+        self.surface_tension
+            .as_ref()
+            .filter(|s| s.enabled)
+            .map(|s| s.coefficient)
     }
 
     /// Gravity vector when the module is on.
     pub fn gravity_vector(&self) -> Option<[f64; 2]> {
-        self.gravity.as_ref().filter(|g| g.enabled).map(|g| g.acceleration)
+        self.gravity
+            .as_ref()
+            .filter(|g| g.enabled)
+            .map(|g| g.acceleration)
     }
 }

@@ -6,8 +6,13 @@ use toml::{Table, Value};
 
 /// Applies one `KEY=VALUE` assignment to the raw scene table.
 pub fn apply(table: &mut Table, assignment: &str) -> Result<(), SceneError> {
-    let fail = |reason: String| SceneError::Override { assignment: assignment.to_string(), reason };
-    let (key, raw) = assignment.split_once('=').ok_or_else(|| fail("expected KEY=VALUE".into()))?;
+    let fail = |reason: String| SceneError::Override {
+        assignment: assignment.to_string(),
+        reason,
+    };
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| fail("expected KEY=VALUE".into()))?;
     let key = key.trim();
     if key.is_empty() || key.split('.').any(str::is_empty) {
         return Err(fail(format!("malformed key `{key}`")));
@@ -21,13 +26,26 @@ pub fn apply(table: &mut Table, assignment: &str) -> Result<(), SceneError> {
         for (depth, seg) in parents.iter().enumerate() {
             let here = segments[..=depth].join(".");
             cursor = match cursor {
-                Value::Table(t) => t.entry(seg.to_string()).or_insert_with(|| Value::Table(Table::new())),
+                Value::Table(t) => t
+                    .entry(seg.to_string())
+                    .or_insert_with(|| Value::Table(Table::new())),
                 Value::Array(a) => {
-                    let idx: usize = seg.parse().map_err(|_| fail(format!("`{here}`: `{seg}` is not an array index")))?;
+                    let idx: usize = seg
+                        .parse()
+                        .map_err(|_| fail(format!("`{here}`: `{seg}` is not an array index")))?;
                     let len = a.len();
-                    a.get_mut(idx).ok_or_else(|| fail(format!("`{here}`: index {idx} out of range (array has {len})")))?
+                    a.get_mut(idx).ok_or_else(|| {
+                        fail(format!(
+                            "`{here}`: index {idx} out of range (array has {len})"
+                        ))
+                    })?
                 }
-                _ => return Err(fail(format!("`{}` is a value, not a table", segments[..depth].join(".")))),
+                _ => {
+                    return Err(fail(format!(
+                        "`{}` is a value, not a table",
+                        segments[..depth].join(".")
+                    )));
+                }
             };
         }
         match cursor {
@@ -36,12 +54,19 @@ pub fn apply(table: &mut Table, assignment: &str) -> Result<(), SceneError> {
                 Ok(())
             }
             Value::Array(a) => {
-                let idx: usize = last.parse().map_err(|_| fail(format!("`{last}` is not an array index")))?;
+                let idx: usize = last
+                    .parse()
+                    .map_err(|_| fail(format!("`{last}` is not an array index")))?;
                 let len = a.len();
-                *a.get_mut(idx).ok_or_else(|| fail(format!("index {idx} out of range (array has {len})")))? = value;
+                *a.get_mut(idx)
+                    .ok_or_else(|| fail(format!("index {idx} out of range (array has {len})")))? =
+                    value;
                 Ok(())
             }
-            _ => Err(fail(format!("`{}` is a value, not a table", parents.join(".")))),
+            _ => Err(fail(format!(
+                "`{}` is a value, not a table",
+                parents.join(".")
+            ))),
         }
     })();
     if let Value::Table(t) = node {
@@ -64,7 +89,8 @@ mod tests {
 
     #[test]
     fn sets_nested_and_indexed_values() {
-        let mut t: Table = toml::from_str("[numerics]\ndx = 1.0\n[[body]]\nphase = \"a\"\n").unwrap();
+        let mut t: Table =
+            toml::from_str("[numerics]\ndx = 1.0\n[[body]]\nphase = \"a\"\n").unwrap();
         apply(&mut t, "numerics.dx=0.5").unwrap();
         apply(&mut t, "numerics.kernel=wendland_c2").unwrap();
         apply(&mut t, "body.0.phase=\"b\"").unwrap();
@@ -75,7 +101,12 @@ mod tests {
         assert_eq!(t["gravity"]["acceleration"][1].as_float(), Some(-9.8));
         let err = apply(&mut t, "numerics.dx.x=1").unwrap_err().to_string();
         assert!(err.contains("numerics.dx"), "{err}");
-        assert!(apply(&mut t, "body.3.phase=a").unwrap_err().to_string().contains("out of range"));
+        assert!(
+            apply(&mut t, "body.3.phase=a")
+                .unwrap_err()
+                .to_string()
+                .contains("out of range")
+        );
         assert!(apply(&mut t, "nokey").is_err());
     }
 }

@@ -8,7 +8,13 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
-    fn require(&self, ok: bool, key: impl Into<String>, value: impl std::fmt::Display, allowed: &str) -> Result<(), SceneError> {
+    fn require(
+        &self,
+        ok: bool,
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: &str,
+    ) -> Result<(), SceneError> {
         if ok {
             Ok(())
         } else {
@@ -22,15 +28,30 @@ impl Checker<'_> {
     }
 
     fn positive(&self, key: &str, v: f64) -> Result<(), SceneError> {
-        self.require(v.is_finite() && v > 0.0, key, v, "must be a finite number > 0")
+        self.require(
+            v.is_finite() && v > 0.0,
+            key,
+            v,
+            "must be a finite number > 0",
+        )
     }
 
     fn non_negative(&self, key: &str, v: f64) -> Result<(), SceneError> {
-        self.require(v.is_finite() && v >= 0.0, key, v, "must be a finite number >= 0")
+        self.require(
+            v.is_finite() && v >= 0.0,
+            key,
+            v,
+            "must be a finite number >= 0",
+        )
     }
 
     fn within(&self, key: &str, v: f64, lo: f64, hi: f64) -> Result<(), SceneError> {
-        self.require(v.is_finite() && v >= lo && v <= hi, key, v, &format!("must lie in [{lo}, {hi}]"))
+        self.require(
+            v.is_finite() && v >= lo && v <= hi,
+            key,
+            v,
+            &format!("must lie in [{lo}, {hi}]"),
+        )
     }
 }
 
@@ -52,7 +73,10 @@ impl Scene {
             )?;
         }
         let b = &self.boundary;
-        for (a, b_, name) in [(b.left, b.right, "boundary.left/right"), (b.bottom, b.top, "boundary.bottom/top")] {
+        for (a, b_, name) in [
+            (b.left, b.right, "boundary.left/right"),
+            (b.bottom, b.top, "boundary.bottom/top"),
+        ] {
             c.require(
                 (a == SideKind::Periodic) == (b_ == SideKind::Periodic),
                 name,
@@ -61,12 +85,27 @@ impl Scene {
             )?;
         }
 
-        c.require(!self.phase.is_empty(), "phase", "{}", "at least one [phase.NAME] table")?;
-        c.require(self.phase.len() <= 16, "phase", self.phase.len(), "at most 16 phases")?;
+        c.require(
+            !self.phase.is_empty(),
+            "phase",
+            "{}",
+            "at least one [phase.NAME] table",
+        )?;
+        c.require(
+            self.phase.len() <= 16,
+            "phase",
+            self.phase.len(),
+            "at most 16 phases",
+        )?;
         for (name, p) in &self.phase {
             c.positive(&format!("phase.{name}.density"), p.density)?;
             c.non_negative(&format!("phase.{name}.viscosity"), p.viscosity)?;
-            c.within(&format!("phase.{name}.eos_exponent"), p.eos_exponent, 1.0, 10.0)?;
+            c.within(
+                &format!("phase.{name}.eos_exponent"),
+                p.eos_exponent,
+                1.0,
+                10.0,
+            )?;
             if let Some(s) = p.sound_speed {
                 c.positive(&format!("phase.{name}.sound_speed"), s)?;
             }
@@ -81,7 +120,11 @@ impl Scene {
                 format!("\"{}\"", body.phase),
                 &format!("must name a phase: one of {names:?}"),
             )?;
-            let shapes = [body.rectangle.is_some(), body.square.is_some(), body.circle.is_some()];
+            let shapes = [
+                body.rectangle.is_some(),
+                body.square.is_some(),
+                body.circle.is_some(),
+            ];
             c.require(
                 shapes.iter().filter(|&&s| s).count() == 1,
                 format!("body.{k}"),
@@ -89,7 +132,12 @@ impl Scene {
                 "exactly one of rectangle, square, circle",
             )?;
             if let Some(r) = &body.rectangle {
-                c.require(r.max[0] > r.min[0] && r.max[1] > r.min[1], format!("body.{k}.rectangle.max"), fmt2(r.max), "must exceed rectangle.min")?;
+                c.require(
+                    r.max[0] > r.min[0] && r.max[1] > r.min[1],
+                    format!("body.{k}.rectangle.max"),
+                    fmt2(r.max),
+                    "must exceed rectangle.min",
+                )?;
             }
             if let Some(s) = &body.square {
                 c.positive(&format!("body.{k}.square.side"), s.side)?;
@@ -106,22 +154,43 @@ impl Scene {
         let e = &self.eos;
         c.non_negative("eos.background_alpha", e.background_alpha)?;
         if let Some(pb) = e.background_pressure {
-            c.require(pb.is_finite(), "eos.background_pressure", pb, "must be finite")?;
+            c.require(
+                pb.is_finite(),
+                "eos.background_pressure",
+                pb,
+                "must be finite",
+            )?;
         }
         if let Some(s) = e.sound_speed {
             c.positive("eos.sound_speed", s)?;
         }
         if let Some(g) = self.gravity_vector() {
-            c.require(g.iter().all(|x| x.is_finite()), "gravity.acceleration", fmt2(g), "must be finite")?;
+            c.require(
+                g.iter().all(|x| x.is_finite()),
+                "gravity.acceleration",
+                fmt2(g),
+                "must be finite",
+            )?;
             if e.sound_speed.is_none() {
-                c.positive("characteristic.length (needed by the sound-speed rule with gravity)", ch.length)?;
+                c.positive(
+                    "characteristic.length (needed by the sound-speed rule with gravity)",
+                    ch.length,
+                )?;
             }
         }
         if let Some(sigma) = self.surface_tension_coefficient() {
             c.positive("surface_tension.coefficient", sigma)?;
-            c.require(self.phase.len() == 2, "surface_tension.model", "\"csf\"", "two-phase CSF needs exactly two phases")?;
+            c.require(
+                self.phase.len() == 2,
+                "surface_tension.model",
+                "\"csf\"",
+                "two-phase CSF needs exactly two phases",
+            )?;
             if e.sound_speed.is_none() || e.background_pressure.is_none() {
-                c.positive("characteristic.radius (needed by Eq 7 and Eq 9 with surface tension)", ch.radius)?;
+                c.positive(
+                    "characteristic.radius (needed by Eq 7 and Eq 9 with surface tension)",
+                    ch.radius,
+                )?;
             }
         }
         if let Some(r) = self.repulsion.as_ref().filter(|r| r.enabled) {
@@ -136,19 +205,39 @@ impl Scene {
             && self.gravity_vector().is_none()
             && self.surface_tension_coefficient().is_none()
             && self.phase.values().all(|p| p.sound_speed.is_none());
-        c.require(!no_sound, "eos.sound_speed", "unset", "set it, or characteristic.velocity, gravity or surface tension so Eq 7 can derive it")?;
+        c.require(
+            !no_sound,
+            "eos.sound_speed",
+            "unset",
+            "set it, or characteristic.velocity, gravity or surface tension so Eq 7 can derive it",
+        )?;
 
         let n = &self.numerics;
         c.positive("numerics.dx", n.dx)?;
         c.within("numerics.h_over_dx", n.h_over_dx, 0.5, 4.0)?;
-        c.require(n.cfl.is_finite() && n.cfl > 0.0 && n.cfl <= 2.0, "numerics.cfl", n.cfl, "must lie in (0, 2]")?;
+        c.require(
+            n.cfl.is_finite() && n.cfl > 0.0 && n.cfl <= 2.0,
+            "numerics.cfl",
+            n.cfl,
+            "must lie in (0, 2]",
+        )?;
         c.positive("numerics.end_time", n.end_time)?;
         c.positive("numerics.output_interval", n.output_interval)?;
         c.within("numerics.jitter", n.jitter, 0.0, 0.49)?;
-        c.require(n.max_density_error > 0.0 && n.max_density_error < 1.0, "numerics.max_density_error", n.max_density_error, "must lie in (0, 1)")?;
+        c.require(
+            n.max_density_error > 0.0 && n.max_density_error < 1.0,
+            "numerics.max_density_error",
+            n.max_density_error,
+            "must lie in (0, 1)",
+        )?;
         let size = [d.max[0] - d.min[0], d.max[1] - d.min[1]];
         let cells = size[0].min(size[1]) / n.dx;
-        c.require(cells >= 4.0 && cells * size[0].max(size[1]) / size[0].min(size[1]) <= 1e5, "numerics.dx", n.dx, "the domain must be 4 to 100000 particles across")?;
+        c.require(
+            cells >= 4.0 && cells * size[0].max(size[1]) / size[0].min(size[1]) <= 1e5,
+            "numerics.dx",
+            n.dx,
+            "the domain must be 4 to 100000 particles across",
+        )?;
         Ok(())
     }
 }

@@ -81,9 +81,21 @@ impl Boundaries {
         let (lo, hi) = (self.lo[axis], self.hi[axis]);
         let len = hi - lo;
         let image = |side: SideKind, wall: Real, shift: Real| match side {
-            SideKind::Periodic => AxisImage { sign: 1.0, offset: shift, no_slip: false },
-            SideKind::FreeSlip => AxisImage { sign: -1.0, offset: 2.0 * wall, no_slip: false },
-            SideKind::NoSlip => AxisImage { sign: -1.0, offset: 2.0 * wall, no_slip: true },
+            SideKind::Periodic => AxisImage {
+                sign: 1.0,
+                offset: shift,
+                no_slip: false,
+            },
+            SideKind::FreeSlip => AxisImage {
+                sign: -1.0,
+                offset: 2.0 * wall,
+                no_slip: false,
+            },
+            SideKind::NoSlip => AxisImage {
+                sign: -1.0,
+                offset: 2.0 * wall,
+                no_slip: true,
+            },
         };
         *out = [None, None];
         if x < lo + margin {
@@ -100,7 +112,11 @@ impl Boundaries {
         particles.clear_ghosts();
         maps.clear();
         let (mut ix, mut iy) = ([None; 2], [None; 2]);
-        let identity = AxisImage { sign: 1.0, offset: 0.0, no_slip: false };
+        let identity = AxisImage {
+            sign: 1.0,
+            offset: 0.0,
+            no_slip: false,
+        };
         for i in 0..particles.n_fluid {
             let p = particles.pos[i];
             self.axis_images(0, p.x, margin, &mut ix);
@@ -117,9 +133,17 @@ impl Boundaries {
                     }
                     let sign = Vec2::new(ax.sign, ay.sign);
                     // No-slip: ghost velocity -v whichever wall; free-slip flips normals only.
-                    let vel_sign = if ax.no_slip || ay.no_slip { Vec2::splat(-1.0) } else { sign };
-                    let map =
-                        GhostMap { source: i as u32, sign, offset: Vec2::new(ax.offset, ay.offset), vel_sign };
+                    let vel_sign = if ax.no_slip || ay.no_slip {
+                        Vec2::splat(-1.0)
+                    } else {
+                        sign
+                    };
+                    let map = GhostMap {
+                        source: i as u32,
+                        sign,
+                        offset: Vec2::new(ax.offset, ay.offset),
+                        vel_sign,
+                    };
                     particles.push_ghost(i, map.position(p), map.velocity(particles.vel[i]));
                     maps.push(map);
                 }
@@ -191,7 +215,11 @@ mod tests {
     #[test]
     fn periodic_neighbours_equal_minimal_image_brute_force() {
         let size = Vec2::new(1.0, 0.6);
-        let b = Boundaries { lo: Vec2::ZERO, hi: size, sides: [SideKind::Periodic; 4] };
+        let b = Boundaries {
+            lo: Vec2::ZERO,
+            hi: size,
+            sides: [SideKind::Periodic; 4],
+        };
         let mut p = random_particles(1500, size, 3);
         let radius = 0.09;
         let mut maps = Vec::new();
@@ -202,7 +230,11 @@ mod tests {
         for i in 0..p.n_fluid {
             let source = |j: u32| {
                 let j = j as usize;
-                if j < p.n_fluid { j } else { maps[j - p.n_fluid].source as usize }
+                if j < p.n_fluid {
+                    j
+                } else {
+                    maps[j - p.n_fluid].source as usize
+                }
             };
             let mut got: Vec<usize> = nl.of(i).iter().map(|&j| source(j)).collect();
             got.sort();
@@ -223,7 +255,12 @@ mod tests {
         let b = Boundaries {
             lo: Vec2::ZERO,
             hi: Vec2::ONE,
-            sides: [SideKind::FreeSlip, SideKind::FreeSlip, SideKind::NoSlip, SideKind::NoSlip],
+            sides: [
+                SideKind::FreeSlip,
+                SideKind::FreeSlip,
+                SideKind::NoSlip,
+                SideKind::NoSlip,
+            ],
         };
         let mut p = Particles::new(vec![Vec2::new(0.05, 0.5), Vec2::new(0.5, 0.97)], vec![0, 0]);
         p.vel = vec![Vec2::new(1.0, 2.0), Vec2::new(3.0, 4.0)];

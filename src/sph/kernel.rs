@@ -47,7 +47,13 @@ impl Kernel {
             KernelKind::WendlandC2 => 7.0 / (4.0 * PI * h * h),
             KernelKind::CubicSpline => 10.0 / (7.0 * PI * h * h),
         };
-        Kernel { kind, h, inv_h: 1.0 / h, norm, support: kind.support_factor() * h }
+        Kernel {
+            kind,
+            h,
+            inv_h: 1.0 / h,
+            norm,
+            support: kind.support_factor() * h,
+        }
     }
 
     /// Smoothing length.
@@ -142,7 +148,10 @@ impl Kernel {
                 return (0.0, 0.0);
             }
             let e = (-q * q).exp();
-            return (self.norm * (e - GAUSS_C0), -2.0 * q * e * self.norm * self.inv_h);
+            return (
+                self.norm * (e - GAUSS_C0),
+                -2.0 * q * e * self.norm * self.inv_h,
+            );
         }
         (self.w(r), self.dw(r))
     }
@@ -152,14 +161,20 @@ impl Kernel {
 mod tests {
     use super::*;
 
-    const KINDS: [KernelKind; 3] =
-        [KernelKind::Gaussian, KernelKind::WendlandC2, KernelKind::CubicSpline];
+    const KINDS: [KernelKind; 3] = [
+        KernelKind::Gaussian,
+        KernelKind::WendlandC2,
+        KernelKind::CubicSpline,
+    ];
 
     /// Radial quadrature of `∫ f(r) 2πr dr` over the support.
     fn radial_integral(k: &Kernel, f: impl Fn(Real) -> Real) -> Real {
         let n = 20_000;
         let dr = k.support() / n as Real;
-        (0..n).map(|i| (i as Real + 0.5) * dr).map(|r| f(r) * 2.0 * PI * r * dr).sum()
+        (0..n)
+            .map(|i| (i as Real + 0.5) * dr)
+            .map(|r| f(r) * 2.0 * PI * r * dr)
+            .sum()
     }
 
     #[test]
@@ -179,7 +194,10 @@ mod tests {
                 let r = k.support() * i as Real / 41.0;
                 let eps = 1e-6;
                 let fd = (k.w(r + eps) - k.w(r - eps)) / (2.0 * eps);
-                assert!((fd - k.dw(r)).abs() < 1e-5 * k.w(0.0).max(1.0), "{kind:?} r={r}");
+                assert!(
+                    (fd - k.dw(r)).abs() < 1e-5 * k.w(0.0).max(1.0),
+                    "{kind:?} r={r}"
+                );
                 let (w, dw) = k.w_dw(r);
                 assert_eq!((w, dw), (k.w(r), k.dw(r)));
             }

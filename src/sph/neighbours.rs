@@ -29,7 +29,12 @@ impl Grid {
         let cell = (ext.x / nx as Real).min(ext.y / ny as Real).max(cell);
         let nx = ((ext.x / cell).ceil() as usize).max(1);
         let ny = ((ext.y / cell).ceil() as usize).max(1);
-        Grid { origin: lo, cell, nx, ny }
+        Grid {
+            origin: lo,
+            cell,
+            nx,
+            ny,
+        }
     }
 
     /// Number of cells.
@@ -69,6 +74,9 @@ pub struct NeighbourList {
     particle_cell: Vec<u32>,
     chunk_lists: Vec<(Vec<u32>, Vec<u32>)>,
     radius: Real,
+    /// Per pair, `F_ij = W'(r)/r` so that `∇_i W_ij = F_ij r_ij` (0 beyond the support):
+    /// filled by the density pass, then read by every later pass of the stage.
+    factors: Vec<Real>,
 }
 
 impl NeighbourList {
@@ -83,28 +91,31 @@ impl NeighbourList {
         let n_chunks = n_query.div_ceil(CHUNK);
         self.chunk_lists.resize_with(n_chunks, Default::default);
         let (cell_start, cell_members) = (&self.cell_start, &self.cell_members);
-        self.chunk_lists.par_iter_mut().enumerate().for_each(|(c, (counts, list))| {
-            counts.clear();
-            list.clear();
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n_query) {
-                let before = list.len();
-                let p = pos[i];
-                let (cx, cy) = grid.coords(p);
-                for y in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
-                    for x in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
-                        let cell = y * grid.nx + x;
-                        let members = &cell_members
-                            [cell_start[cell] as usize..cell_start[cell + 1] as usize];
-                        for &j in members {
-                            if j as usize != i && (pos[j as usize] - p).length_squared() < r2 {
-                                list.push(j);
+        self.chunk_lists
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, (counts, list))| {
+                counts.clear();
+                list.clear();
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n_query) {
+                    let before = list.len();
+                    let p = pos[i];
+                    let (cx, cy) = grid.coords(p);
+                    for y in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
+                        for x in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
+                            let cell = y * grid.nx + x;
+                            let members = &cell_members
+                                [cell_start[cell] as usize..cell_start[cell + 1] as usize];
+                            for &j in members {
+                                if j as usize != i && (pos[j as usize] - p).length_squared() < r2 {
+                                    list.push(j);
+                                }
                             }
                         }
                     }
+                    counts.push((list.len() - before) as u32);
                 }
-                counts.push((list.len() - before) as u32);
-            }
-        });
+            });
 
         self.offsets.clear();
         self.offsets.push(0);
@@ -122,7 +133,8 @@ impl NeighbourList {
     /// Counting sort of all particles into cells (ascending index within each cell).
     fn bin(&mut self, pos: &[Vec2], grid: &Grid) {
         self.particle_cell.clear();
-        self.particle_cell.par_extend(pos.par_iter().map(|&p| grid.cell_of(p) as u32));
+        self.particle_cell
+            .par_extend(pos.par_iter().map(|&p| grid.cell_of(p) as u32));
         self.cell_start.clear();
         self.cell_start.resize(grid.len() + 1, 0);
         for &c in &self.particle_cell {
@@ -150,6 +162,26 @@ impl NeighbourList {
         &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
 
+    /// Kernel-gradient factors of query particle `i`'s pairs, aligned with [`Self::of`].
+    #[inline]
+    pub fn factors(&self, i: usize) -> &[Real] {
+        &self.factors[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Runs `f(i, neighbours of i, &mut out[i], &mut factors of i)` for every query particle,
+    /// in parallel; each call owns its particle's slot and pair factors, so no order matters.
+    pub fn for_each_filling_factors<A: Send>(
+        &mut self,
+        out: &mut [A],
+        f: impl Fn(usize, &[u32], &mut A, &mut [Real]) + Sync,
+    ) {
+        let n = self.n_query();
+        assert_eq!(out.len(), n);
+        self.factors.resize(self.indices.len(), 0.0);
+        let (offsets, indices) = (&self.offsets[..], &self.indices[..]);
+        split_recursively(offsets, indices, 0..n, out, &mut self.factors, &f);
+    }
+
     /// Number of query particles the lists were built for.
     pub fn n_query(&self) -> usize {
         self.offsets.len().saturating_sub(1)
@@ -172,8 +204,44 @@ impl NeighbourList {
             + self.cell_start.capacity()
             + self.cell_members.capacity()
             + self.particle_cell.capacity())
-            + self.chunk_lists.iter().map(|(a, b)| 4 * (a.capacity() + b.capacity())).sum::<usize>()
+            + self.factors.capacity() * size_of::<Real>()
+            + self
+                .chunk_lists
+                .iter()
+                .map(|(a, b)| 4 * (a.capacity() + b.capacity()))
+                .sum::<usize>()
     }
+}
+
+/// Splits particles (and their pair slices) in halves until a chunk is small, then runs `f`.
+fn split_recursively<A: Send>(
+    offsets: &[u32],
+    indices: &[u32],
+    range: std::ops::Range<usize>,
+    out: &mut [A],
+    factors: &mut [Real],
+    f: &(impl Fn(usize, &[u32], &mut A, &mut [Real]) + Sync),
+) {
+    if range.len() <= CHUNK {
+        let base = offsets[range.start] as usize;
+        for (k, i) in range.enumerate() {
+            let (a, b) = (offsets[i] as usize, offsets[i + 1] as usize);
+            f(
+                i,
+                &indices[a..b],
+                &mut out[k],
+                &mut factors[a - base..b - base],
+            );
+        }
+        return;
+    }
+    let mid = range.start + range.len() / 2;
+    let (out_lo, out_hi) = out.split_at_mut(mid - range.start);
+    let (f_lo, f_hi) = factors.split_at_mut((offsets[mid] - offsets[range.start]) as usize);
+    rayon::join(
+        || split_recursively(offsets, indices, range.start..mid, out_lo, f_lo, f),
+        || split_recursively(offsets, indices, mid..range.end, out_hi, f_hi, f),
+    );
 }
 
 /// The order that sorts `pos` by cell (row-major), stable within a cell: applying it keeps
@@ -224,14 +292,19 @@ mod tests {
 
     #[test]
     fn cell_order_is_a_permutation_grouped_by_cell() {
-        let pos: Vec<Vec2> = (0..100).map(|k| Vec2::new((k * 37 % 100) as Real / 100.0, 0.5)).collect();
+        let pos: Vec<Vec2> = (0..100)
+            .map(|k| Vec2::new((k * 37 % 100) as Real / 100.0, 0.5))
+            .collect();
         let grid = Grid::new(Vec2::ZERO, Vec2::ONE, 0.1);
         let (mut order, mut counts) = (Vec::new(), Vec::new());
         cell_order(&pos, &grid, &mut order, &mut counts);
         let mut seen = order.clone();
         seen.sort();
         assert_eq!(seen, (0..100).collect::<Vec<u32>>());
-        let cells: Vec<usize> = order.iter().map(|&k| grid.cell_of(pos[k as usize])).collect();
+        let cells: Vec<usize> = order
+            .iter()
+            .map(|&k| grid.cell_of(pos[k as usize]))
+            .collect();
         assert!(cells.windows(2).all(|w| w[0] <= w[1]));
     }
 }

@@ -11,10 +11,10 @@ use crate::sph::health::SimError;
 use crate::sph::kernel::Kernel;
 use crate::sph::neighbours::{Grid, NeighbourList, cell_order};
 use crate::sph::particles::{Particles, PermuteScratch, PhaseProps};
+use crate::sph::physics::density;
 use crate::sph::physics::momentum::{self, MomentumTerms};
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
-use crate::sph::physics::density;
 use rayon::prelude::*;
 
 /// Neighbour lists reach this fraction of the support beyond it, so that lists built at the
@@ -105,8 +105,14 @@ impl Solver {
     /// A solver over the given initial particles.
     pub fn new(cfg: SolverConfig, particles: Particles) -> Self {
         let phase_mass = cfg.phases.iter().map(|p| p.mass).collect();
-        let surface_tension = cfg.surface_tension.map(|s| SurfaceTension::new(s.sigma, cfg.kernel.h(), s.curvature));
-        let max_sound_speed = cfg.phases.iter().map(|p| p.sound_speed).fold(0.0, Real::max);
+        let surface_tension = cfg
+            .surface_tension
+            .map(|s| SurfaceTension::new(s.sigma, cfg.kernel.h(), s.curvature));
+        let max_sound_speed = cfg
+            .phases
+            .iter()
+            .map(|p| p.sound_speed)
+            .fold(0.0, Real::max);
         let fixed_dt_limit = fixed_time_step_limit(&cfg);
         let mut solver = Solver {
             cfg,
@@ -201,13 +207,15 @@ impl Solver {
         self.vel0.extend_from_slice(&self.particles.vel[..n]);
         let half = 0.5 * dt_r;
         let (pos, vel) = (&mut self.particles.pos[..n], &mut self.particles.vel[..n]);
-        (pos, vel, &self.pos0[..], &self.vel0[..], &self.acc[..]).into_par_iter().for_each(
-            |(x, v, x0, v0, a)| {
+        (pos, vel, &self.pos0[..], &self.vel0[..], &self.acc[..])
+            .into_par_iter()
+            .for_each(|(x, v, x0, v0, a)| {
                 *v = *v0 + *a * half;
                 *x = *x0 + *v * half;
-            },
-        );
-        self.cfg.boundaries.update_ghost_kinematics(&mut self.particles, &self.ghost_maps);
+            });
+        self.cfg
+            .boundaries
+            .update_ghost_kinematics(&mut self.particles, &self.ghost_maps);
 
         // Corrector: a^{n+1/2} at the half step.
         self.evaluate();
@@ -216,19 +224,26 @@ impl Solver {
         }
         let shift = self.cfg.shifting.as_ref().map(|s| &s.displacement[..]);
         let (pos, vel) = (&mut self.particles.pos[..n], &mut self.particles.vel[..n]);
-        (pos, vel, &self.pos0[..], &self.vel0[..], &self.acc[..]).into_par_iter().enumerate().for_each(
-            |(i, (x, v, x0, v0, a))| {
+        (pos, vel, &self.pos0[..], &self.vel0[..], &self.acc[..])
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (x, v, x0, v0, a))| {
                 *v = *v0 + *a * dt_r;
                 *x = *x0 + (*v0 + *v) * half + shift.map_or(Vec2::ZERO, |s| s[i]);
-            },
-        );
-        self.cfg.boundaries.wrap_periodic(&mut self.particles.pos[..n]);
+            });
+        self.cfg
+            .boundaries
+            .wrap_periodic(&mut self.particles.pos[..n]);
 
         self.time += dt;
         self.step += 1;
         self.last_dt = dt;
         self.check_health()?;
-        Ok(StepReport { dt, time: self.time, step: self.step })
+        Ok(StepReport {
+            dt,
+            time: self.time,
+            step: self.step,
+        })
     }
 
     /// Sets the clock to `time` after a step that was shortened to end there, removing the
@@ -247,12 +262,19 @@ impl Solver {
         if self.cfg.reorder_interval > 0 && self.step % self.cfg.reorder_interval == 0 {
             self.particles.clear_ghosts();
             let grid = Grid::new(b.lo - margin, b.hi + margin, reach);
-            cell_order(&self.particles.pos, &grid, &mut self.order, &mut self.order_counts);
-            self.particles.permute(&self.order, &mut self.permute_scratch);
+            cell_order(
+                &self.particles.pos,
+                &grid,
+                &mut self.order,
+                &mut self.order_counts,
+            );
+            self.particles
+                .permute(&self.order, &mut self.permute_scratch);
         }
         b.make_ghosts(&mut self.particles, reach, &mut self.ghost_maps);
         let n = self.particles.n_fluid;
-        self.neighbours.build(&self.particles.pos, n, reach, b.lo - margin, b.hi + margin);
+        self.neighbours
+            .build(&self.particles.pos, n, reach, b.lo - margin, b.hi + margin);
         self.acc.resize(n, Vec2::ZERO);
     }
 
@@ -260,18 +282,23 @@ impl Solver {
     fn evaluate(&mut self) {
         let n = self.particles.n_fluid;
         let p = &mut self.particles;
-        density::number_density(&p.pos, &self.neighbours, &self.cfg.kernel, &mut p.number_density[..n]);
+        density::number_density(
+            &p.pos,
+            &mut self.neighbours,
+            &self.cfg.kernel,
+            &mut p.number_density[..n],
+        );
         let (eos, mass) = (&self.cfg.eos, &self.phase_mass);
-        (&mut p.pressure[..n], &p.number_density[..n], &p.phase[..n]).into_par_iter().for_each(
-            |(pressure, sigma, phase)| {
+        (&mut p.pressure[..n], &p.number_density[..n], &p.phase[..n])
+            .into_par_iter()
+            .for_each(|(pressure, sigma, phase)| {
                 let ph = *phase as usize;
                 *pressure = eos[ph].pressure(mass[ph] * sigma);
-            },
-        );
+            });
         self.cfg.boundaries.update_ghost_state(p, &self.ghost_maps);
         if let Some(st) = &mut self.surface_tension {
-            st.compute_normals(p, &self.neighbours, &self.cfg.kernel, mass, &self.ghost_maps);
-            st.compute_curvature(p, &self.neighbours, &self.cfg.kernel);
+            st.compute_normals(p, &self.neighbours, mass, &self.ghost_maps);
+            st.compute_curvature(p, &self.neighbours);
         }
         momentum::accelerations(
             p,
@@ -296,7 +323,13 @@ impl Solver {
         });
         let Some(i) = bad else { return Ok(()) };
         let id = p.id[i];
-        let non_finite = |quantity, value: String| SimError::NonFinite { step, time, id, quantity, value };
+        let non_finite = |quantity, value: String| SimError::NonFinite {
+            step,
+            time,
+            id,
+            quantity,
+            value,
+        };
         let (x, v) = (p.pos[i], p.vel[i]);
         Err(if !x.is_finite() {
             non_finite("position", format!("{x}"))
@@ -307,10 +340,23 @@ impl Solver {
         } else if !p.pressure[i].is_finite() {
             non_finite("pressure", format!("{}", p.pressure[i]))
         } else if !self.cfg.boundaries.contains(x) {
-            SimError::LeftDomain { step, time, id, x: x.x as f64, y: x.y as f64 }
+            SimError::LeftDomain {
+                step,
+                time,
+                id,
+                x: x.x as f64,
+                y: x.y as f64,
+            }
         } else {
             let phase = self.cfg.phases[p.phase[i] as usize].name.clone();
-            SimError::DensityError { step, time, id, phase, error: self.density_error(i), bound }
+            SimError::DensityError {
+                step,
+                time,
+                id,
+                phase,
+                error: self.density_error(i),
+                bound,
+            }
         })
     }
 
@@ -361,10 +407,15 @@ impl Solver {
     pub fn heap_bytes(&self) -> usize {
         self.particles.heap_bytes()
             + self.neighbours.heap_bytes()
-            + (self.acc.capacity() + self.pos0.capacity() + self.vel0.capacity()) * size_of::<Vec2>()
+            + (self.acc.capacity() + self.pos0.capacity() + self.vel0.capacity())
+                * size_of::<Vec2>()
             + self.ghost_maps.capacity() * size_of::<GhostMap>()
             + self.surface_tension.as_ref().map_or(0, |s| s.heap_bytes())
-            + self.cfg.shifting.as_ref().map_or(0, |s| s.displacement.capacity() * size_of::<Vec2>())
+            + self
+                .cfg
+                .shifting
+                .as_ref()
+                .map_or(0, |s| s.displacement.capacity() * size_of::<Vec2>())
             + (self.order.capacity() + self.order_counts.capacity()) * 4
     }
 }
@@ -378,7 +429,11 @@ fn fixed_time_step_limit(cfg: &SolverConfig) -> Real {
         dt = dt.min(0.25 * (h / g).sqrt());
     }
     if let Some(SurfaceTensionParams { sigma, .. }) = cfg.surface_tension {
-        let rho_min = cfg.phases.iter().map(|p| p.rest_density).fold(Real::INFINITY, Real::min);
+        let rho_min = cfg
+            .phases
+            .iter()
+            .map(|p| p.rest_density)
+            .fold(Real::INFINITY, Real::min);
         dt = dt.min(0.5 * (rho_min * h * h * h / (2.0 * PI * sigma)).sqrt());
     }
     if cfg.momentum.viscosity.is_some() {

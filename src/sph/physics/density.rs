@@ -2,16 +2,19 @@
 
 use crate::real::{Real, Vec2};
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList};
-use rayon::prelude::*;
 
-/// Fills `out[i] = σ_i` for the fluid particles (ghosts are copied from their sources later).
-pub fn number_density(pos: &[Vec2], nl: &NeighbourList, kernel: &Kernel, out: &mut [Real]) {
+/// Fills `out[i] = σ_i` for the fluid particles (ghosts are copied from their sources later)
+/// and, on the way, each pair's kernel-gradient factor for the later passes of the stage.
+pub fn number_density(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out: &mut [Real]) {
     let w0 = kernel.w(0.0);
-    out.par_iter_mut().enumerate().for_each(|(i, sigma)| {
+    nl.for_each_filling_factors(out, |i, neighbours, sigma, factors| {
         let pi = pos[i];
         let mut sum = w0;
-        for &j in nl.of(i) {
-            sum += kernel.w((pi - pos[j as usize]).length());
+        for (&j, factor) in neighbours.iter().zip(factors.iter_mut()) {
+            let r = (pi - pos[j as usize]).length();
+            let (w, dw) = kernel.w_dw(r);
+            sum += w;
+            *factor = if r > 0.0 { dw / r } else { 0.0 };
         }
         *sigma = sum;
     });

@@ -39,29 +39,32 @@ impl Shifting {
         let scale = self.coefficient * self.velocity * dt;
         let support = kernel.support();
         let same_phase = self.neighbours == ShiftNeighbours::SamePhase;
-        self.displacement.par_iter_mut().enumerate().for_each(|(i, dr)| {
-            let pi = p.pos[i];
-            let (mut sum_e, mut sum_r, mut count) = (Vec2::ZERO, 0.0, 0u32);
-            for &j in nl.of(i) {
-                let j = j as usize;
-                if same_phase && p.phase[j] != p.phase[i] {
-                    continue;
+        self.displacement
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, dr)| {
+                let pi = p.pos[i];
+                let (mut sum_e, mut sum_r, mut count) = (Vec2::ZERO, 0.0, 0u32);
+                for &j in nl.of(i) {
+                    let j = j as usize;
+                    if same_phase && p.phase[j] != p.phase[i] {
+                        continue;
+                    }
+                    let rij = pi - p.pos[j];
+                    let r = rij.length();
+                    if r >= support || r == 0.0 {
+                        continue;
+                    }
+                    sum_e += rij / (r * r * r);
+                    sum_r += r;
+                    count += 1;
                 }
-                let rij = pi - p.pos[j];
-                let r = rij.length();
-                if r >= support || r == 0.0 {
-                    continue;
-                }
-                sum_e += rij / (r * r * r);
-                sum_r += r;
-                count += 1;
-            }
-            *dr = if count > 0 {
-                let mean_r = sum_r / count as Real;
-                scale * mean_r * mean_r * sum_e
-            } else {
-                Vec2::ZERO
-            };
-        });
+                *dr = if count > 0 {
+                    let mean_r = sum_r / count as Real;
+                    scale * mean_r * mean_r * sum_e
+                } else {
+                    Vec2::ZERO
+                };
+            });
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::real::{Mat2, Real, Vec2};
 use crate::sph::boundary::GhostMap;
-use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
+use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -69,15 +69,24 @@ impl SurfaceTension {
 
     /// Colour gradient, normals and correction matrices of the fluid particles, then ghost
     /// normals by their mirror maps.
-    pub fn compute_normals(&mut self, p: &Particles, nl: &NeighbourList, kernel: &Kernel, phase_mass: &[Real], maps: &[GhostMap]) {
+    pub fn compute_normals(
+        &mut self,
+        p: &Particles,
+        nl: &NeighbourList,
+        phase_mass: &[Real],
+        maps: &[GhostMap],
+    ) {
         let n = p.n_fluid;
         self.grad_c.resize(n, 0.0);
         self.correction.resize(n, Mat2::IDENTITY);
         self.curvature.resize(n, 0.0);
         self.normal.resize(n, Vec2::ZERO);
         let threshold = self.threshold;
-        let support2 = kernel.support() * kernel.support();
-        (&mut self.grad_c[..], &mut self.correction[..], &mut self.normal[..n])
+        (
+            &mut self.grad_c[..],
+            &mut self.correction[..],
+            &mut self.normal[..n],
+        )
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (grad_c, corr, normal))| {
@@ -93,15 +102,13 @@ impl SurfaceTension {
                 let rho_i = phase_mass[p.phase[i] as usize] * p.number_density[i];
                 let mut m = Mat2::ZERO;
                 let mut g = Vec2::ZERO;
-                for &j in nbrs {
-                    let j = j as usize;
-                    let rij = pi - p.pos[j];
-                    let r2 = rij.length_squared();
-                    if r2 >= support2 {
+                for (&j, &factor) in nbrs.iter().zip(nl.factors(i)) {
+                    if factor == 0.0 {
                         continue;
                     }
-                    let r = r2.sqrt();
-                    let grad = rij * (kernel.dw(r) / r);
+                    let j = j as usize;
+                    let rij = pi - p.pos[j];
+                    let grad = rij * factor;
                     let vol_j = 1.0 / p.number_density[j];
                     // M = Σ V_j ∇W ⊗ (r_j - r_i): the corrected gradient L ∇W with L = M⁻¹
                     // makes Σ V_j (f_j - f_i) L ∇W exact for linear f.
@@ -117,7 +124,11 @@ impl SurfaceTension {
                 let gc = *corr * g / vol_i;
                 let len = gc.length();
                 *grad_c = len;
-                *normal = if len > threshold { gc / len } else { Vec2::ZERO };
+                *normal = if len > threshold {
+                    gc / len
+                } else {
+                    Vec2::ZERO
+                };
             });
         self.normal.truncate(n);
         for m in maps {
@@ -128,63 +139,67 @@ impl SurfaceTension {
 
     /// Curvature of every fluid particle that has a normal, over the neighbours that have one
     /// (sign as in PHYSICS.md: `+1/R` inside a circle, `-1/R` outside).
-    pub fn compute_curvature(&mut self, p: &Particles, nl: &NeighbourList, kernel: &Kernel) {
-        let support2 = kernel.support() * kernel.support();
+    pub fn compute_curvature(&mut self, p: &Particles, nl: &NeighbourList) {
         let (normal, correction, scheme) = (&self.normal, &self.correction, self.scheme);
-        self.curvature.par_iter_mut().enumerate().for_each(|(i, kappa)| {
-            let ni = normal[i];
-            if ni == Vec2::ZERO {
-                *kappa = 0.0;
-                return;
-            }
-            let pi = p.pos[i];
-            let ph = p.phase[i];
-            let l = correction[i];
-            // Renormalised (Eq 26): d Σ (φ n_j - n_i)·∇ᶜW V_j / Σ |r| |∇ᶜW| V_j.
-            let (mut num, mut den) = (0.0, 0.0);
-            // Corrected divergence: tr(D M⁻¹), D = Σ V_j (φ n_j - n_i) ⊗ ∇W, M = Σ V_j (r_j - r_i) ⊗ ∇W.
-            let (mut d, mut m) = (Mat2::ZERO, Mat2::ZERO);
-            for &j in nl.of(i) {
-                let j = j as usize;
-                let nj = normal[j];
-                if nj == Vec2::ZERO {
-                    continue;
+        self.curvature
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, kappa)| {
+                let ni = normal[i];
+                if ni == Vec2::ZERO {
+                    *kappa = 0.0;
+                    return;
                 }
-                let rij = pi - p.pos[j];
-                let r2 = rij.length_squared();
-                if r2 >= support2 {
-                    continue;
+                let pi = p.pos[i];
+                let ph = p.phase[i];
+                let l = correction[i];
+                // Renormalised (Eq 26): d Σ (φ n_j - n_i)·∇ᶜW V_j / Σ |r| |∇ᶜW| V_j.
+                let (mut num, mut den) = (0.0, 0.0);
+                // Corrected divergence: tr(D M⁻¹), D = Σ V_j (φ n_j - n_i) ⊗ ∇W, M = Σ V_j (r_j - r_i) ⊗ ∇W.
+                let (mut d, mut m) = (Mat2::ZERO, Mat2::ZERO);
+                for (&j, &factor) in nl.of(i).iter().zip(nl.factors(i)) {
+                    let j = j as usize;
+                    let nj = normal[j];
+                    if nj == Vec2::ZERO || factor == 0.0 {
+                        continue;
+                    }
+                    let rij = pi - p.pos[j];
+                    let r = rij.length();
+                    let grad = rij * factor;
+                    let vol_j = 1.0 / p.number_density[j];
+                    let phi = if p.phase[j] == ph { 1.0 } else { -1.0 };
+                    let dn = phi * nj - ni;
+                    match scheme {
+                        CurvatureScheme::Renormalised => {
+                            let g = l * grad;
+                            num += dn.dot(g) * vol_j;
+                            den += r * g.length() * vol_j;
+                        }
+                        CurvatureScheme::CorrectedDivergence => {
+                            d += outer(dn * vol_j, grad);
+                            m += outer(-rij * vol_j, grad);
+                        }
+                    }
                 }
-                let r = r2.sqrt();
-                let grad = rij * (kernel.dw(r) / r);
-                let vol_j = 1.0 / p.number_density[j];
-                let phi = if p.phase[j] == ph { 1.0 } else { -1.0 };
-                let dn = phi * nj - ni;
-                match scheme {
+                *kappa = match scheme {
                     CurvatureScheme::Renormalised => {
-                        let g = l * grad;
-                        num += dn.dot(g) * vol_j;
-                        den += r * g.length() * vol_j;
+                        if den > 0.0 {
+                            DIM * num / den
+                        } else {
+                            0.0
+                        }
                     }
                     CurvatureScheme::CorrectedDivergence => {
-                        d += outer(dn * vol_j, grad);
-                        m += outer(-rij * vol_j, grad);
+                        let det = m.determinant();
+                        if det.is_finite() && det.abs() > SINGULAR_DET {
+                            let g = d * m.inverse();
+                            g.x_axis.x + g.y_axis.y
+                        } else {
+                            0.0
+                        }
                     }
-                }
-            }
-            *kappa = match scheme {
-                CurvatureScheme::Renormalised => if den > 0.0 { DIM * num / den } else { 0.0 },
-                CurvatureScheme::CorrectedDivergence => {
-                    let det = m.determinant();
-                    if det.is_finite() && det.abs() > SINGULAR_DET {
-                        let g = d * m.inverse();
-                        g.x_axis.x + g.y_axis.y
-                    } else {
-                        0.0
-                    }
-                }
-            };
-        });
+                };
+            });
     }
 
     /// Acceleration of fluid particle `i` of density `rho`: `-σ κ n |∇c| / ρ`.
@@ -210,14 +225,18 @@ fn outer(a: Vec2, b: Vec2) -> Mat2 {
 #[inline]
 fn invert_or_identity(m: Mat2) -> Mat2 {
     let det = m.determinant();
-    if det.is_finite() && det.abs() > SINGULAR_DET { m.inverse() } else { Mat2::IDENTITY }
+    if det.is_finite() && det.abs() > SINGULAR_DET {
+        m.inverse()
+    } else {
+        Mat2::IDENTITY
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::real::PI;
-    use crate::sph::kernel::KernelKind;
+    use crate::sph::kernel::{Kernel, KernelKind};
 
     /// Square lattice of spacing `dx` over `[-half, half]²`, jittered deterministically.
     fn lattice(dx: Real, half: Real, jitter: Real) -> Vec<Vec2> {
@@ -225,8 +244,16 @@ mod tests {
         let mut out = Vec::new();
         for a in 0..n {
             for b in 0..n {
-                let wobble = Vec2::new(((a * 7 + b * 13) % 11) as Real / 11.0 - 0.5, ((a * 5 + b * 3) % 7) as Real / 7.0 - 0.5);
-                out.push(Vec2::new(-half + (a as Real + 0.5) * dx, -half + (b as Real + 0.5) * dx) + jitter * dx * wobble);
+                let wobble = Vec2::new(
+                    ((a * 7 + b * 13) % 11) as Real / 11.0 - 0.5,
+                    ((a * 5 + b * 3) % 7) as Real / 7.0 - 0.5,
+                );
+                out.push(
+                    Vec2::new(
+                        -half + (a as Real + 0.5) * dx,
+                        -half + (b as Real + 0.5) * dx,
+                    ) + jitter * dx * wobble,
+                );
             }
         }
         out
@@ -256,7 +283,7 @@ mod tests {
         let lo = Vec2::splat(-10.0);
         nl.build(&p.pos, p.n_fluid, kernel.support(), lo, -lo);
         let mut sigma = vec![0.0; p.n_fluid];
-        crate::sph::physics::density::number_density(&p.pos, &nl, kernel, &mut sigma);
+        crate::sph::physics::density::number_density(&p.pos, &mut nl, kernel, &mut sigma);
         p.number_density = sigma;
         (p, nl)
     }
@@ -284,7 +311,10 @@ mod tests {
             let l = invert_or_identity(m);
             let g = l * g_plain;
             // Exact everywhere, even at the edge of the cloud where the plain sum is not.
-            assert!((g - Vec2::new(3.0, -2.0)).length() < 1e-9, "particle {i}: {g}");
+            assert!(
+                (g - Vec2::new(3.0, -2.0)).length() < 1e-9,
+                "particle {i}: {g}"
+            );
         }
     }
 
@@ -296,13 +326,17 @@ mod tests {
         let (p, nl) = setup(pos, phase, &kernel);
         let mass = [dx * dx; 2];
         let mut st = SurfaceTension::new(1.0, kernel.h(), scheme);
-        st.compute_normals(&p, &nl, &kernel, &mass, &[]);
-        st.compute_curvature(&p, &nl, &kernel);
+        st.compute_normals(&p, &nl, &mass, &[]);
+        st.compute_curvature(&p, &nl);
         let (mut inside, mut outside) = (Vec::new(), Vec::new());
         for i in 0..p.n_fluid {
             let d = p.pos[i].length();
             if (d - radius).abs() < 1.5 * dx && st.normal[i] != Vec2::ZERO {
-                if p.phase[i] == 1 { inside.push(st.curvature[i]) } else { outside.push(st.curvature[i]) }
+                if p.phase[i] == 1 {
+                    inside.push(st.curvature[i])
+                } else {
+                    outside.push(st.curvature[i])
+                }
                 // Normals point out of the particle's phase.
                 let radial = p.pos[i] / d;
                 let expect = if p.phase[i] == 1 { radial } else { -radial };
@@ -320,10 +354,20 @@ mod tests {
         let (inside, outside) = circle_curvature(CurvatureScheme::CorrectedDivergence, 0.02, 0.3);
         assert!((inside - 1.0).abs() < 0.08, "inside κR = {inside}");
         assert!((outside + 1.0).abs() < 0.08, "outside κR = {outside}");
-        assert!((0.5 * (inside - outside) - 1.0).abs() < 0.02, "mean κR = {}", 0.5 * (inside - outside));
+        assert!(
+            (0.5 * (inside - outside) - 1.0).abs() < 0.02,
+            "mean κR = {}",
+            0.5 * (inside - outside)
+        );
         // The paper's renormalised form: right sign, biased high inside (measured +13 %).
         let (inside, outside) = circle_curvature(CurvatureScheme::Renormalised, 0.02, 0.3);
-        assert!((inside - 1.0).abs() < 0.2, "renormalised inside κR = {inside}");
-        assert!((outside + 1.0).abs() < 0.08, "renormalised outside κR = {outside}");
+        assert!(
+            (inside - 1.0).abs() < 0.2,
+            "renormalised inside κR = {inside}"
+        );
+        assert!(
+            (outside + 1.0).abs() < 0.08,
+            "renormalised outside κR = {outside}"
+        );
     }
 }

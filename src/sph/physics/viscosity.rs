@@ -20,7 +20,11 @@ impl PairViscosity {
         for a in 0..n {
             for b in 0..n {
                 let s = mu[a] + mu[b];
-                table[a * n + b] = if s > 0.0 { 2.0 * mu[a] * mu[b] / s } else { 0.0 };
+                table[a * n + b] = if s > 0.0 {
+                    2.0 * mu[a] * mu[b] / s
+                } else {
+                    0.0
+                };
             }
         }
         PairViscosity { n, table }
@@ -36,6 +40,13 @@ impl PairViscosity {
 /// Viscous force on `i` from `j`: `μ_ij (V_i² + V_j²) (r_ij·∇_i W_ij)/(r² + (εh)²) v_ij`.
 /// Since `r_ij·∇_i W_ij < 0` it damps relative motion; antisymmetric in `i, j`.
 #[inline]
-pub fn pair_force(mu_ij: Real, vol2_sum: Real, rij: Vec2, grad: Vec2, r2_reg: Real, vij: Vec2) -> Vec2 {
+pub fn pair_force(
+    mu_ij: Real,
+    vol2_sum: Real,
+    rij: Vec2,
+    grad: Vec2,
+    r2_reg: Real,
+    vij: Vec2,
+) -> Vec2 {
     (mu_ij * vol2_sum * rij.dot(grad) / r2_reg) * vij
 }

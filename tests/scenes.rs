@@ -1,0 +1,113 @@
+//! Scene files: shipped scenes build; errors name the key, the value and what is allowed.
+
+use bubbly::{Scene, Simulation};
+
+const SHIPPED: [&str; 6] = [
+    "square_droplet",
+    "hysing1",
+    "rising_bubble",
+    "two_bubbles_coaxial",
+    "two_bubbles_eccentric",
+    "pysph_square",
+];
+
+fn load(name: &str, overrides: &[&str]) -> Result<Scene, bubbly::SceneError> {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scene::load(format!("config/scenes/{name}.toml").as_ref(), &overrides)
+}
+
+fn error(name: &str, overrides: &[&str]) -> String {
+    load(name, overrides)
+        .and_then(|s| s.build().map(|_| s))
+        .err()
+        .expect("should fail")
+        .to_string()
+}
+
+#[test]
+fn shipped_scenes_parse_and_build() {
+    for name in SHIPPED {
+        // Coarsened so the test builds quickly; the real resolution is in the file.
+        let scene = load(name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let coarse = scene.numerics.dx * 4.0;
+        let scene = load(name, &[&format!("numerics.dx={coarse}")]).unwrap();
+        let sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(sim.particle_count() > 100, "{name}");
+    }
+}
+
+#[test]
+fn unknown_key_is_named() {
+    let e = error("square_droplet", &["numerics.kernal=gaussian"]);
+    assert!(e.contains("kernal"), "{e}");
+}
+
+#[test]
+fn unknown_tag_is_named_with_the_allowed_ones() {
+    let e = error("square_droplet", &["numerics.kernel=quintic"]);
+    assert!(e.contains("quintic") && e.contains("wendland_c2"), "{e}");
+    let e = error("square_droplet", &["boundary.left=sticky"]);
+    assert!(e.contains("sticky") && e.contains("free_slip"), "{e}");
+    let e = error("square_droplet", &["surface_tension.curvature=magic"]);
+    assert!(
+        e.contains("magic") && e.contains("corrected_divergence"),
+        "{e}"
+    );
+}
+
+#[test]
+fn invalid_values_name_key_value_and_range() {
+    let e = error("square_droplet", &["numerics.dx=-0.1"]);
+    assert!(
+        e.contains("numerics.dx") && e.contains("-0.1") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = error("square_droplet", &["numerics.cfl=5"]);
+    assert!(e.contains("numerics.cfl") && e.contains("(0, 2]"), "{e}");
+    let e = error("square_droplet", &["body.1.phase=\"oil\""]);
+    assert!(
+        e.contains("body.1.phase") && e.contains("oil") && e.contains("liquid"),
+        "{e}"
+    );
+    let e = error("square_droplet", &["boundary.left=periodic"]);
+    assert!(e.contains("boundary.left/right"), "{e}");
+    let e = error("hysing1", &["phase.gas.viscosity=-1"]);
+    assert!(e.contains("phase.gas.viscosity"), "{e}");
+}
+
+#[test]
+fn set_overrides_any_value() {
+    let s = load(
+        "hysing1",
+        &[
+            "numerics.dx=0.02",
+            "surface_tension.coefficient=10",
+            "gravity.enabled=false",
+        ],
+    )
+    .unwrap();
+    assert_eq!(s.numerics.dx, 0.02);
+    assert_eq!(s.surface_tension_coefficient(), Some(10.0));
+    assert_eq!(s.gravity_vector(), None);
+}
+
+#[test]
+fn exploding_state_stops_with_step_particle_and_quantity() {
+    // A sound speed far too low for this surface tension: density errors grow until the
+    // bound stops the run.
+    let scene = load(
+        "square_droplet",
+        &[
+            "numerics.dx=0.05",
+            "eos.sound_speed=0.3",
+            "numerics.max_density_error=0.05",
+        ],
+    )
+    .unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    let err = sim.advance_to(2.0).expect_err("should blow up").to_string();
+    assert!(
+        err.contains("step") && err.contains("particle") && err.contains("density error"),
+        "{err}"
+    );
+}
