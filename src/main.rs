@@ -49,6 +49,9 @@ enum Command {
         /// Override a scene value of the case (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Write the sampled time series to this CSV file (hysing1).
+        #[arg(long)]
+        series: Option<PathBuf>,
     },
     /// Measure throughput and memory per particle.
     Bench {
@@ -74,7 +77,8 @@ fn main() -> Result<()> {
             resolution,
             json,
             overrides,
-        } => validate(&case, resolution, json, overrides),
+            series,
+        } => validate(&case, resolution, json, overrides, series),
         Command::Bench { json, quick } => run_bench(json, quick),
     }
 }
@@ -124,22 +128,16 @@ fn run(
     }
     let bar = progress_bar(end);
     let started = Instant::now();
-    let mut k = 1;
-    loop {
-        let t = (k as f64 * interval).min(end);
+    for (k, t) in Simulation::output_times(end, interval).enumerate() {
         if let Err(e) = sim.advance_to(t) {
             bar.abandon();
             bail!("{name}: run stopped: {e}");
         }
         diagnostics.write(&sim.diagnostics())?;
         if let Some(f) = &frames {
-            f.write(k, &sim)?;
+            f.write(k + 1, &sim)?;
         }
         update_bar(&bar, t, end, started);
-        if t >= end {
-            break;
-        }
-        k += 1;
     }
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
@@ -161,10 +159,17 @@ fn run(
     Ok(())
 }
 
-fn validate(case: &str, resolution: Option<f64>, json: bool, overrides: Vec<String>) -> Result<()> {
+fn validate(
+    case: &str,
+    resolution: Option<f64>,
+    json: bool,
+    overrides: Vec<String>,
+    series: Option<PathBuf>,
+) -> Result<()> {
     let opts = CaseOptions {
         resolution,
         overrides,
+        series,
         ..Default::default()
     };
     let started = Instant::now();

@@ -85,8 +85,29 @@ impl Simulation {
         Ok(())
     }
 
+    /// The output times of a run: every `interval` up to `end`, the last one exactly `end`.
+    pub fn output_times(end: f64, interval: f64) -> impl Iterator<Item = f64> {
+        let count = (end / interval - 1e-9).ceil().max(1.0) as usize;
+        (1..=count).map(move |k| (k as f64 * interval).min(end))
+    }
+
     /// Global diagnostics of the current state.
     pub fn diagnostics(&self) -> Diagnostics {
         self.solver.diagnostics()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn output_times_end_exactly_at_the_end() {
+        let t: Vec<f64> = Simulation::output_times(1.0, 0.3).collect();
+        assert_eq!(t.len(), 4);
+        assert_eq!(*t.last().unwrap(), 1.0);
+        let t: Vec<f64> = Simulation::output_times(3.0, 0.01).collect();
+        assert_eq!(t.len(), 300);
+        assert_eq!(*t.last().unwrap(), 3.0);
     }
 }

@@ -3,6 +3,7 @@
 use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, RunStats, result};
 use crate::Simulation;
 use crate::analysis::phase_body;
+use std::io::Write;
 use std::time::Instant;
 
 const SCENE: EmbeddedScene = EmbeddedScene {
@@ -30,10 +31,16 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
     let start = Instant::now();
     let (mut vmax, mut t_vmax) = (f64::NEG_INFINITY, 0.0);
     let (mut cmin, mut t_cmin) = (f64::INFINITY, 0.0);
-    let mut centroid;
-    let mut k = 1;
-    loop {
-        let t = (k as f64 * interval).min(end);
+    let mut centroid = f64::NAN;
+    let mut series = match &opts.series {
+        Some(path) => {
+            let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+            writeln!(f, "time,rise_velocity,circularity,centroid_y,area")?;
+            Some(f)
+        }
+        None => None,
+    };
+    for t in Simulation::output_times(end, interval) {
         sim.advance_to(t).map_err(crate::SimulationError::from)?;
         progress(t, end);
         let body = phase_body::measure(sim.solver(), gas)
@@ -46,16 +53,11 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
             (cmin, t_cmin) = (c, t);
         }
         centroid = body.centroid.y as f64;
-        if t >= end {
-            break;
+        if let Some(f) = &mut series {
+            writeln!(f, "{t},{v},{c},{centroid},{}", body.area)?;
         }
-        k += 1;
     }
-    let stats = RunStats {
-        particles: sim.particle_count(),
-        steps: sim.solver().step_count(),
-        wall_s: start.elapsed().as_secs_f64(),
-    };
+    let stats = RunStats::of(&sim, start);
     let s = opts.tolerance_scale;
     let mut out = vec![
         result(

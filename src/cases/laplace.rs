@@ -46,9 +46,7 @@ pub(crate) fn run(
     let inner = sim.phase_index(&inner_name).expect("body phase exists");
     let start = Instant::now();
     let (mut sum, mut samples) = (0.0, 0usize);
-    let mut k = 1;
-    loop {
-        let t = (k as f64 * interval).min(end);
+    for t in Simulation::output_times(end, interval) {
         sim.advance_to(t).map_err(crate::SimulationError::from)?;
         progress(t, end);
         if t >= (1.0 - AVERAGE_FRACTION) * end - 1e-12 {
@@ -58,16 +56,8 @@ pub(crate) fn run(
             sum += jump as f64;
             samples += 1;
         }
-        if t >= end {
-            break;
-        }
-        k += 1;
     }
-    let stats = RunStats {
-        particles: sim.particle_count(),
-        steps: sim.solver().step_count(),
-        wall_s: start.elapsed().as_secs_f64(),
-    };
+    let stats = RunStats::of(&sim, start);
     let jump = sum / samples as f64;
     Ok(vec![result(
         case,

@@ -43,6 +43,8 @@ pub struct CaseOptions {
     pub tolerance_scale: f64,
     /// Extra `KEY=VALUE` scene overrides.
     pub overrides: Vec<String>,
+    /// Write the sampled time series of the case's measures to this CSV file.
+    pub series: Option<std::path::PathBuf>,
 }
 
 impl Default for CaseOptions {
@@ -52,6 +54,7 @@ impl Default for CaseOptions {
             end_time: None,
             tolerance_scale: 1.0,
             overrides: Vec::new(),
+            series: None,
         }
     }
 }
@@ -85,6 +88,9 @@ pub enum CaseError {
     /// The scene failed to build or the run stopped.
     #[error(transparent)]
     Simulation(#[from] SimulationError),
+    /// The time series could not be written.
+    #[error("cannot write the time series: {0}")]
+    Io(#[from] std::io::Error),
     /// The measurement itself failed.
     #[error("{0}")]
     Measurement(String),
@@ -139,4 +145,15 @@ pub(crate) struct RunStats {
     pub particles: usize,
     pub steps: u64,
     pub wall_s: f64,
+}
+
+impl RunStats {
+    /// The simulation's size and steps, and the wall time since `start`.
+    pub(crate) fn of(sim: &crate::Simulation, start: std::time::Instant) -> Self {
+        RunStats {
+            particles: sim.particle_count(),
+            steps: sim.solver().step_count(),
+            wall_s: start.elapsed().as_secs_f64(),
+        }
+    }
 }
