@@ -139,6 +139,29 @@ impl Kernel {
         }
     }
 
+    /// `W` and the gradient factor `W'(r)/r` (so that `∇_i W_ij = factor · r_ij`) from the
+    /// squared distance: the Gaussian needs neither a square root nor a division.
+    #[inline]
+    pub fn w_and_factor(&self, r2: Real) -> (Real, Real) {
+        if let KernelKind::Gaussian = self.kind {
+            let q2 = r2 * self.inv_h * self.inv_h;
+            if q2 >= 9.0 {
+                return (0.0, 0.0);
+            }
+            let e = (-q2).exp();
+            return (
+                self.norm * (e - GAUSS_C0),
+                -2.0 * e * self.norm * self.inv_h * self.inv_h,
+            );
+        }
+        let r = r2.sqrt();
+        if r == 0.0 {
+            return (self.w(0.0), 0.0);
+        }
+        let (w, dw) = self.w_dw(r);
+        (w, dw / r)
+    }
+
     /// Both `W(r)` and `dW/dr`, sharing the expensive part.
     #[inline]
     pub fn w_dw(&self, r: Real) -> (Real, Real) {
@@ -200,6 +223,11 @@ mod tests {
                 );
                 let (w, dw) = k.w_dw(r);
                 assert_eq!((w, dw), (k.w(r), k.dw(r)));
+                let (w2, factor) = k.w_and_factor(r * r);
+                assert!(
+                    (w2 - w).abs() <= 1e-12 * k.w(0.0)
+                        && (factor * r - dw).abs() <= 1e-9 * dw.abs().max(1.0)
+                );
             }
         }
     }

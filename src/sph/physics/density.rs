@@ -11,10 +11,9 @@ pub fn number_density(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out
         let pi = pos[i];
         let mut sum = w0;
         for (&j, factor) in neighbours.iter().zip(factors.iter_mut()) {
-            let r = (pi - pos[j as usize]).length();
-            let (w, dw) = kernel.w_dw(r);
+            let (w, f) = kernel.w_and_factor((pi - pos[j as usize]).length_squared());
             sum += w;
-            *factor = if r > 0.0 { dw / r } else { 0.0 };
+            *factor = f;
         }
         *sigma = sum;
     });
