@@ -18,6 +18,9 @@
 //! println!("{:?}", sim.diagnostics());
 //! ```
 
+// `x as f64` is a no-op in the default build but converts in the f32 build (src/real.rs).
+#![allow(clippy::unnecessary_cast)]
+
 pub mod analysis;
 pub mod bench;
 pub mod cases;

@@ -259,7 +259,7 @@ impl Solver {
         let reach = support * (1.0 + SKIN);
         let b = self.cfg.boundaries;
         let margin = Vec2::splat(reach);
-        if self.cfg.reorder_interval > 0 && self.step % self.cfg.reorder_interval == 0 {
+        if self.cfg.reorder_interval > 0 && self.step.is_multiple_of(self.cfg.reorder_interval) {
             self.particles.clear_ghosts();
             let grid = Grid::new(b.lo - margin, b.hi + margin, reach);
             cell_order(
@@ -317,7 +317,10 @@ impl Solver {
         let bound = self.cfg.max_density_error;
         let bad = (0..p.n_fluid).into_par_iter().find_first(|&i| {
             let (x, v, s) = (p.pos[i], p.vel[i], p.number_density[i]);
-            !(x.is_finite() && v.is_finite() && s.is_finite() && p.pressure[i].is_finite())
+            !x.is_finite()
+                || !v.is_finite()
+                || !s.is_finite()
+                || !p.pressure[i].is_finite()
                 || !self.cfg.boundaries.contains(x)
                 || self.density_error(i) > bound
         });

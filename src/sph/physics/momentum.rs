@@ -58,10 +58,10 @@ pub fn accelerations(
                     vi - p.vel[j],
                 );
             }
-            if let Some(zeta) = terms.repulsion {
-                if p.phase[j] != ph_i {
-                    force += repulsion::pair_force(zeta, pv2_i.abs(), pv2_j.abs(), grad);
-                }
+            if let Some(zeta) = terms.repulsion
+                && p.phase[j] != ph_i
+            {
+                force += repulsion::pair_force(zeta, pv2_i.abs(), pv2_j.abs(), grad);
             }
         }
         let mut total = force / phase_mass[p.phase[i] as usize] + terms.gravity;
