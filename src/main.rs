@@ -111,7 +111,7 @@ fn run(
     let name = scene.name.clone();
     let mut sim = Simulation::new(scene)?;
     eprintln!(
-        "{name}: {} particles, phases {:?}, Δx = {}, h = {}, first dt = {:.3e}",
+        "{name}: {} particles, phases {:?}, Δx = {:.6}, h = {:.6}, first dt = {:.3e}",
         sim.particle_count(),
         sim.phase_names(),
         sim.solver().config().dx,
