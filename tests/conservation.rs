@@ -46,7 +46,7 @@ fn periodic_box_conserves_momentum() {
     let momentum = |sim: &Simulation| {
         let s = sim.solver();
         let p = s.particles();
-        let (mut total, mut scale) = (glam::DVec2::ZERO, 0.0);
+        let (mut total, mut scale) = (bubbly::real::Vec2::ZERO, 0.0);
         for i in 0..p.n_fluid {
             let m = s.config().phases[p.phase[i] as usize].mass;
             total += m * p.vel[i];

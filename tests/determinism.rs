@@ -28,10 +28,7 @@ fn run_with_threads(threads: usize, steps: usize) -> Vec<(u32, [u64; 4])> {
         let mut state: Vec<(u32, [u64; 4])> = (0..p.n_fluid)
             .map(|i| {
                 let (x, v) = (p.pos[i], p.vel[i]);
-                (
-                    p.id[i],
-                    [x.x.to_bits(), x.y.to_bits(), v.x.to_bits(), v.y.to_bits()],
-                )
+                (p.id[i], [x.x, x.y, v.x, v.y].map(|c| c.to_bits() as u64))
             })
             .collect();
         state.sort();
