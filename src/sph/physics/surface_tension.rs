@@ -164,7 +164,6 @@ impl SurfaceTension {
                         continue;
                     }
                     let rij = pi - p.pos[j];
-                    let r = rij.length();
                     let grad = rij * factor;
                     let vol_j = 1.0 / p.number_density[j];
                     let phi = if p.phase[j] == ph { 1.0 } else { -1.0 };
@@ -173,7 +172,7 @@ impl SurfaceTension {
                         CurvatureScheme::Renormalised => {
                             let g = l * grad;
                             num += dn.dot(g) * vol_j;
-                            den += r * g.length() * vol_j;
+                            den += rij.length() * g.length() * vol_j;
                         }
                         CurvatureScheme::CorrectedDivergence => {
                             d += outer(dn * vol_j, grad);
