@@ -4,7 +4,10 @@
 //! flows, built to run as a co-simulation component.
 //!
 //! The library is the product; the `bubbly` binary is a thin CLI over it. Layers, top down:
-//! - [`Simulation`]: the embedding API — build from a scene, step, advance to a time, read state.
+//! - [`cosim`]: the co-simulation node loop (pacing, command schedule, publishing), over
+//!   [`transport`] adapters (ROS 2, Zenoh, iceoryx2, Foxglove), [`msgs`] and [`record`] (MCAP).
+//! - [`Simulation`]: the embedding API — build from a scene, step, advance to a time, apply a
+//!   [`Command`], read state.
 //! - [`scene`]: TOML scene files, overrides, validation, building a solver.
 //! - [`analysis`]: bubble and droplet measurements (area, centroid, circularity, pressure jump).
 //! - [`cases`]: reference cases for `bubbly validate` (they drive a `Simulation` like any user).
@@ -24,12 +27,18 @@
 pub mod analysis;
 pub mod bench;
 pub mod cases;
+pub mod command;
+pub mod cosim;
+pub mod msgs;
 pub mod output;
 pub mod real;
+pub mod record;
 pub mod scene;
 mod simulation;
 pub mod sph;
+pub mod transport;
 
+pub use command::{Command, CommandError, Controls};
 pub use scene::{Scene, SceneError};
 pub use simulation::{Simulation, SimulationError};
 pub use sph::health::SimError;

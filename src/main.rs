@@ -2,7 +2,9 @@
 
 use anyhow::{Context, Result, bail};
 use bubbly::cases::{self, CaseOptions};
-use bubbly::output::{DiagnosticsCsv, FrameWriter};
+use bubbly::cosim::runtime::Runtime;
+use bubbly::cosim::{CoSim, NodeConfig};
+use bubbly::output::DiagnosticsCsv;
 use bubbly::{Scene, Simulation, bench};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,19 +24,23 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scene: diagnostics CSV and particle frames every output interval.
+    /// Run a scene as a co-simulation node: publish on the configured transports and record
+    /// every message to an MCAP file.
     Run {
         /// Scene file (TOML), e.g. config/scenes/square_droplet.toml.
         scene: PathBuf,
-        /// Output folder (default: out/<scene name>).
+        /// Node settings (default: the shipped config/node.toml, loopback only).
+        #[arg(long)]
+        node: Option<PathBuf>,
+        /// The MCAP recording (default: out/<scene name>.mcap); a diagnostics CSV goes beside it.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Override a scene value, e.g. --set numerics.dx=0.01 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
-        /// Skip particle frames (diagnostics only).
+        /// Open no transport (ROS 2, Zenoh, iceoryx2, Foxglove): record only.
         #[arg(long)]
-        no_frames: bool,
+        offline: bool,
     },
     /// Run a reference case and compare with its reference values.
     Validate {
@@ -79,10 +85,11 @@ fn dispatch(command: Command) -> Result<()> {
     match command {
         Command::Run {
             scene,
+            node,
             out,
             overrides,
-            no_frames,
-        } => run(scene, out, overrides, no_frames),
+            offline,
+        } => run(scene, node, out, overrides, offline),
         Command::Validate {
             case,
             resolution,
@@ -111,62 +118,115 @@ fn update_bar(bar: &ProgressBar, t: f64, end: f64, started: Instant) {
 
 fn run(
     scene_path: PathBuf,
+    node: Option<PathBuf>,
     out: Option<PathBuf>,
     overrides: Vec<String>,
-    no_frames: bool,
+    offline: bool,
 ) -> Result<()> {
     let scene = Scene::load(&scene_path, &overrides)?;
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut config = match &node {
+        Some(path) => NodeConfig::load(path)?,
+        None => NodeConfig::default(),
+    };
+    if offline {
+        config.ros2.enabled = false;
+        config.zenoh.enabled = false;
+        config.shm.enabled = false;
+        config.foxglove.enabled = false;
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}.mcap", scene.name)));
+    if out.extension().is_none_or(|e| e != "mcap") {
+        bail!("--out {}: the recording must end in .mcap", out.display());
+    }
     let (end, interval) = (scene.numerics.end_time, scene.numerics.output_interval);
     let name = scene.name.clone();
-    let mut sim = Simulation::new(scene)?;
+    let scene_text = toml::to_string(&scene).context("scene as TOML")?;
+    let config_text = toml::to_string(&config).context("node config as TOML")?;
+    let sim = Simulation::new(scene)?;
     eprintln!(
-        "{name}: {} particles, phases {:?}, Δx = {:.6}, h = {:.6}, first dt = {:.3e}",
+        "{name}: {} particles, phases {:?}, Δx = {:.6}, h = {:.6}, first dt = {:.3e}, pacing {:?}",
         sim.particle_count(),
         sim.phase_names(),
         sim.solver().config().dx,
         sim.solver().config().kernel.h(),
-        sim.solver().stable_time_step()
+        sim.solver().stable_time_step(),
+        config.pacing.mode,
     );
-    let mut diagnostics = DiagnosticsCsv::create(&out.join("diagnostics.csv"))?;
-    let frames = (!no_frames)
-        .then(|| FrameWriter::create(&out.join("frames")))
-        .transpose()?;
-    diagnostics.write(&sim.diagnostics())?;
-    if let Some(f) = &frames {
-        f.write(0, &sim)?;
+    let transports: Vec<&str> = [
+        (config.ros2.enabled, "ROS 2 (DDS)"),
+        (config.zenoh.enabled, "Zenoh"),
+        (config.shm.enabled, "iceoryx2"),
+        (config.foxglove.enabled, "Foxglove WebSocket"),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .map(|(_, n)| *n)
+    .collect();
+    eprintln!(
+        "  transports: {}",
+        if transports.is_empty() {
+            "none".into()
+        } else {
+            transports.join(", ")
+        }
+    );
+    let csv_path = out.with_extension("diagnostics.csv");
+    if let Some(dir) = csv_path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
+    let mut diagnostics = DiagnosticsCsv::create(&csv_path)
+        .with_context(|| format!("cannot create {}", csv_path.display()))?;
+    diagnostics.write(&sim.diagnostics())?;
+    let attachments = [
+        ("scene.toml", scene_text.as_str()),
+        ("node.toml", config_text.as_str()),
+    ];
+    let runtime = Runtime::new(CoSim::new(sim, config), Some(&out), &attachments)?;
     let bar = progress_bar(end);
     let started = Instant::now();
-    for (k, t) in Simulation::output_times(end, interval).enumerate() {
-        if let Err(e) = sim.advance_to(t) {
-            bar.abandon();
-            bail!("{name}: run stopped: {e}");
+    let mut next_row = interval;
+    let mut csv_error = None;
+    let mut last: Option<(f64, u64, usize)> = None;
+    let result = runtime.run(&mut |cosim| {
+        let sim = cosim.simulation();
+        let t = sim.time();
+        if t >= next_row - 1e-12 {
+            if let Err(e) = diagnostics.write(&sim.diagnostics()) {
+                csv_error.get_or_insert(e);
+            }
+            next_row = (((t / interval) + 1e-9).floor() + 1.0) * interval;
         }
-        diagnostics.write(&sim.diagnostics())?;
-        if let Some(f) = &frames {
-            f.write(k + 1, &sim)?;
-        }
+        last = Some((t, sim.solver().step_count(), sim.particle_count()));
         update_bar(&bar, t, end, started);
-    }
+    });
     bar.finish_and_clear();
+    let summary =
+        result.with_context(|| format!("{name}: run stopped ({} is finished)", out.display()))?;
+    if let Some(e) = csv_error {
+        eprintln!("warning: {}: {e}", csv_path.display());
+    }
     let wall = started.elapsed().as_secs_f64();
-    let d = sim.diagnostics();
-    let steps = sim.solver().step_count();
+    let (t, steps, particles) = last.unwrap_or((0.0, 0, 0));
+    println!("{name}: done, t = {t} in {steps} steps, {wall:.1} s wall");
     println!(
-        "{name}: done, t = {} in {steps} steps, {wall:.1} s wall",
-        d.time
+        "  {:.3e} particle-steps/s, real-time factor {:.4}, publishing and recording {:.1} % of the wall time",
+        particles as f64 * steps as f64 / wall,
+        t / wall,
+        100.0 * summary.io_s / wall
     );
     println!(
-        "  {:.3e} particle-steps/s, real-time factor {:.4}, kinetic energy {:.4e}, max |v| {:.4e}, max density error {:.3e}",
-        sim.particle_count() as f64 * steps as f64 / wall,
-        d.time / wall,
-        d.kinetic_energy,
-        d.max_speed,
-        d.max_density_error
+        "  {} messages published, {} received ({} rejected), {} iceoryx2 frames, {} transport errors",
+        summary.published,
+        summary.received,
+        summary.rejected,
+        summary.frames,
+        summary.transport_errors
     );
-    println!("  outputs in {}", out.display());
+    println!(
+        "  recording {}, diagnostics {}",
+        out.display(),
+        csv_path.display()
+    );
     Ok(())
 }
 

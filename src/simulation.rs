@@ -1,5 +1,6 @@
 //! The embedding API: a scene's solver with a clock that can land on given times.
 
+use crate::command::{Command, CommandError, Controls};
 use crate::scene::{Scene, SceneError};
 use crate::sph::health::SimError;
 use crate::sph::solver::{Diagnostics, Solver, StepReport};
@@ -21,6 +22,7 @@ pub struct Simulation {
     scene: Scene,
     solver: Solver,
     phase_names: Vec<String>,
+    controls: Controls,
 }
 
 impl Simulation {
@@ -29,6 +31,7 @@ impl Simulation {
         let built = scene.build()?;
         let solver = Solver::new(built.config, built.particles);
         Ok(Simulation {
+            controls: Controls::from_scene(&scene),
             scene,
             solver,
             phase_names: built.phase_names,
@@ -70,19 +73,52 @@ impl Simulation {
 
     /// One step of the stable length.
     pub fn step(&mut self) -> Result<StepReport, SimError> {
-        self.solver.step(None)
+        let report = self.solver.step(None)?;
+        self.controls.advance(report.dt);
+        Ok(report)
+    }
+
+    /// Heater and inlet set points.
+    pub fn controls(&self) -> &Controls {
+        &self.controls
+    }
+
+    /// Checks a command against the scene without applying it.
+    pub fn check(&self, command: &Command) -> Result<(), CommandError> {
+        Controls::check(&self.scene, command)
+    }
+
+    /// Applies a command now, or rejects it (the state is then unchanged).
+    pub fn apply(&mut self, command: Command) -> Result<(), CommandError> {
+        self.check(&command)?;
+        self.controls.apply(command);
+        Ok(())
     }
 
     /// Steps until exactly `time`, shortening the last step to land on it.
     pub fn advance_to(&mut self, time: f64) -> Result<(), SimError> {
-        // A remainder below this is round-off, not a step.
-        let eps = 1e-12 * time.abs().max(1.0);
-        while time - self.solver.time() > eps {
-            let remaining = time - self.solver.time();
-            self.solver.step(Some(remaining))?;
+        while time - self.solver.time() > Self::round_off(time) {
+            self.step_toward(time)?;
         }
         self.solver.land_on(time);
         Ok(())
+    }
+
+    /// One step of the stable length, or shorter to land exactly on `target` (a time ahead).
+    pub fn step_toward(&mut self, target: f64) -> Result<StepReport, SimError> {
+        let remaining = target - self.solver.time();
+        let mut report = self.solver.step(Some(remaining))?;
+        self.controls.advance(report.dt);
+        if (target - self.solver.time()).abs() <= Self::round_off(target) {
+            self.solver.land_on(target);
+            report.time = target;
+        }
+        Ok(report)
+    }
+
+    /// A remainder below this is round-off, not a step.
+    fn round_off(time: f64) -> f64 {
+        1e-12 * time.abs().max(1.0)
     }
 
     /// The output times of a run: every `interval` up to `end`, the last one exactly `end`.

@@ -93,6 +93,57 @@ pub struct Scene {
     pub shifting: Option<ShiftingSpec>,
     /// Resolution, kernel, time stepping and output.
     pub numerics: Numerics,
+    /// Heater zones by name (`[heater.bottom]`): the targets of heater commands.
+    #[serde(default)]
+    pub heater: BTreeMap<String, HeaterSpec>,
+    /// Inlets by name (`[inlet.left]`): the targets of inflow commands.
+    #[serde(default)]
+    pub inlet: BTreeMap<String, InletSpec>,
+}
+
+/// `[heater.NAME]`: a heated wall zone and the temperatures a command may ask of it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeaterSpec {
+    /// The wall side it heats.
+    pub side: Side,
+    /// Temperature at the start in K.
+    pub temperature: f64,
+    /// Lowest temperature a command may set in K.
+    #[serde(default = "default_min_temperature")]
+    pub min_temperature: f64,
+    /// Highest temperature a command may set in K.
+    pub max_temperature: f64,
+    /// Fastest ramp a command may ask for in K/s.
+    #[serde(default = "default_max_ramp")]
+    pub max_ramp_rate: f64,
+}
+
+/// `[inlet.NAME]`: an inflow opening and the velocities a command may ask of it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InletSpec {
+    /// The side it sits on.
+    pub side: Side,
+    /// Inflow velocity at the start in m/s.
+    #[serde(default)]
+    pub velocity: f64,
+    /// Highest velocity a command may set in m/s.
+    pub max_velocity: f64,
+}
+
+/// A side of the rectangular domain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// x = min.
+    Left,
+    /// x = max.
+    Right,
+    /// y = min.
+    Bottom,
+    /// y = max.
+    Top,
 }
 
 /// `[domain]`: lower-left and upper-right corners.
@@ -319,6 +370,12 @@ pub struct Numerics {
     pub reorder_interval: u64,
 }
 
+fn default_min_temperature() -> f64 {
+    0.0
+}
+fn default_max_ramp() -> f64 {
+    f64::INFINITY
+}
 fn yes() -> bool {
     true
 }

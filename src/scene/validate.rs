@@ -238,6 +238,33 @@ impl Scene {
             n.dx,
             "the domain must be 4 to 100000 particles across",
         )?;
+        for (name, h) in &self.heater {
+            let key = |k: &str| format!("heater.{name}.{k}");
+            c.positive(&key("max_temperature"), h.max_temperature)?;
+            c.within(
+                &key("min_temperature"),
+                h.min_temperature,
+                0.0,
+                h.max_temperature,
+            )?;
+            c.within(
+                &key("temperature"),
+                h.temperature,
+                h.min_temperature,
+                h.max_temperature,
+            )?;
+            c.require(
+                h.max_ramp_rate > 0.0,
+                key("max_ramp_rate"),
+                h.max_ramp_rate,
+                "must be > 0 (inf allows any ramp)",
+            )?;
+        }
+        for (name, inlet) in &self.inlet {
+            let key = |k: &str| format!("inlet.{name}.{k}");
+            c.positive(&key("max_velocity"), inlet.max_velocity)?;
+            c.within(&key("velocity"), inlet.velocity, 0.0, inlet.max_velocity)?;
+        }
         Ok(())
     }
 }

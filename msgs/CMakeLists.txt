@@ -1,0 +1,21 @@
+cmake_minimum_required(VERSION 3.8)
+project(bubbly_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/Contour.msg"
+  "msg/Contours.msg"
+  "msg/SeparatorMetrics.msg"
+  "msg/SolverStatus.msg"
+  "msg/HeaterCommand.msg"
+  "msg/InflowCommand.msg"
+  "msg/StepRequest.msg"
+  DEPENDENCIES std_msgs geometry_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()

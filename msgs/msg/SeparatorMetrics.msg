@@ -1,0 +1,24 @@
+# Scalar metrics of the simulated vessel at one simulation time (header.stamp), one numeric
+# field each so that plot tools can show them. NaN where a metric has nothing to measure.
+std_msgs/Header header
+
+# Dispersed bodies (bubbles and droplets) found by the contour analysis.
+uint32 body_count
+# Equivalent diameter of the largest body in m.
+float64 largest_body_diameter
+# Area-weighted mean vertical velocity of all bodies in m/s (positive up).
+float64 mean_rise_velocity
+# Largest vertical velocity of any body in m/s.
+float64 max_rise_velocity
+# Area-weighted mean height of the bodies' centroids in m.
+float64 dispersed_centroid_height
+# Smallest circularity of any body.
+float64 min_circularity
+# Height the heaviest phase would fill if it lay flat (its area over the domain width) in m.
+float64 heavy_phase_level
+
+# Whole-domain diagnostics.
+float64 kinetic_energy
+float64 max_speed
+float64 max_density_error
+float64 total_mass

@@ -1,0 +1,24 @@
+# State of the solver and the outcome of the last command received.
+std_msgs/Header header
+
+uint8 HEALTH_RUNNING=0
+uint8 HEALTH_FINISHED=1
+uint8 HEALTH_FAILED=2
+
+uint64 step
+# Simulation time in s (also in header.stamp).
+float64 sim_time
+# Length of the last step in s.
+float64 dt
+# Simulated seconds per wall-clock second since the previous status.
+float64 real_time_factor
+# One of HEALTH_*.
+uint8 health
+# Why the run failed (empty while running).
+string health_detail
+
+# Topic of the last command received ("" before the first).
+string last_command_topic
+bool last_command_accepted
+# Why it was rejected, or when it applies.
+string last_command_detail

@@ -1,0 +1,262 @@
+//! Commands a controller sends to a running simulation (heater and inflow set points), their
+//! validation against the scene, and the control state they drive.
+//!
+//! Commands only change set points here; the thermal and inflow modules that turn them into
+//! physics read [`Controls`] (heater temperatures follow their ramps in simulation time).
+
+use crate::scene::Scene;
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+/// A command to the simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Drive a heater zone towards `temperature` (K) at `ramp_rate` (K/s; 0 = at once).
+    Heater {
+        /// Zone name, as in the scene's `[heater.NAME]`.
+        zone: String,
+        /// Target temperature in K.
+        temperature: f64,
+        /// Ramp in K/s; 0 jumps.
+        ramp_rate: f64,
+    },
+    /// Set an inlet's inflow.
+    Inflow {
+        /// Inlet name, as in the scene's `[inlet.NAME]`.
+        inlet: String,
+        /// Normal inflow velocity in m/s.
+        velocity: f64,
+        /// Volume fractions of oil, water and gas.
+        fractions: PhaseFractions,
+        /// Diameter of the dispersed droplets or bubbles in m.
+        droplet_diameter: f64,
+    },
+}
+
+/// Volume fractions of an inflow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseFractions {
+    /// Oil fraction.
+    pub oil: f64,
+    /// Water fraction.
+    pub water: f64,
+    /// Gas fraction.
+    pub gas: f64,
+}
+
+/// Why a command was rejected. The run goes on without it.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum CommandError {
+    /// The zone or inlet is not in the scene.
+    #[error("unknown {kind} \"{name}\"; the scene has {known:?}")]
+    Unknown {
+        /// `heater zone` or `inlet`.
+        kind: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The names the scene defines.
+        known: Vec<String>,
+    },
+    /// A value is NaN or infinite, or outside its range.
+    #[error("{field} = {value} is invalid: {allowed}")]
+    OutOfRange {
+        /// The command field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// Stamped with a time that has already passed.
+    #[error("stamped for t = {at} s, but the simulation is already at t = {now} s")]
+    InThePast {
+        /// The stamp.
+        at: f64,
+        /// Simulation time on arrival.
+        now: f64,
+    },
+}
+
+/// A heater zone's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeaterState {
+    /// Current temperature in K.
+    pub temperature: f64,
+    /// Target of the last command in K.
+    pub target: f64,
+    /// Ramp in K/s; 0 = jump.
+    pub ramp_rate: f64,
+}
+
+/// An inlet's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InletState {
+    /// Normal inflow velocity in m/s.
+    pub velocity: f64,
+    /// Volume fractions.
+    pub fractions: PhaseFractions,
+    /// Dispersed droplet or bubble diameter in m (0 until a command sets it).
+    pub droplet_diameter: f64,
+}
+
+/// The set points of every heater zone and inlet.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Controls {
+    /// Heater zones by name.
+    pub heaters: BTreeMap<String, HeaterState>,
+    /// Inlets by name.
+    pub inlets: BTreeMap<String, InletState>,
+}
+
+fn check(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<(), CommandError> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(CommandError::OutOfRange {
+            field,
+            value,
+            allowed: format!("must lie in [{lo}, {hi}]"),
+        })
+    }
+}
+
+/// The scene's entry `name`, or an error listing the names it has.
+fn lookup<'a, T>(
+    map: &'a BTreeMap<String, T>,
+    name: &str,
+    kind: &'static str,
+) -> Result<&'a T, CommandError> {
+    map.get(name).ok_or_else(|| CommandError::Unknown {
+        kind,
+        name: name.to_string(),
+        known: map.keys().cloned().collect(),
+    })
+}
+
+impl Controls {
+    /// The start state of the scene's heaters and inlets.
+    pub fn from_scene(scene: &Scene) -> Controls {
+        let heaters = scene
+            .heater
+            .iter()
+            .map(|(name, h)| {
+                let state = HeaterState {
+                    temperature: h.temperature,
+                    target: h.temperature,
+                    ramp_rate: 0.0,
+                };
+                (name.clone(), state)
+            })
+            .collect();
+        let inlets = scene
+            .inlet
+            .iter()
+            .map(|(name, i)| {
+                let fractions = PhaseFractions {
+                    oil: 0.0,
+                    water: 1.0,
+                    gas: 0.0,
+                };
+                let state = InletState {
+                    velocity: i.velocity,
+                    fractions,
+                    droplet_diameter: 0.0,
+                };
+                (name.clone(), state)
+            })
+            .collect();
+        Controls { heaters, inlets }
+    }
+
+    /// Checks a command against the scene: known names, finite values within range.
+    pub fn check(scene: &Scene, command: &Command) -> Result<(), CommandError> {
+        match command {
+            Command::Heater {
+                zone,
+                temperature,
+                ramp_rate,
+            } => {
+                let spec = lookup(&scene.heater, zone, "heater zone")?;
+                check(
+                    "temperature",
+                    *temperature,
+                    spec.min_temperature,
+                    spec.max_temperature,
+                )?;
+                check("ramp_rate", *ramp_rate, 0.0, spec.max_ramp_rate)
+            }
+            Command::Inflow {
+                inlet,
+                velocity,
+                fractions,
+                droplet_diameter,
+            } => {
+                let spec = lookup(&scene.inlet, inlet, "inlet")?;
+                check("velocity", *velocity, 0.0, spec.max_velocity)?;
+                check("oil_fraction", fractions.oil, 0.0, 1.0)?;
+                check("water_fraction", fractions.water, 0.0, 1.0)?;
+                check("gas_fraction", fractions.gas, 0.0, 1.0)?;
+                let sum = fractions.oil + fractions.water + fractions.gas;
+                if (sum - 1.0).abs() > 1e-6 {
+                    return Err(CommandError::OutOfRange {
+                        field: "oil_fraction + water_fraction + gas_fraction",
+                        value: sum,
+                        allowed: "must be 1 (within 1e-6)".into(),
+                    });
+                }
+                check(
+                    "droplet_diameter",
+                    *droplet_diameter,
+                    f64::MIN_POSITIVE,
+                    f64::MAX,
+                )
+            }
+        }
+    }
+
+    /// Applies a command already checked with [`Controls::check`].
+    pub fn apply(&mut self, command: Command) {
+        match command {
+            Command::Heater {
+                zone,
+                temperature,
+                ramp_rate,
+            } => {
+                if let Some(h) = self.heaters.get_mut(&zone) {
+                    h.target = temperature;
+                    h.ramp_rate = ramp_rate;
+                    if ramp_rate == 0.0 {
+                        h.temperature = temperature;
+                    }
+                }
+            }
+            Command::Inflow {
+                inlet,
+                velocity,
+                fractions,
+                droplet_diameter,
+            } => {
+                if let Some(i) = self.inlets.get_mut(&inlet) {
+                    *i = InletState {
+                        velocity,
+                        fractions,
+                        droplet_diameter,
+                    };
+                }
+            }
+        }
+    }
+
+    /// Moves ramping heaters towards their targets over `dt` seconds.
+    pub fn advance(&mut self, dt: f64) {
+        for h in self.heaters.values_mut() {
+            let gap = h.target - h.temperature;
+            let reach = h.ramp_rate * dt;
+            h.temperature = if gap.abs() <= reach {
+                h.target
+            } else {
+                h.temperature + reach * gap.signum()
+            };
+        }
+    }
+}

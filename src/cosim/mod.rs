@@ -1,0 +1,458 @@
+//! The co-simulation node: [`CoSim`] turns received messages into scheduled commands and the
+//! simulation's state into messages at their rates in simulation time; [`runtime`] paces it
+//! against the wall clock and carries the messages over the transports and into the recorder.
+//!
+//! `CoSim` has no transport: a control loop that links the solver in-process drives it
+//! directly with the same messages (or typed [`Command`]s) and reads the same outputs.
+
+pub mod config;
+pub mod runtime;
+pub mod topics;
+
+pub use config::{NodeConfig, PacingMode};
+pub use topics::{TopicInfo, TopicKind, Topics};
+
+use crate::analysis::bodies::{Body, bodies_of_phase, dispersed_phases};
+use crate::command::{Command, CommandError};
+use crate::msgs::RosMessage;
+use crate::msgs::convert::{self, CommandOutcome};
+use crate::msgs::types::*;
+use crate::record::Direction;
+use crate::{SimError, Simulation};
+
+/// One message the node sent or received, in CDR, stamped with simulation time.
+#[derive(Clone, Debug)]
+pub struct Message {
+    /// Its topic.
+    pub topic: TopicKind,
+    /// Out, in (accepted) or rejected.
+    pub direction: Direction,
+    /// Simulation time it was sent or received at.
+    pub time: f64,
+    /// CDR bytes with encapsulation header.
+    pub cdr: Vec<u8>,
+}
+
+/// What one call to [`CoSim::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepOutcome {
+    /// A step was taken.
+    Stepped,
+    /// Lockstep: at the granted time, waiting for the next step request.
+    Waiting,
+    /// The end time is reached.
+    Finished,
+}
+
+/// A command waiting for its time.
+#[derive(Clone, Debug)]
+struct Pending {
+    at: f64,
+    topic: TopicKind,
+    command: Command,
+}
+
+/// Output streams with a rate.
+const STREAMS: [TopicKind; 5] = [
+    TopicKind::Particles,
+    TopicKind::Contours,
+    TopicKind::Metrics,
+    TopicKind::Status,
+    TopicKind::Clock,
+];
+
+/// The transport-free node: schedule, outputs, command handling.
+pub struct CoSim {
+    sim: Simulation,
+    config: NodeConfig,
+    topics: Topics,
+    end_time: f64,
+    /// Lockstep grant (infinite in the other modes).
+    grant: f64,
+    pending: Vec<Pending>,
+    /// Next output time per stream in `STREAMS` order (infinite for rate 0).
+    next_due: [f64; 5],
+    outbox: Vec<Message>,
+    last_outcome: CommandOutcome,
+    last_dt: f64,
+    real_time_factor: f64,
+    rtf_mark: (f64, std::time::Instant),
+    /// Whether full-resolution frames are wanted (iceoryx2 on).
+    pub frames_wanted: bool,
+    frame: Option<(f64, Vec<u8>)>,
+}
+
+/// Round-off allowance when comparing simulation times.
+fn eps(t: f64) -> f64 {
+    1e-12 * t.abs().max(1.0)
+}
+
+impl CoSim {
+    /// A node over `sim`, running to the scene's end time.
+    pub fn new(sim: Simulation, config: NodeConfig) -> CoSim {
+        let end_time = sim.scene().numerics.end_time;
+        let topics = Topics::new(&config);
+        let grant = if config.pacing.mode == PacingMode::Lockstep {
+            sim.time()
+        } else {
+            f64::INFINITY
+        };
+        let mut cosim = CoSim {
+            end_time,
+            grant,
+            topics,
+            pending: Vec::new(),
+            next_due: [f64::INFINITY; 5],
+            outbox: Vec::new(),
+            last_outcome: CommandOutcome::default(),
+            last_dt: 0.0,
+            real_time_factor: 0.0,
+            rtf_mark: (sim.time(), std::time::Instant::now()),
+            frames_wanted: false,
+            frame: None,
+            sim,
+            config,
+        };
+        let t0 = cosim.sim.time();
+        for (k, &kind) in STREAMS.iter().enumerate() {
+            if cosim.rate(kind) > 0.0 {
+                cosim.next_due[k] = t0;
+            }
+        }
+        cosim
+    }
+
+    /// The simulation.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The node configuration.
+    pub fn config(&self) -> &NodeConfig {
+        &self.config
+    }
+
+    /// The topics.
+    pub fn topics(&self) -> &Topics {
+        &self.topics
+    }
+
+    /// Simulation time the run ends at.
+    pub fn end_time(&self) -> f64 {
+        self.end_time
+    }
+
+    /// Lockstep: the time granted so far.
+    pub fn grant(&self) -> f64 {
+        self.grant
+    }
+
+    fn rate(&self, kind: TopicKind) -> f64 {
+        let r = &self.config.rates;
+        match kind {
+            TopicKind::Particles => r.particles,
+            TopicKind::Contours => r.contours,
+            TopicKind::Metrics => r.metrics,
+            TopicKind::Status => r.status,
+            _ => r.clock,
+        }
+    }
+
+    /// Messages produced since the last call, in order.
+    pub fn drain(&mut self) -> std::vec::Drain<'_, Message> {
+        self.outbox.drain(..)
+    }
+
+    /// The latest full-resolution frame (time, bytes), taken by the caller.
+    pub fn take_frame(&mut self) -> Option<(f64, Vec<u8>)> {
+        self.frame.take()
+    }
+
+    fn push<M: RosMessage>(&mut self, topic: TopicKind, direction: Direction, msg: &M) {
+        let time = self.sim.time();
+        self.outbox.push(Message {
+            topic,
+            direction,
+            time,
+            cdr: msg.to_cdr(),
+        });
+    }
+
+    /// Handles a message received on `topic` (CDR bytes): commands are checked and scheduled
+    /// or rejected, step requests extend the lockstep grant. The message itself (marked
+    /// accepted or rejected) and a status reply go to the outbox.
+    pub fn receive(&mut self, topic: TopicKind, cdr: &[u8]) {
+        let now = self.sim.time();
+        let name = self.topics.get(topic).name.clone();
+        let result: Result<String, String> = match topic {
+            TopicKind::Heater => HeaterCommand::from_cdr(cdr)
+                .map_err(|e| e.to_string())
+                .and_then(|m| self.schedule(topic, convert::apply_time(&m.header), (&m).into())),
+            TopicKind::Inflow => InflowCommand::from_cdr(cdr)
+                .map_err(|e| e.to_string())
+                .and_then(|m| self.schedule(topic, convert::apply_time(&m.header), (&m).into())),
+            TopicKind::StepRequest => StepRequest::from_cdr(cdr)
+                .map_err(|e| e.to_string())
+                .and_then(|m| self.extend_grant(m.until)),
+            _ => Err(format!("{name} is not an input topic")),
+        };
+        let accepted = result.is_ok();
+        let direction = if accepted {
+            Direction::In
+        } else {
+            Direction::Rejected
+        };
+        self.outbox.push(Message {
+            topic,
+            direction,
+            time: now,
+            cdr: cdr.to_vec(),
+        });
+        self.last_outcome = CommandOutcome {
+            topic: name,
+            accepted,
+            detail: result.unwrap_or_else(|e| e),
+        };
+        self.emit_status();
+    }
+
+    /// Schedules a typed command: at `at` (simulation time) or, for `None`, before the next
+    /// step. Returns when it applies, or why it was rejected.
+    pub fn schedule(
+        &mut self,
+        topic: TopicKind,
+        at: Option<f64>,
+        command: Command,
+    ) -> Result<String, String> {
+        let now = self.sim.time();
+        self.sim.check(&command).map_err(|e| e.to_string())?;
+        match at {
+            Some(at) if at < now - eps(now) => Err(CommandError::InThePast { at, now }.to_string()),
+            Some(at) if at > now + eps(now) => {
+                self.pending.push(Pending { at, topic, command });
+                // Stable: equal times keep arrival order.
+                self.pending.sort_by(|a, b| a.at.total_cmp(&b.at));
+                Ok(format!("scheduled for t = {at} s"))
+            }
+            _ => {
+                self.sim.apply(command).map_err(|e| e.to_string())?;
+                Ok(format!("applied at t = {now} s"))
+            }
+        }
+    }
+
+    fn extend_grant(&mut self, until: f64) -> Result<String, String> {
+        if self.config.pacing.mode != PacingMode::Lockstep {
+            return Err("step requests need pacing.mode = \"lockstep\"".into());
+        }
+        if !until.is_finite() {
+            return Err(format!("until = {until} is invalid: must be finite"));
+        }
+        let now = self.sim.time();
+        if until <= self.grant {
+            return Ok(format!(
+                "already granted to t = {} s (now t = {now} s)",
+                self.grant
+            ));
+        }
+        self.grant = until.min(self.end_time);
+        let clamp = if until > self.end_time {
+            " (the end time)"
+        } else {
+            ""
+        };
+        Ok(format!("granted to t = {} s{clamp}", self.grant))
+    }
+
+    /// Emits the outputs due at the start (t = 0). Call once before stepping.
+    pub fn start(&mut self) {
+        self.emit_due();
+    }
+
+    /// Takes one step towards the next event (output time, command time, grant, end time),
+    /// landing exactly on it; then applies the commands and emits the outputs due.
+    pub fn step(&mut self) -> Result<StepOutcome, SimError> {
+        let now = self.sim.time();
+        if now >= self.end_time - eps(self.end_time) {
+            return Ok(StepOutcome::Finished);
+        }
+        if now >= self.grant - eps(self.grant) {
+            return Ok(StepOutcome::Waiting);
+        }
+        let mut target = self.end_time.min(self.grant);
+        for &t in &self.next_due {
+            target = target.min(t);
+        }
+        if let Some(p) = self.pending.first() {
+            target = target.min(p.at);
+        }
+        let result = self.sim.step_toward(target);
+        let report = match result {
+            Ok(r) => r,
+            Err(e) => {
+                self.emit_failure(&e);
+                return Err(e);
+            }
+        };
+        self.last_dt = report.dt;
+        self.apply_due();
+        self.emit_due();
+        let now = self.sim.time();
+        let reached_grant = now >= self.grant - eps(self.grant);
+        let finished = now >= self.end_time - eps(self.end_time);
+        if reached_grant || finished {
+            // The controller (or the log) learns the node is here, whatever the rates.
+            if !self.emitted_status_now() {
+                self.emit_status();
+            }
+        }
+        Ok(StepOutcome::Stepped)
+    }
+
+    fn emitted_status_now(&self) -> bool {
+        let now = self.sim.time();
+        self.outbox
+            .iter()
+            .any(|m| m.topic == TopicKind::Status && m.time == now)
+    }
+
+    fn apply_due(&mut self) {
+        let now = self.sim.time();
+        while self.pending.first().is_some_and(|p| p.at <= now + eps(now)) {
+            let p = self.pending.remove(0);
+            let name = self.topics.get(p.topic).name.clone();
+            let outcome = self.sim.apply(p.command);
+            self.last_outcome = CommandOutcome {
+                topic: name,
+                accepted: outcome.is_ok(),
+                detail: match outcome {
+                    Ok(()) => format!("applied at t = {now} s"),
+                    Err(e) => e.to_string(),
+                },
+            };
+            self.emit_status();
+        }
+    }
+
+    fn emit_due(&mut self) {
+        let now = self.sim.time();
+        let due: Vec<TopicKind> = STREAMS
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| self.next_due[*k] <= now + eps(now))
+            .map(|(_, &kind)| kind)
+            .collect();
+        if due.is_empty() {
+            return;
+        }
+        let frame_id = self.config.node.frame_id.clone();
+        let bodies: Option<Vec<Body>> = (due.contains(&TopicKind::Contours)
+            || due.contains(&TopicKind::Metrics))
+        .then(|| self.bodies());
+        for &kind in &due {
+            match kind {
+                TopicKind::Clock => {
+                    let m = convert::clock(now);
+                    self.push(kind, Direction::Out, &m);
+                }
+                TopicKind::Particles => {
+                    let m = convert::particle_cloud(
+                        &self.sim,
+                        self.config.particles.max_points,
+                        &frame_id,
+                    );
+                    self.push(kind, Direction::Out, &m);
+                    if self.frames_wanted {
+                        let n = self.sim.particle_count();
+                        let mut bytes = vec![0; crate::msgs::frame::FrameHeader::frame_size(n)];
+                        crate::msgs::frame::write_frame(&self.sim, &mut bytes);
+                        self.frame = Some((now, bytes));
+                    }
+                }
+                TopicKind::Contours => {
+                    let contours =
+                        convert::contours(&self.sim, bodies.as_deref().unwrap_or(&[]), &frame_id);
+                    let markers = convert::contour_markers(
+                        &self.sim,
+                        &contours,
+                        self.config.particles.marker_line_width,
+                    );
+                    self.push(kind, Direction::Out, &contours);
+                    self.push(TopicKind::Markers, Direction::Out, &markers);
+                }
+                TopicKind::Metrics => {
+                    let m = convert::separator_metrics(
+                        &self.sim,
+                        bodies.as_deref().unwrap_or(&[]),
+                        &frame_id,
+                    );
+                    self.push(kind, Direction::Out, &m);
+                }
+                TopicKind::Status => self.emit_status(),
+                _ => {}
+            }
+        }
+        for (k, &kind) in STREAMS.iter().enumerate() {
+            if due.contains(&kind) {
+                // Output k of a stream lands at k / rate exactly, not at accumulated sums.
+                let period = 1.0 / self.rate(kind);
+                let index = (now / period + 1e-9).floor() + 1.0;
+                self.next_due[k] = index * period;
+            }
+        }
+    }
+
+    /// The dispersed bodies now (bubbles and droplets).
+    pub fn bodies(&self) -> Vec<Body> {
+        let phases = dispersed_phases(self.sim.solver(), self.sim.phase_names().len());
+        let dx = self.sim.solver().config().dx;
+        let mut all: Vec<Body> = phases
+            .into_iter()
+            .flat_map(|ph| bodies_of_phase(self.sim.solver(), ph, 2.0 * dx * dx))
+            .collect();
+        all.sort_by(|a, b| b.area.total_cmp(&a.area));
+        all
+    }
+
+    fn update_rtf(&mut self) {
+        let (t0, w0) = self.rtf_mark;
+        let wall = w0.elapsed().as_secs_f64();
+        if wall > 0.0 {
+            self.real_time_factor = (self.sim.time() - t0) / wall;
+        }
+        self.rtf_mark = (self.sim.time(), std::time::Instant::now());
+    }
+
+    fn emit_status(&mut self) {
+        self.update_rtf();
+        let finished = self.sim.time() >= self.end_time - eps(self.end_time);
+        let health = if finished {
+            SolverStatus::HEALTH_FINISHED
+        } else {
+            SolverStatus::HEALTH_RUNNING
+        };
+        let m = convert::status(
+            &self.sim,
+            self.last_dt,
+            self.real_time_factor,
+            health,
+            "",
+            &self.last_outcome,
+            &self.config.node.frame_id,
+        );
+        self.push(TopicKind::Status, Direction::Out, &m);
+    }
+
+    fn emit_failure(&mut self, e: &SimError) {
+        let m = convert::status(
+            &self.sim,
+            self.last_dt,
+            self.real_time_factor,
+            SolverStatus::HEALTH_FAILED,
+            &e.to_string(),
+            &self.last_outcome,
+            &self.config.node.frame_id,
+        );
+        self.push(TopicKind::Status, Direction::Out, &m);
+    }
+}

@@ -1,0 +1,257 @@
+//! The node's main loop: polls the transports, feeds [`CoSim`], paces it (asap, realtime,
+//! lockstep), publishes its outputs, sends iceoryx2 frames and records every message.
+
+use super::{CoSim, Message, PacingMode, StepOutcome, TopicKind};
+use crate::SimError;
+use crate::msgs::types::*;
+use crate::record::{ChannelId, Direction, RecordError, RecordOptions, Recorder};
+use crate::transport::{Transport, TransportError};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// Why the node loop stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum RuntimeError {
+    /// The solver stopped on a bad state (the status says so, and the file is finished).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The recorder failed.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// A transport could not be opened.
+    #[error(transparent)]
+    Transport(#[from] TransportError),
+    /// Lockstep waited longer than `pacing.lockstep_timeout_s`.
+    #[error("lockstep: no step request for {0} s at t = {1} s")]
+    LockstepTimeout(f64, f64),
+}
+
+/// Counts of one run.
+#[derive(Clone, Debug, Default)]
+pub struct RunSummary {
+    /// Messages published (per transport sends are not counted separately).
+    pub published: u64,
+    /// Messages received (accepted and rejected).
+    pub received: u64,
+    /// Received messages rejected.
+    pub rejected: u64,
+    /// Transport send errors (the run went on).
+    pub transport_errors: u64,
+    /// iceoryx2 frames sent.
+    pub frames: u64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// Seconds spent publishing and recording.
+    pub io_s: f64,
+}
+
+/// The running node.
+pub struct Runtime {
+    cosim: CoSim,
+    transports: Vec<Box<dyn Transport>>,
+    #[cfg(feature = "shm")]
+    frames: Option<crate::transport::shm::ShmFrames>,
+    recorder: Option<Recorder>,
+    channels: BTreeMap<(TopicKind, u8), ChannelId>,
+    last_flush: Instant,
+    summary: RunSummary,
+    warned: Vec<&'static str>,
+}
+
+fn direction_code(d: Direction) -> u8 {
+    match d {
+        Direction::Out => 0,
+        Direction::In => 1,
+        Direction::Rejected => 2,
+    }
+}
+
+impl Runtime {
+    /// Opens the enabled transports and, with `record`, the MCAP file (storing `attachments`).
+    pub fn new(
+        mut cosim: CoSim,
+        record: Option<&Path>,
+        attachments: &[(&str, &str)],
+    ) -> Result<Runtime, RuntimeError> {
+        let config = cosim.config().clone();
+        let transports = crate::transport::open_enabled(&config, cosim.topics())?;
+        #[cfg(feature = "shm")]
+        let frames = if config.shm.enabled {
+            cosim.frames_wanted = true;
+            Some(crate::transport::shm::ShmFrames::open(&config)?)
+        } else {
+            None
+        };
+        let recorder = match record.filter(|_| config.record.enabled) {
+            Some(path) => {
+                let options = RecordOptions {
+                    chunk_size: config.record.chunk_size,
+                    compress: config.record.compress,
+                };
+                let mut metadata = BTreeMap::new();
+                metadata.insert("scene".into(), cosim.simulation().scene().name.clone());
+                metadata.insert("pacing".into(), format!("{:?}", config.pacing.mode));
+                metadata.insert("bubbly_version".into(), env!("CARGO_PKG_VERSION").into());
+                Some(Recorder::create(path, &options, attachments, metadata)?)
+            }
+            None => None,
+        };
+        Ok(Runtime {
+            cosim,
+            transports,
+            #[cfg(feature = "shm")]
+            frames,
+            recorder,
+            channels: BTreeMap::new(),
+            last_flush: Instant::now(),
+            summary: RunSummary::default(),
+            warned: Vec::new(),
+        })
+    }
+
+    /// The node state.
+    pub fn cosim(&self) -> &CoSim {
+        &self.cosim
+    }
+
+    /// Runs to the scene's end time (or a lockstep timeout), calling `progress` after each
+    /// step. The MCAP file is finished whatever the outcome.
+    pub fn run(mut self, progress: &mut dyn FnMut(&CoSim)) -> Result<RunSummary, RuntimeError> {
+        let result = self.run_loop(progress);
+        self.dispatch();
+        if let Some(recorder) = self.recorder.take() {
+            recorder.finish()?;
+        }
+        result.map(|()| self.summary)
+    }
+
+    fn run_loop(&mut self, progress: &mut dyn FnMut(&CoSim)) -> Result<(), RuntimeError> {
+        let started = Instant::now();
+        let t0 = self.cosim.simulation().time();
+        let pacing = self.cosim.config().pacing.clone();
+        let mut waiting_since: Option<Instant> = None;
+        self.cosim.start();
+        self.dispatch();
+        let mut inbox = Vec::new();
+        loop {
+            for t in &mut self.transports {
+                t.poll(&mut inbox);
+            }
+            for (topic, cdr) in inbox.drain(..) {
+                self.cosim.receive(topic, &cdr);
+            }
+            self.dispatch();
+            if pacing.mode == PacingMode::Realtime {
+                let ahead = (self.cosim.simulation().time() - t0) / pacing.realtime_factor
+                    - started.elapsed().as_secs_f64();
+                if ahead > 0.0 {
+                    std::thread::sleep(Duration::from_secs_f64(ahead.min(0.005)));
+                    continue;
+                }
+            }
+            match self.cosim.step() {
+                Ok(StepOutcome::Stepped) => waiting_since = None,
+                Ok(StepOutcome::Finished) => break,
+                Ok(StepOutcome::Waiting) => {
+                    let since = *waiting_since.get_or_insert_with(Instant::now);
+                    let limit = pacing.lockstep_timeout_s;
+                    if limit > 0.0 && since.elapsed().as_secs_f64() > limit {
+                        let now = self.cosim.simulation().time();
+                        return Err(RuntimeError::LockstepTimeout(limit, now));
+                    }
+                    std::thread::sleep(Duration::from_micros(500));
+                }
+                Err(e) => return Err(e.into()),
+            }
+            self.dispatch();
+            progress(&self.cosim);
+        }
+        self.summary.wall_s = started.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Publishes the outbox, sends the frame, records everything.
+    fn dispatch(&mut self) {
+        let started = Instant::now();
+        let messages: Vec<Message> = self.cosim.drain().collect();
+        for m in &messages {
+            let topic = self.cosim.topics().get(m.topic).clone();
+            if m.direction == Direction::Out {
+                self.summary.published += 1;
+                for t in &mut self.transports {
+                    if let Err(e) = t.publish(&topic, m.time, &m.cdr) {
+                        self.summary.transport_errors += 1;
+                        if !self.warned.contains(&t.name()) {
+                            eprintln!("warning: {e} (further {} errors are counted)", t.name());
+                            self.warned.push(t.name());
+                        }
+                    }
+                }
+            } else {
+                self.summary.received += 1;
+                if m.direction == Direction::Rejected {
+                    self.summary.rejected += 1;
+                }
+            }
+            if let Err(e) = self.record(m) {
+                eprintln!("warning: recording stopped: {e}");
+                self.recorder = None;
+            }
+        }
+        #[cfg(feature = "shm")]
+        if let Some((_, frame)) = self.cosim.take_frame()
+            && let Some(frames) = &mut self.frames
+        {
+            match frames.publish(&frame) {
+                Ok(_) => self.summary.frames += 1,
+                Err(e) => {
+                    self.summary.transport_errors += 1;
+                    if !self.warned.contains(&"shm") {
+                        eprintln!("warning: {e} (further shm errors are counted)");
+                        self.warned.push("shm");
+                    }
+                }
+            }
+        }
+        if let Some(recorder) = &mut self.recorder {
+            let interval = self.cosim.config().record.flush_interval_s;
+            if self.last_flush.elapsed().as_secs_f64() >= interval {
+                if let Err(e) = recorder.flush() {
+                    eprintln!("warning: recording stopped: {e}");
+                    self.recorder = None;
+                }
+                self.last_flush = Instant::now();
+            }
+        }
+        self.summary.io_s += started.elapsed().as_secs_f64();
+    }
+
+    fn record(&mut self, m: &Message) -> Result<(), RecordError> {
+        let Some(recorder) = &mut self.recorder else {
+            return Ok(());
+        };
+        let key = (m.topic, direction_code(m.direction));
+        let channel = match self.channels.get(&key) {
+            Some(&c) => c,
+            None => {
+                let name = &self.cosim.topics().get(m.topic).name;
+                let d = m.direction;
+                let c = match m.topic {
+                    TopicKind::Particles => recorder.channel::<PointCloud2>(name, d)?,
+                    TopicKind::Contours => recorder.channel::<Contours>(name, d)?,
+                    TopicKind::Markers => recorder.channel::<MarkerArray>(name, d)?,
+                    TopicKind::Metrics => recorder.channel::<SeparatorMetrics>(name, d)?,
+                    TopicKind::Status => recorder.channel::<SolverStatus>(name, d)?,
+                    TopicKind::Clock => recorder.channel::<Clock>(name, d)?,
+                    TopicKind::Heater => recorder.channel::<HeaterCommand>(name, d)?,
+                    TopicKind::Inflow => recorder.channel::<InflowCommand>(name, d)?,
+                    TopicKind::StepRequest => recorder.channel::<StepRequest>(name, d)?,
+                };
+                self.channels.insert(key, c);
+                c
+            }
+        };
+        recorder.record(channel, Time::nanos_of(m.time), &m.cdr)
+    }
+}

@@ -1,0 +1,287 @@
+//! Domain state to messages (particles, contours, markers, metrics, status, clock) and
+//! received messages to domain commands.
+
+use super::field::Bytes;
+use super::types::*;
+use crate::Simulation;
+use crate::analysis::bodies::Body;
+use crate::command::{Command, PhaseFractions};
+
+/// A header stamped with simulation time `time` in frame `frame_id`.
+pub fn header(time: f64, frame_id: &str) -> Header {
+    Header {
+        stamp: Time::from_seconds(time),
+        frame_id: frame_id.to_string(),
+    }
+}
+
+/// The `/clock` message at simulation time `time`.
+pub fn clock(time: f64) -> Clock {
+    Clock {
+        clock: Time::from_seconds(time),
+    }
+}
+
+/// Names, in order, of the point-cloud fields (all float32 but `phase` and `id`, uint32).
+pub const CLOUD_FIELDS: [&str; 10] = [
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "pressure",
+    "density",
+    "temperature",
+    "phase",
+    "id",
+];
+
+/// The particles as a PointCloud2, every `stride`-th one so that at most `max_points` remain
+/// (0 = all). `temperature` is NaN until the thermal module exists.
+pub fn particle_cloud(sim: &Simulation, max_points: usize, frame_id: &str) -> PointCloud2 {
+    let p = sim.solver().particles();
+    let n = p.n_fluid;
+    let stride = if max_points == 0 || n <= max_points {
+        1
+    } else {
+        n.div_ceil(max_points)
+    };
+    let fields: Vec<PointField> = CLOUD_FIELDS
+        .iter()
+        .enumerate()
+        .map(|(k, name)| PointField {
+            name: name.to_string(),
+            offset: 4 * k as u32,
+            datatype: if k < 8 {
+                PointField::FLOAT32
+            } else {
+                PointField::UINT32
+            },
+            count: 1,
+        })
+        .collect();
+    let point_step = 4 * CLOUD_FIELDS.len();
+    let count = n.div_ceil(stride);
+    let mut data = Vec::with_capacity(count * point_step);
+    for i in (0..n).step_by(stride) {
+        let [x, y, vx, vy, pressure, density, temperature] =
+            crate::msgs::frame::particle_floats(sim, i);
+        let values = [x, y, 0.0, vx, vy, pressure, density, temperature];
+        for v in values {
+            data.extend_from_slice(&v.to_le_bytes());
+        }
+        data.extend_from_slice(&(p.phase[i] as u32).to_le_bytes());
+        data.extend_from_slice(&p.id[i].to_le_bytes());
+    }
+    PointCloud2 {
+        header: header(sim.time(), frame_id),
+        height: 1,
+        width: count as u32,
+        fields,
+        is_bigendian: false,
+        point_step: point_step as u32,
+        row_step: (count * point_step) as u32,
+        data: Bytes(data),
+        is_dense: false,
+    }
+}
+
+fn point(v: crate::real::Vec2) -> Point {
+    Point {
+        x: v.x as f64,
+        y: v.y as f64,
+        z: 0.0,
+    }
+}
+
+/// One contour per body; ids are the bodies' order (largest first).
+pub fn contours(sim: &Simulation, bodies: &[Body], frame_id: &str) -> Contours {
+    let contours = bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| Contour {
+            id: k as u32,
+            phase: sim.phase_names()[b.phase as usize].clone(),
+            points: b.polygon.iter().map(|&q| point(q)).collect(),
+            area: b.area as f64,
+            centroid: point(b.centroid),
+            velocity: Vector3 {
+                x: b.velocity.x as f64,
+                y: b.velocity.y as f64,
+                z: 0.0,
+            },
+            equivalent_diameter: b.equivalent_diameter() as f64,
+            circularity: b.circularity() as f64,
+        })
+        .collect();
+    Contours {
+        header: header(sim.time(), frame_id),
+        contours,
+    }
+}
+
+/// Colour of a phase index in markers (and the Foxglove layout).
+pub fn phase_colour(phase: u8) -> ColorRgba {
+    const PALETTE: [[f32; 3]; 4] = [
+        [0.95, 0.55, 0.1],
+        [0.1, 0.45, 0.9],
+        [0.2, 0.75, 0.3],
+        [0.8, 0.2, 0.6],
+    ];
+    let [r, g, b] = PALETTE[phase as usize % PALETTE.len()];
+    ColorRgba { r, g, b, a: 1.0 }
+}
+
+/// A DELETEALL marker, then one closed LINE_STRIP per contour.
+pub fn contour_markers(sim: &Simulation, contours: &Contours, line_width: f64) -> MarkerArray {
+    let base = Marker {
+        header: contours.header.clone(),
+        ns: "bubbly/contours".into(),
+        pose: Pose {
+            orientation: Quaternion {
+                w: 1.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut markers = vec![Marker {
+        action: Marker::DELETEALL,
+        ..base.clone()
+    }];
+    for c in &contours.contours {
+        let mut points = c.points.clone();
+        points.extend(c.points.first().cloned());
+        let phase = sim.phase_index(&c.phase).unwrap_or(0);
+        markers.push(Marker {
+            id: c.id as i32,
+            r#type: Marker::LINE_STRIP,
+            action: Marker::ADD,
+            scale: Vector3 {
+                x: line_width,
+                ..Default::default()
+            },
+            color: phase_colour(phase),
+            points,
+            ..base.clone()
+        });
+    }
+    MarkerArray { markers }
+}
+
+/// Separator metrics from the bodies and the global diagnostics.
+pub fn separator_metrics(sim: &Simulation, bodies: &[Body], frame_id: &str) -> SeparatorMetrics {
+    let d = sim.diagnostics();
+    let total_area: f64 = bodies.iter().map(|b| b.area as f64).sum();
+    let weighted = |f: &dyn Fn(&Body) -> f64| {
+        if total_area > 0.0 {
+            bodies.iter().map(|b| b.area as f64 * f(b)).sum::<f64>() / total_area
+        } else {
+            f64::NAN
+        }
+    };
+    let fold = |init: f64, f: fn(f64, f64) -> f64, g: &dyn Fn(&Body) -> f64| {
+        if bodies.is_empty() {
+            f64::NAN
+        } else {
+            bodies.iter().map(g).fold(init, f)
+        }
+    };
+    SeparatorMetrics {
+        header: header(sim.time(), frame_id),
+        body_count: bodies.len() as u32,
+        largest_body_diameter: fold(0.0, f64::max, &|b| b.equivalent_diameter() as f64),
+        mean_rise_velocity: weighted(&|b| b.velocity.y as f64),
+        max_rise_velocity: fold(f64::NEG_INFINITY, f64::max, &|b| b.velocity.y as f64),
+        dispersed_centroid_height: weighted(&|b| b.centroid.y as f64),
+        min_circularity: fold(f64::INFINITY, f64::min, &|b| b.circularity() as f64),
+        heavy_phase_level: heavy_phase_level(sim),
+        kinetic_energy: d.kinetic_energy,
+        max_speed: d.max_speed,
+        max_density_error: d.max_density_error,
+        total_mass: d.total_mass,
+    }
+}
+
+/// The height the heaviest phase would fill if it lay flat: its area over the domain width.
+fn heavy_phase_level(sim: &Simulation) -> f64 {
+    let phases = &sim.solver().config().phases;
+    let Some(heavy) = (0..phases.len())
+        .max_by(|&a, &b| phases[a].rest_density.total_cmp(&phases[b].rest_density))
+    else {
+        return f64::NAN;
+    };
+    let p = sim.solver().particles();
+    let area: f64 = (0..p.n_fluid)
+        .filter(|&i| p.phase[i] as usize == heavy)
+        .map(|i| 1.0 / p.number_density[i] as f64)
+        .sum();
+    let domain = &sim.scene().domain;
+    domain.min[1] + area / (domain.max[0] - domain.min[0])
+}
+
+/// The outcome of the last command, for the status message.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CommandOutcome {
+    /// Topic it came on.
+    pub topic: String,
+    /// Accepted (queued or applied) or rejected.
+    pub accepted: bool,
+    /// Why it was rejected, or when it applies.
+    pub detail: String,
+}
+
+/// The status message.
+pub fn status(
+    sim: &Simulation,
+    dt: f64,
+    real_time_factor: f64,
+    health: u8,
+    health_detail: &str,
+    last: &CommandOutcome,
+    frame_id: &str,
+) -> SolverStatus {
+    SolverStatus {
+        header: header(sim.time(), frame_id),
+        step: sim.solver().step_count(),
+        sim_time: sim.time(),
+        dt,
+        real_time_factor,
+        health,
+        health_detail: health_detail.to_string(),
+        last_command_topic: last.topic.clone(),
+        last_command_accepted: last.accepted,
+        last_command_detail: last.detail.clone(),
+    }
+}
+
+/// The simulation time a stamped message asks for (`None` for a zero stamp: the next step).
+pub fn apply_time(header: &Header) -> Option<f64> {
+    (!header.stamp.is_zero()).then(|| header.stamp.seconds())
+}
+
+impl From<&HeaterCommand> for Command {
+    fn from(m: &HeaterCommand) -> Command {
+        Command::Heater {
+            zone: m.zone.clone(),
+            temperature: m.temperature,
+            ramp_rate: m.ramp_rate,
+        }
+    }
+}
+
+impl From<&InflowCommand> for Command {
+    fn from(m: &InflowCommand) -> Command {
+        Command::Inflow {
+            inlet: m.inlet.clone(),
+            velocity: m.velocity,
+            fractions: PhaseFractions {
+                oil: m.oil_fraction,
+                water: m.water_fraction,
+                gas: m.gas_fraction,
+            },
+            droplet_diameter: m.droplet_diameter,
+        }
+    }
+}

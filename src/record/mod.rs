@@ -1,0 +1,220 @@
+//! The MCAP recorder: every message the node publishes or receives, in one file with `ros2msg`
+//! schemas and `cdr` encoding (profile `ros2`), log time = simulation time, chunked and LZ4
+//! compressed. The scene file and the node configuration are stored as attachments.
+//!
+//! Received messages that were rejected go to a sibling channel `<topic>/rejected` (channel
+//! metadata `rejected = true`), so a reader sees what came in and what was refused.
+//! Chunks are written straight to the file as they fill, and [`Recorder::flush`] closes the
+//! open chunk, so a killed run loses at most the chunk in progress.
+
+use crate::msgs::RosMessage;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Recorder failures (they stop recording, never a step).
+#[derive(Debug, Error)]
+pub enum RecordError {
+    /// Creating or writing the file.
+    #[error("MCAP file {path}: {source}")]
+    Mcap {
+        /// The file.
+        path: PathBuf,
+        /// Cause.
+        source: mcap::McapError,
+    },
+    /// Creating the file's folder.
+    #[error("cannot create {path}: {source}")]
+    Io {
+        /// The folder.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+}
+
+/// Whether a channel carries what the node sends or what it receives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// Published by the node.
+    Out,
+    /// Received by the node and accepted.
+    In,
+    /// Received by the node and rejected.
+    Rejected,
+}
+
+/// A channel handle of one recorder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ChannelId(u16);
+
+/// Recorder settings (`[record]` in the node configuration).
+#[derive(Clone, Debug)]
+pub struct RecordOptions {
+    /// Uncompressed bytes per chunk.
+    pub chunk_size: u64,
+    /// Compress chunks with LZ4.
+    pub compress: bool,
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        RecordOptions {
+            chunk_size: 1 << 20,
+            compress: true,
+        }
+    }
+}
+
+/// Writes one MCAP file.
+pub struct Recorder {
+    path: PathBuf,
+    writer: mcap::Writer<File>,
+    channels: BTreeMap<(String, &'static str), ChannelId>,
+    schemas: BTreeMap<&'static str, u16>,
+    sequence: u32,
+}
+
+impl Recorder {
+    /// Creates `path` (and its folder) and stores the scene and node configuration texts.
+    pub fn create(
+        path: &Path,
+        options: &RecordOptions,
+        attachments: &[(&str, &str)],
+        metadata: BTreeMap<String, String>,
+    ) -> Result<Recorder, RecordError> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| RecordError::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        let mcap_err = |source| RecordError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = File::create(path).map_err(|source| RecordError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let compression = options.compress.then_some(mcap::Compression::Lz4);
+        let mut writer = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("bubbly ", env!("CARGO_PKG_VERSION")))
+            .compression(compression)
+            .chunk_size(Some(options.chunk_size))
+            .create(file)
+            .map_err(mcap_err)?;
+        for (name, text) in attachments {
+            let attachment = mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.to_string(),
+                media_type: "application/toml".into(),
+                data: std::borrow::Cow::Borrowed(text.as_bytes()),
+            };
+            writer.attach(&attachment).map_err(mcap_err)?;
+        }
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "bubbly".into(),
+                metadata,
+            })
+            .map_err(mcap_err)?;
+        Ok(Recorder {
+            path: path.to_path_buf(),
+            writer,
+            channels: BTreeMap::new(),
+            schemas: BTreeMap::new(),
+            sequence: 0,
+        })
+    }
+
+    fn err(&self, source: mcap::McapError) -> RecordError {
+        RecordError::Mcap {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    /// The channel for messages of type `M` on `topic` in `direction` (added on first use).
+    pub fn channel<M: RosMessage>(
+        &mut self,
+        topic: &str,
+        direction: Direction,
+    ) -> Result<ChannelId, RecordError> {
+        let topic = match direction {
+            Direction::Rejected => format!("{topic}/rejected"),
+            _ => topic.to_string(),
+        };
+        if let Some(&id) = self.channels.get(&(topic.clone(), M::TYPE_NAME)) {
+            return Ok(id);
+        }
+        let schema = match self.schemas.get(M::TYPE_NAME) {
+            Some(&id) => id,
+            None => {
+                let text = M::schema_text();
+                let id = self
+                    .writer
+                    .add_schema(M::TYPE_NAME, "ros2msg", text.as_bytes())
+                    .map_err(|e| self.err(e))?;
+                self.schemas.insert(M::TYPE_NAME, id);
+                id
+            }
+        };
+        let mut metadata = BTreeMap::new();
+        let direction_name = match direction {
+            Direction::Out => "out",
+            Direction::In | Direction::Rejected => "in",
+        };
+        metadata.insert("direction".to_string(), direction_name.to_string());
+        if direction == Direction::Rejected {
+            metadata.insert("rejected".to_string(), "true".to_string());
+        }
+        // rosbag2 writes the QoS here; an empty list means "the defaults".
+        metadata.insert("offered_qos_profiles".to_string(), String::new());
+        let id = self
+            .writer
+            .add_channel(schema, &topic, "cdr", &metadata)
+            .map_err(|e| self.err(e))?;
+        let id = ChannelId(id);
+        self.channels.insert((topic, M::TYPE_NAME), id);
+        Ok(id)
+    }
+
+    /// Records one CDR message at simulation time `sim_time_ns` (log and publish time).
+    pub fn record(
+        &mut self,
+        channel: ChannelId,
+        sim_time_ns: u64,
+        cdr: &[u8],
+    ) -> Result<(), RecordError> {
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = mcap::records::MessageHeader {
+            channel_id: channel.0,
+            sequence: self.sequence,
+            log_time: sim_time_ns,
+            publish_time: sim_time_ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, cdr)
+            .map_err(|e| self.err(e))
+    }
+
+    /// Closes the open chunk and hands it to the operating system.
+    pub fn flush(&mut self) -> Result<(), RecordError> {
+        self.writer.flush().map_err(|e| self.err(e))
+    }
+
+    /// Writes the summary and footer.
+    pub fn finish(mut self) -> Result<PathBuf, RecordError> {
+        self.writer.finish().map_err(|e| self.err(e))?;
+        Ok(self.path)
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}

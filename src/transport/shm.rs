@@ -1,0 +1,66 @@
+//! iceoryx2 shared memory: full-resolution particle frames ([`crate::msgs::frame`]) on a
+//! publish-subscribe service of `[u8]` slices (type name `u8`), written straight into loaned
+//! shared memory. Subscribers in C++ (`iox::Slice<uint8_t>`) or Python
+//! (`iox2.Slice[ctypes.c_uint8]`) open the service, which the node creates; its settings:
+//! 1 publisher, up to 8 subscribers, history 1, subscriber buffer `shm.subscriber_buffer`,
+//! oldest frame dropped when a subscriber's buffer is full.
+
+use super::TransportError;
+use crate::cosim::NodeConfig;
+use iceoryx2::prelude::*;
+
+const NAME: &str = "shm";
+
+fn err(e: impl std::fmt::Debug) -> TransportError {
+    TransportError::new(NAME, format!("{e:?}"))
+}
+
+/// The iceoryx2 node, service and publisher.
+pub struct ShmFrames {
+    _node: Node<ipc::Service>,
+    _service:
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, [u8], ()>,
+    publisher: iceoryx2::port::publisher::Publisher<ipc::Service, [u8], ()>,
+}
+
+impl ShmFrames {
+    /// Creates (or opens) the service and a publisher whose slices grow with the frames.
+    pub fn open(config: &NodeConfig) -> Result<ShmFrames, TransportError> {
+        let node_name: NodeName = config.node.name.as_str().try_into().map_err(err)?;
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>()
+            .map_err(err)?;
+        let service_name: ServiceName = config.shm.service.as_str().try_into().map_err(err)?;
+        let buffer = config.shm.subscriber_buffer.max(1);
+        let service = node
+            .service_builder(&service_name)
+            .publish_subscribe::<[u8]>()
+            .max_publishers(1)
+            .max_subscribers(8)
+            .history_size(1)
+            .subscriber_max_buffer_size(buffer)
+            .enable_safe_overflow(true)
+            .open_or_create()
+            .map_err(err)?;
+        let publisher = service
+            .publisher_builder()
+            .initial_max_slice_len(1 << 20)
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .create()
+            .map_err(err)?;
+        Ok(ShmFrames {
+            _node: node,
+            _service: service,
+            publisher,
+        })
+    }
+
+    /// Publishes one frame; returns how many subscribers it reached.
+    pub fn publish(&mut self, frame: &[u8]) -> Result<usize, TransportError> {
+        let sample = self.publisher.loan_slice_uninit(frame.len()).map_err(err)?;
+        let sample = sample.write_from_slice(frame);
+        sample.send().map_err(err)
+    }
+}
