@@ -59,6 +59,15 @@ enum Command {
         #[arg(long)]
         series: Option<PathBuf>,
     },
+    /// List the node's topics: ROS names, types, DDS names, RIHS01 hashes and Zenoh keys.
+    Topics {
+        /// Node settings (default: the shipped config/node.toml).
+        #[arg(long)]
+        node: Option<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Measure throughput and memory per particle.
     Bench {
         /// Print the report as JSON.
@@ -97,6 +106,7 @@ fn dispatch(command: Command) -> Result<()> {
             overrides,
             series,
         } => validate(&case, resolution, json, overrides, series),
+        Command::Topics { node, json } => topics(node, json),
         Command::Bench { json, quick } => run_bench(json, quick),
     }
 }
@@ -276,6 +286,38 @@ fn validate(
                 "{} particles, {} steps, {:.1} s wall",
                 r.particles, r.steps, r.wall_s
             );
+        }
+    }
+    Ok(())
+}
+
+fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
+    let config = match &node {
+        Some(path) => NodeConfig::load(path)?,
+        None => NodeConfig::default(),
+    };
+    let topics = bubbly::cosim::Topics::new(&config);
+    let rows: Vec<serde_json::Value> = topics
+        .outputs()
+        .chain(topics.inputs())
+        .map(|t| {
+            serde_json::json!({
+                "name": t.name,
+                "direction": if t.kind.is_input() { "in" } else { "out" },
+                "type": t.type_name,
+                "dds_topic": t.dds_topic(),
+                "dds_type": t.dds_type,
+                "type_hash": t.type_hash,
+                "zenoh_key": t.zenoh_key(config.zenoh.domain_id),
+            })
+        })
+        .collect();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        for r in &rows {
+            println!("{:<4} {:<26} {}", r["direction"].as_str().unwrap_or(""), r["name"].as_str().unwrap_or(""), r["type"].as_str().unwrap_or(""));
+            println!("     zenoh {}", r["zenoh_key"].as_str().unwrap_or(""));
         }
     }
     Ok(())

@@ -80,6 +80,17 @@ impl TopicInfo {
         }
     }
 
+    /// The rmw_zenoh data key: `<domain>/<topic>/<pkg>::msg::dds_::<Type>_/<RIHS01 hash>`.
+    pub fn zenoh_key(&self, domain_id: u16) -> String {
+        let topic = self.name.trim_matches('/');
+        format!("{domain_id}/{topic}/{}/{}", self.dds_type, self.type_hash)
+    }
+
+    /// The DDS topic name: `rt` and the ROS name (`rt/bubbly/particles`).
+    pub fn dds_topic(&self) -> String {
+        format!("rt{}", self.name)
+    }
+
     /// The package and short type name (`bubbly_msgs`, `Contours`).
     pub fn package_and_type(&self) -> (&str, &str) {
         let mut parts = self.type_name.split('/');

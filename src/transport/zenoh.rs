@@ -15,16 +15,6 @@ use zenoh::sample::Sample;
 
 const NAME: &str = "zenoh";
 
-/// The rmw_zenoh data key of a topic.
-pub fn data_key(domain_id: u16, topic: &TopicInfo) -> String {
-    format!(
-        "{domain_id}/{}/{}/{}",
-        topic.name.trim_matches('/'),
-        topic.dds_type,
-        topic.type_hash
-    )
-}
-
 /// `/` → `%`, as rmw_zenoh mangles names inside liveliness keys.
 fn mangle(name: &str) -> String {
     name.replace('/', "%")
@@ -119,7 +109,7 @@ impl ZenohTransport {
                 topic.dds_type,
                 topic.type_hash
             );
-            let key = data_key(domain, topic);
+            let key = topic.zenoh_key(domain);
             let token = liveliness
                 .declare_token(entity_key.clone())
                 .wait()

@@ -1,8 +1,10 @@
 """Decodes every message of a bubbly MCAP recording with two third-party readers
 (mcap + mcap-ros2-support, and rosbags) and prints a JSON summary per channel.
 
-Usage: decode_mcap.py FILE.mcap
-Exit status 1 if any message fails to decode or the readers disagree on counts.
+Usage: decode_mcap.py FILE.mcap [--topics TOPICS.json --msg-dir msgs/msg]
+With --topics (the output of `bubbly topics --json`), also checks each topic's RIHS01 type
+hash against rosbags' own computation from the .msg files.
+Exit status 1 if any message fails to decode, the readers disagree on counts, or a hash differs.
 """
 import json
 import sys
@@ -48,8 +50,31 @@ def describe(decoded):
     return fields
 
 
+def check_hashes(topics_path, msg_dir):
+    from pathlib import Path
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for p in sorted(Path(msg_dir).glob("*.msg")):
+        types.update(get_types_from_msg(p.read_text(), f"bubbly_msgs/msg/{p.stem}"))
+    store.register(types)
+    bad = []
+    for t in json.loads(Path(topics_path).read_text()):
+        theirs = store.hash_rihs01(t["type"])
+        if theirs != t["type_hash"]:
+            bad.append((t["type"], t["type_hash"], theirs))
+    return bad
+
+
 def main():
     path = sys.argv[1]
+    if "--topics" in sys.argv:
+        topics = sys.argv[sys.argv.index("--topics") + 1]
+        msg_dir = sys.argv[sys.argv.index("--msg-dir") + 1]
+        bad = check_hashes(topics, msg_dir)
+        if bad:
+            print(f"type hashes differ (type, bubbly, rosbags): {bad}", file=sys.stderr)
+            sys.exit(1)
     profile, attachments, metadata, counts, first = with_mcap_ros2(path)
     rosbags_counts = with_rosbags(path)
     out = {

@@ -1,0 +1,281 @@
+//! Interop with third-party peers (Python: eclipse-zenoh, Cyclone DDS, iceoryx2, mcap,
+//! mcap-ros2-support, rosbags), each run inside a loopback-only network namespace made here.
+//!
+//! The peers come from `.venv` (made by `.ci/run`) or `$BUBBLY_PYTHON`. Without them these
+//! tests say so and pass, unless `BUBBLY_REQUIRE_PEERS=1` (set by `.ci/run`) makes that a failure.
+
+use bubbly::msgs::RosMessage;
+use bubbly::msgs::types::{PointCloud2, SolverStatus};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn python() -> Option<PathBuf> {
+    let candidate = std::env::var_os("BUBBLY_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python"));
+    if candidate.exists() {
+        return Some(candidate);
+    }
+    let required = std::env::var("BUBBLY_REQUIRE_PEERS").is_ok_and(|v| v == "1");
+    assert!(!required, "BUBBLY_REQUIRE_PEERS=1 but no Python peers at {}", candidate.display());
+    eprintln!("skipped: no Python peers at {} (run .ci/run to install them)", candidate.display());
+    None
+}
+
+/// A fresh folder for one test's files.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bubbly-interop-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `script` under `sh` in a new network namespace whose only interface is loopback
+/// (multicast routed to it). Returns stdout + stderr; panics if the script fails.
+fn in_loopback_netns(script: &str) -> String {
+    let setup = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo";
+    let full = format!("{setup} && {{ {script} ; }}");
+    // As root `unshare -n` works; elsewhere a user namespace grants the rights it needs.
+    for args in [&["-n"][..], &["-r", "-n"][..]] {
+        let out = Command::new("unshare")
+            .args(args)
+            .args(["sh", "-c", &full])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("unshare is installed");
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        if out.status.success() {
+            return text;
+        }
+        if !text.contains("unshare failed") && !text.contains("Operation not permitted") {
+            panic!("script failed in the loopback namespace:\n{script}\n---\n{text}");
+        }
+    }
+    panic!("cannot create a network namespace (unshare -n and unshare -rn both refused)");
+}
+
+fn hex_sha256(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// One recorded message: topic, channel metadata, log time, CDR bytes.
+struct Recorded {
+    topic: String,
+    metadata: std::collections::BTreeMap<String, String>,
+    log_time: u64,
+    data: Vec<u8>,
+}
+
+fn read_mcap(path: &Path) -> Vec<Recorded> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            Recorded {
+                topic: m.channel.topic.clone(),
+                metadata: m.channel.metadata.clone(),
+                log_time: m.log_time,
+                data: m.data.into_owned(),
+            }
+        })
+        .collect()
+}
+
+fn statuses(recorded: &[Recorded]) -> Vec<SolverStatus> {
+    recorded
+        .iter()
+        .filter(|m| m.topic == "/bubbly/status")
+        .map(|m| SolverStatus::from_cdr(&m.data).unwrap())
+        .collect()
+}
+
+/// Writes a node config: realtime pacing at a tenth of wall-clock speed, plus `extra`.
+fn node_config(dir: &Path, extra: &str) -> PathBuf {
+    let path = dir.join("node.toml");
+    let text = format!("[pacing]\nmode = \"realtime\"\nrealtime_factor = 0.1\n{extra}");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The bubbly command for a coarse Hysing bubble (800 particles) to `end_time`.
+fn bubbly_run(node: &Path, mcap: &Path, end_time: f64) -> String {
+    format!(
+        "{} run config/scenes/hysing1.toml --set numerics.dx=0.05 --set numerics.end_time={end_time} --node {} --out {}",
+        env!("CARGO_BIN_EXE_bubbly"),
+        node.display(),
+        mcap.display()
+    )
+}
+
+fn topics_json(node: &Path, dir: &Path) -> (PathBuf, serde_json::Value) {
+    let out = Command::new(env!("CARGO_BIN_EXE_bubbly"))
+        .args(["topics", "--json", "--node"])
+        .arg(node)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let path = dir.join("topics.json");
+    std::fs::write(&path, &out.stdout).unwrap();
+    (path, serde_json::from_slice(&out.stdout).unwrap())
+}
+
+fn key_of(topics: &serde_json::Value, name: &str) -> String {
+    topics.as_array().unwrap().iter().find(|t| t["name"] == name).unwrap()["zenoh_key"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
+    let Some(py) = python() else { return };
+    let dir = scratch("zenoh");
+    let node = node_config(
+        &dir,
+        "[ros2]\nenabled = false\n[shm]\nenabled = false\n[zenoh]\nlisten = [\"tcp/127.0.0.1:7447\"]\n",
+    );
+    let (_, topics) = topics_json(&node, &dir);
+    let mcap = dir.join("run.mcap");
+    let peer = format!(
+        "{} tests/peers/zenoh_peer.py --connect tcp/127.0.0.1:7447 --particles-key '{}' --inflow-key '{}' --msg-dir msgs/msg --seconds 10 --out {}",
+        py.display(),
+        key_of(&topics, "/bubbly/particles"),
+        key_of(&topics, "/bubbly/inflow"),
+        dir.join("peer.json").display()
+    );
+    in_loopback_netns(&format!(
+        "{peer} & P=$!; {}; S=$?; wait $P || exit 1; exit $S",
+        bubbly_run(&node, &mcap, 0.6)
+    ));
+    let result: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("peer.json")).unwrap()).unwrap();
+    let clouds = result["clouds"].as_array().unwrap();
+    assert!(clouds.len() >= 2, "the peer received particle clouds: {result}");
+    let recorded = read_mcap(&mcap);
+    let mut last_seq = 0;
+    for c in clouds {
+        assert_eq!(c["attachment_len"], 33, "rmw_zenoh attachment");
+        assert_eq!(c["attachment_gid_len"], 16);
+        let seq = c["attachment_seq"].as_i64().unwrap();
+        assert!(seq > last_seq, "sequence numbers increase");
+        last_seq = seq;
+        let fields: Vec<&str> =
+            c["fields"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+        assert_eq!(fields, bubbly::msgs::convert::CLOUD_FIELDS);
+        // What went over Zenoh is byte for byte what the MCAP file holds at that time.
+        let stamp = c["stamp_ns"].as_u64().unwrap();
+        let copy = recorded
+            .iter()
+            .find(|m| m.topic == "/bubbly/particles" && m.log_time == stamp)
+            .expect("the MCAP copy of the cloud");
+        assert_eq!(hex_sha256(&copy.data), c["sha256"].as_str().unwrap());
+        assert_eq!(PointCloud2::from_cdr(&copy.data).unwrap().width, c["width"].as_u64().unwrap() as u32);
+    }
+    let accepted = recorded.iter().filter(|m| m.topic == "/bubbly/inflow").count();
+    let rejected: Vec<&Recorded> =
+        recorded.iter().filter(|m| m.topic == "/bubbly/inflow/rejected").collect();
+    assert!(accepted >= 1, "inflow commands recorded as received");
+    assert_eq!(rejected.len(), 1, "the invalid command is recorded, marked rejected");
+    assert_eq!(rejected[0].metadata.get("rejected").map(String::as_str), Some("true"));
+    let st = statuses(&recorded);
+    assert!(st.iter().any(|s| s.last_command_topic == "/bubbly/inflow"
+        && s.last_command_accepted
+        && s.last_command_detail.starts_with("applied")));
+    assert!(st.iter().any(|s| !s.last_command_accepted
+        && s.last_command_detail.contains("water_fraction = -0.5")));
+    assert_eq!(st.last().unwrap().health, SolverStatus::HEALTH_FINISHED);
+}
+
+#[test]
+fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
+    let Some(py) = python() else { return };
+    let dir = scratch("mcap");
+    let node = node_config(&dir, "");
+    let (topics_path, _) = topics_json(&node, &dir);
+    let mcap = dir.join("offline.mcap");
+    let run = Command::new(env!("CARGO_BIN_EXE_bubbly"))
+        .args(["run", "config/scenes/hysing1.toml", "--offline", "--set", "numerics.dx=0.05"])
+        .args(["--set", "numerics.end_time=0.2", "--out"])
+        .arg(&mcap)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let out = Command::new(&py)
+        .arg("tests/peers/decode_mcap.py")
+        .arg(&mcap)
+        .args(["--topics"])
+        .arg(&topics_path)
+        .args(["--msg-dir", "msgs/msg"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["profile"], "ros2");
+    assert_eq!(summary["attachments"], serde_json::json!(["scene.toml", "node.toml"]));
+    let channels = summary["channels"].as_object().unwrap();
+    for topic in [
+        "/bubbly/particles",
+        "/bubbly/contours",
+        "/bubbly/contours/markers",
+        "/bubbly/metrics",
+        "/bubbly/status",
+        "/clock",
+    ] {
+        let c = &channels[topic];
+        assert!(c["count"].as_u64().unwrap() >= 2, "{topic}: {c}");
+        assert_eq!(c["count"], c["rosbags_count"], "{topic}: both readers see every message");
+    }
+    // 0.2 s at 20 Hz: t = 0, 0.05, ..., 0.2.
+    assert_eq!(channels["/bubbly/particles"]["count"], 5);
+    assert_eq!(channels["/bubbly/metrics"]["first"]["body_count"], 1);
+}
+
+#[test]
+fn iceoryx2_peer_reads_frames_equal_to_their_mcap_copies() {
+    let Some(py) = python() else { return };
+    let dir = scratch("shm");
+    // A service of this run alone: shared memory is not namespaced.
+    let service = format!("bubbly_test/interop_{}", std::process::id());
+    let node = node_config(
+        &dir,
+        &format!(
+            "[particles]\nmax_points = 0\n[ros2]\nenabled = false\n[zenoh]\nenabled = false\n[shm]\nservice = \"{service}\"\n"
+        ),
+    );
+    let mcap = dir.join("run.mcap");
+    let result = dir.join("peer.json");
+    in_loopback_netns(&format!(
+        "{} tests/peers/shm_peer.py --service {service} --frames 2 --seconds 10 --out {} & P=$!; {}; S=$?; wait $P || exit 1; exit $S",
+        py.display(),
+        result.display(),
+        bubbly_run(&node, &mcap, 0.5)
+    ));
+    let frames: serde_json::Value = serde_json::from_slice(&std::fs::read(&result).unwrap()).unwrap();
+    let frames = frames["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 2);
+    for f in frames {
+        assert_eq!(f["type_name"], bubbly::msgs::frame::FRAME_TYPE_NAME);
+        assert_eq!(f["particle_count"], 800);
+        let copy = Command::new(&py)
+            .arg("tests/peers/cloud_columns.py")
+            .arg(&mcap)
+            .arg(f["log_time_ns"].to_string())
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(copy.status.success(), "{}", String::from_utf8_lossy(&copy.stderr));
+        let copy: serde_json::Value = serde_json::from_slice(&copy.stdout).unwrap();
+        let frame_columns: Vec<&serde_json::Value> =
+            f["columns"].as_array().unwrap().iter().map(|c| &c["sha256"]).collect();
+        let mcap_columns: Vec<&serde_json::Value> = copy["columns"].as_array().unwrap().iter().collect();
+        assert_eq!(frame_columns, mcap_columns, "frame at {} equals its MCAP copy", f["sim_time"]);
+    }
+}

@@ -1,0 +1,151 @@
+//! The node without transports, as a control loop that links the solver in-process uses it:
+//! lockstep grants, commands stamped for exact times, rejections, output rates.
+
+use bubbly::cosim::{CoSim, Message, NodeConfig, StepOutcome, TopicKind};
+use bubbly::msgs::RosMessage;
+use bubbly::msgs::types::*;
+use bubbly::record::Direction;
+use bubbly::{Scene, Simulation};
+
+/// A coarse Hysing bubble (800 particles) under `node_toml`.
+fn node(node_toml: &str, end_time: f64) -> CoSim {
+    let overrides = ["numerics.dx=0.05".to_string(), format!("numerics.end_time={end_time}")];
+    let scene = Scene::load("config/scenes/hysing1.toml".as_ref(), &overrides).unwrap();
+    let config = NodeConfig::parse(node_toml, "test").unwrap();
+    CoSim::new(Simulation::new(scene).unwrap(), config)
+}
+
+fn stamped(t: f64) -> Header {
+    Header { stamp: Time::from_seconds(t), frame_id: String::new() }
+}
+
+fn heater(t: f64, zone: &str, temperature: f64) -> Vec<u8> {
+    HeaterCommand { header: stamped(t), zone: zone.into(), temperature, ramp_rate: 0.0 }.to_cdr()
+}
+
+fn statuses(messages: &[Message]) -> Vec<SolverStatus> {
+    messages
+        .iter()
+        .filter(|m| m.topic == TopicKind::Status)
+        .map(|m| SolverStatus::from_cdr(&m.cdr).unwrap())
+        .collect()
+}
+
+#[test]
+fn lockstep_advances_exactly_to_each_grant_and_waits() {
+    let mut n = node("[pacing]\nmode = \"lockstep\"\n", 1.0);
+    n.start();
+    assert_eq!(n.step().unwrap(), StepOutcome::Waiting, "nothing granted yet");
+    let mut log: Vec<Message> = n.drain().collect();
+    for until in [0.0123, 0.05, 0.0501] {
+        n.receive(TopicKind::StepRequest, &StepRequest { header: stamped(0.0), until }.to_cdr());
+        while n.step().unwrap() == StepOutcome::Stepped {}
+        assert_eq!(n.simulation().time(), until, "lands exactly on the grant");
+        log.extend(n.drain());
+        let last = statuses(&log).pop().unwrap();
+        assert_eq!(last.sim_time, until, "a status at the granted time tells the controller");
+    }
+    // A grant that is not finite is rejected and changes nothing.
+    n.receive(TopicKind::StepRequest, &StepRequest { header: stamped(0.0), until: f64::NAN }.to_cdr());
+    assert_eq!(n.step().unwrap(), StepOutcome::Waiting);
+    let rejected: Vec<Message> = n.drain().filter(|m| m.direction == Direction::Rejected).collect();
+    assert_eq!(rejected.len(), 1);
+}
+
+#[test]
+fn stamped_command_applies_at_exactly_its_time() {
+    let mut n = node("[rates]\nparticles = 0.0\ncontours = 0.0\n", 0.05);
+    n.start();
+    n.receive(TopicKind::Heater, &heater(0.0137, "bottom_wall", 330.0));
+    let mut times = Vec::new();
+    let mut applied_at = None;
+    while n.step().unwrap() == StepOutcome::Stepped {
+        times.push(n.simulation().time());
+        for s in statuses(&n.drain().collect::<Vec<_>>()) {
+            if s.last_command_detail.starts_with("applied") {
+                applied_at.get_or_insert(s.sim_time);
+                assert!(s.last_command_accepted);
+                assert_eq!(s.last_command_topic, "/bubbly/heater");
+            }
+        }
+        let target = n.simulation().controls().heaters["bottom_wall"].target;
+        assert_eq!(target == 330.0, n.simulation().time() >= 0.0137);
+    }
+    assert!(times.contains(&0.0137), "a step ends exactly at the stamp");
+    assert_eq!(applied_at, Some(0.0137));
+    assert_eq!(*times.last().unwrap(), 0.05);
+}
+
+#[test]
+fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
+    let mut n = node("", 0.02);
+    n.start();
+    n.step().unwrap();
+    n.drain().for_each(drop);
+    let now = n.simulation().time();
+    let inflow = |gas: f64, diameter: f64| {
+        InflowCommand {
+            inlet: "bottom".into(),
+            velocity: 0.1,
+            oil_fraction: 0.0,
+            water_fraction: 1.0 - gas,
+            gas_fraction: gas,
+            droplet_diameter: diameter,
+            ..Default::default()
+        }
+        .to_cdr()
+    };
+    let cases: [(TopicKind, Vec<u8>, &str); 7] = [
+        (TopicKind::Heater, heater(0.0, "roof", 300.0), "unknown heater zone \"roof\""),
+        (TopicKind::Heater, heater(0.0, "bottom_wall", f64::NAN), "temperature = NaN"),
+        (TopicKind::Heater, heater(0.0, "bottom_wall", 1000.0), "must lie in [273.15, 373.15]"),
+        (TopicKind::Heater, heater(now / 2.0, "bottom_wall", 300.0), "already at"),
+        (TopicKind::Inflow, inflow(0.3, -1.0), "droplet_diameter = -1"),
+        (TopicKind::Inflow, inflow(1.5, 0.001), "water_fraction = -0.5"),
+        (TopicKind::Inflow, vec![0, 1, 0, 0, 7], "CDR"),
+    ];
+    for (topic, cdr, reason) in cases {
+        n.receive(topic, &cdr);
+        let out: Vec<Message> = n.drain().collect();
+        assert_eq!(out[0].direction, Direction::Rejected);
+        assert_eq!(out[0].cdr, cdr, "the rejected message is kept as received");
+        let status = statuses(&out).pop().unwrap();
+        assert!(!status.last_command_accepted);
+        assert!(status.last_command_detail.contains(reason), "{}", status.last_command_detail);
+    }
+    n.receive(TopicKind::Inflow, &inflow(0.25, 0.002));
+    let status = statuses(&n.drain().collect::<Vec<_>>()).pop().unwrap();
+    assert!(status.last_command_accepted, "{}", status.last_command_detail);
+    assert_eq!(n.simulation().controls().inlets["bottom"].fractions.gas, 0.25);
+    while n.step().unwrap() == StepOutcome::Stepped {}
+    assert_eq!(n.simulation().time(), 0.02);
+}
+
+#[test]
+fn outputs_follow_their_rates_in_simulation_time() {
+    let rates = "[rates]\nparticles = 20.0\ncontours = 10.0\nmetrics = 40.0\nstatus = 0.0\nclock = 100.0\n";
+    let mut n = node(rates, 0.1);
+    n.start();
+    let mut out: Vec<Message> = n.drain().collect();
+    while n.step().unwrap() == StepOutcome::Stepped {
+        out.extend(n.drain());
+    }
+    let times = |kind| -> Vec<f64> {
+        out.iter().filter(|m| m.topic == kind).map(|m| (m.time * 1e9).round() / 1e9).collect()
+    };
+    assert_eq!(times(TopicKind::Particles), [0.0, 0.05, 0.1]);
+    assert_eq!(times(TopicKind::Contours), [0.0, 0.1]);
+    assert_eq!(times(TopicKind::Markers), [0.0, 0.1]);
+    assert_eq!(times(TopicKind::Metrics).len(), 5);
+    assert_eq!(times(TopicKind::Clock).len(), 11);
+    // Only the final status (the end reached), as the status rate is 0.
+    assert_eq!(times(TopicKind::Status), [0.1]);
+    let cloud = PointCloud2::from_cdr(&out.iter().find(|m| m.topic == TopicKind::Particles).unwrap().cdr).unwrap();
+    assert_eq!(cloud.width as usize, n.simulation().particle_count());
+    let contours = Contours::from_cdr(&out.iter().find(|m| m.topic == TopicKind::Contours).unwrap().cdr).unwrap();
+    assert_eq!(contours.contours.len(), 1, "one bubble");
+    let c = &contours.contours[0];
+    assert_eq!(c.phase, "gas");
+    assert!((c.equivalent_diameter - 0.5).abs() < 0.05, "{}", c.equivalent_diameter);
+    assert!((c.centroid.y - 0.5).abs() < 0.02 && c.circularity > 0.95, "{c:?}");
+}
