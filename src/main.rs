@@ -316,7 +316,12 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         for r in &rows {
-            println!("{:<4} {:<26} {}", r["direction"].as_str().unwrap_or(""), r["name"].as_str().unwrap_or(""), r["type"].as_str().unwrap_or(""));
+            println!(
+                "{:<4} {:<26} {}",
+                r["direction"].as_str().unwrap_or(""),
+                r["name"].as_str().unwrap_or(""),
+                r["type"].as_str().unwrap_or("")
+            );
             println!("     zenoh {}", r["zenoh_key"].as_str().unwrap_or(""));
         }
     }

@@ -18,8 +18,15 @@ fn python() -> Option<PathBuf> {
         return Some(candidate);
     }
     let required = std::env::var("BUBBLY_REQUIRE_PEERS").is_ok_and(|v| v == "1");
-    assert!(!required, "BUBBLY_REQUIRE_PEERS=1 but no Python peers at {}", candidate.display());
-    eprintln!("skipped: no Python peers at {} (run .ci/run to install them)", candidate.display());
+    assert!(
+        !required,
+        "BUBBLY_REQUIRE_PEERS=1 but no Python peers at {}",
+        candidate.display()
+    );
+    eprintln!(
+        "skipped: no Python peers at {} (run .ci/run to install them)",
+        candidate.display()
+    );
     None
 }
 
@@ -34,7 +41,8 @@ fn scratch(name: &str) -> PathBuf {
 /// Runs `script` under `sh` in a new network namespace whose only interface is loopback
 /// (multicast routed to it). Returns stdout + stderr; panics if the script fails.
 fn in_loopback_netns(script: &str) -> String {
-    let setup = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo";
+    let setup =
+        "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo";
     let full = format!("{setup} && {{ {script} ; }}");
     // As root `unshare -n` works; elsewhere a user namespace grants the rights it needs.
     for args in [&["-n"][..], &["-r", "-n"][..]] {
@@ -60,7 +68,10 @@ fn in_loopback_netns(script: &str) -> String {
 }
 
 fn hex_sha256(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// One recorded message: topic, channel metadata, log time, CDR bytes.
@@ -126,7 +137,12 @@ fn topics_json(node: &Path, dir: &Path) -> (PathBuf, serde_json::Value) {
 }
 
 fn key_of(topics: &serde_json::Value, name: &str) -> String {
-    topics.as_array().unwrap().iter().find(|t| t["name"] == name).unwrap()["zenoh_key"]
+    topics
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == name)
+        .unwrap()["zenoh_key"]
         .as_str()
         .unwrap()
         .to_string()
@@ -156,7 +172,10 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
     let result: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("peer.json")).unwrap()).unwrap();
     let clouds = result["clouds"].as_array().unwrap();
-    assert!(clouds.len() >= 2, "the peer received particle clouds: {result}");
+    assert!(
+        clouds.len() >= 2,
+        "the peer received particle clouds: {result}"
+    );
     let recorded = read_mcap(&mcap);
     let mut last_seq = 0;
     for c in clouds {
@@ -165,8 +184,12 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
         let seq = c["attachment_seq"].as_i64().unwrap();
         assert!(seq > last_seq, "sequence numbers increase");
         last_seq = seq;
-        let fields: Vec<&str> =
-            c["fields"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+        let fields: Vec<&str> = c["fields"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_str().unwrap())
+            .collect();
         assert_eq!(fields, bubbly::msgs::convert::CLOUD_FIELDS);
         // What went over Zenoh is byte for byte what the MCAP file holds at that time.
         let stamp = c["stamp_ns"].as_u64().unwrap();
@@ -175,20 +198,36 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
             .find(|m| m.topic == "/bubbly/particles" && m.log_time == stamp)
             .expect("the MCAP copy of the cloud");
         assert_eq!(hex_sha256(&copy.data), c["sha256"].as_str().unwrap());
-        assert_eq!(PointCloud2::from_cdr(&copy.data).unwrap().width, c["width"].as_u64().unwrap() as u32);
+        assert_eq!(
+            PointCloud2::from_cdr(&copy.data).unwrap().width,
+            c["width"].as_u64().unwrap() as u32
+        );
     }
-    let accepted = recorded.iter().filter(|m| m.topic == "/bubbly/inflow").count();
-    let rejected: Vec<&Recorded> =
-        recorded.iter().filter(|m| m.topic == "/bubbly/inflow/rejected").collect();
+    let accepted = recorded
+        .iter()
+        .filter(|m| m.topic == "/bubbly/inflow")
+        .count();
+    let rejected: Vec<&Recorded> = recorded
+        .iter()
+        .filter(|m| m.topic == "/bubbly/inflow/rejected")
+        .collect();
     assert!(accepted >= 1, "inflow commands recorded as received");
-    assert_eq!(rejected.len(), 1, "the invalid command is recorded, marked rejected");
-    assert_eq!(rejected[0].metadata.get("rejected").map(String::as_str), Some("true"));
+    assert_eq!(
+        rejected.len(),
+        1,
+        "the invalid command is recorded, marked rejected"
+    );
+    assert_eq!(
+        rejected[0].metadata.get("rejected").map(String::as_str),
+        Some("true")
+    );
     let st = statuses(&recorded);
     assert!(st.iter().any(|s| s.last_command_topic == "/bubbly/inflow"
         && s.last_command_accepted
         && s.last_command_detail.starts_with("applied")));
-    assert!(st.iter().any(|s| !s.last_command_accepted
-        && s.last_command_detail.contains("water_fraction = -0.5")));
+    assert!(st.iter().any(
+        |s| !s.last_command_accepted && s.last_command_detail.contains("water_fraction = -0.5")
+    ));
     assert_eq!(st.last().unwrap().health, SolverStatus::HEALTH_FINISHED);
 }
 
@@ -200,13 +239,23 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
     let (topics_path, _) = topics_json(&node, &dir);
     let mcap = dir.join("offline.mcap");
     let run = Command::new(env!("CARGO_BIN_EXE_bubbly"))
-        .args(["run", "config/scenes/hysing1.toml", "--offline", "--set", "numerics.dx=0.05"])
+        .args([
+            "run",
+            "config/scenes/hysing1.toml",
+            "--offline",
+            "--set",
+            "numerics.dx=0.05",
+        ])
         .args(["--set", "numerics.end_time=0.2", "--out"])
         .arg(&mcap)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let out = Command::new(&py)
         .arg("tests/peers/decode_mcap.py")
         .arg(&mcap)
@@ -216,10 +265,17 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["profile"], "ros2");
-    assert_eq!(summary["attachments"], serde_json::json!(["scene.toml", "node.toml"]));
+    assert_eq!(
+        summary["attachments"],
+        serde_json::json!(["scene.toml", "node.toml"])
+    );
     let channels = summary["channels"].as_object().unwrap();
     for topic in [
         "/bubbly/particles",
@@ -231,7 +287,10 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
     ] {
         let c = &channels[topic];
         assert!(c["count"].as_u64().unwrap() >= 2, "{topic}: {c}");
-        assert_eq!(c["count"], c["rosbags_count"], "{topic}: both readers see every message");
+        assert_eq!(
+            c["count"], c["rosbags_count"],
+            "{topic}: both readers see every message"
+        );
     }
     // 0.2 s at 20 Hz: t = 0, 0.05, ..., 0.2.
     assert_eq!(channels["/bubbly/particles"]["count"], 5);
@@ -258,7 +317,8 @@ fn iceoryx2_peer_reads_frames_equal_to_their_mcap_copies() {
         result.display(),
         bubbly_run(&node, &mcap, 0.5)
     ));
-    let frames: serde_json::Value = serde_json::from_slice(&std::fs::read(&result).unwrap()).unwrap();
+    let frames: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&result).unwrap()).unwrap();
     let frames = frames["frames"].as_array().unwrap();
     assert_eq!(frames.len(), 2);
     for f in frames {
@@ -271,11 +331,60 @@ fn iceoryx2_peer_reads_frames_equal_to_their_mcap_copies() {
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
-        assert!(copy.status.success(), "{}", String::from_utf8_lossy(&copy.stderr));
+        assert!(
+            copy.status.success(),
+            "{}",
+            String::from_utf8_lossy(&copy.stderr)
+        );
         let copy: serde_json::Value = serde_json::from_slice(&copy.stdout).unwrap();
-        let frame_columns: Vec<&serde_json::Value> =
-            f["columns"].as_array().unwrap().iter().map(|c| &c["sha256"]).collect();
-        let mcap_columns: Vec<&serde_json::Value> = copy["columns"].as_array().unwrap().iter().collect();
-        assert_eq!(frame_columns, mcap_columns, "frame at {} equals its MCAP copy", f["sim_time"]);
+        let frame_columns: Vec<&serde_json::Value> = f["columns"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| &c["sha256"])
+            .collect();
+        let mcap_columns: Vec<&serde_json::Value> =
+            copy["columns"].as_array().unwrap().iter().collect();
+        assert_eq!(
+            frame_columns, mcap_columns,
+            "frame at {} equals its MCAP copy",
+            f["sim_time"]
+        );
     }
+}
+
+#[test]
+fn cyclone_dds_peer_gets_metrics_and_its_heater_commands_are_applied() {
+    let Some(py) = python() else { return };
+    let dir = scratch("dds");
+    let node = node_config(&dir, "[zenoh]\nenabled = false\n[shm]\nenabled = false\n");
+    let mcap = dir.join("run.mcap");
+    let result = dir.join("peer.json");
+    in_loopback_netns(&format!(
+        "{} tests/peers/dds_peer.py --domain 0 --seconds 10 --zone bottom_wall --temperature 330.0 --out {} & P=$!; {}; S=$?; wait $P || exit 1; exit $S",
+        py.display(),
+        result.display(),
+        bubbly_run(&node, &mcap, 0.6)
+    ));
+    let peer: serde_json::Value = serde_json::from_slice(&std::fs::read(&result).unwrap()).unwrap();
+    assert!(peer["metrics_received"].as_u64().unwrap() >= 3, "{peer}");
+    assert_eq!(peer["first_metrics"]["body_count"], 1, "{peer}");
+    let recorded = read_mcap(&mcap);
+    let heater: Vec<&Recorded> = recorded
+        .iter()
+        .filter(|m| m.topic == "/bubbly/heater")
+        .collect();
+    assert!(
+        !heater.is_empty(),
+        "heater commands from Cyclone DDS recorded as received"
+    );
+    let cmd = bubbly::msgs::types::HeaterCommand::from_cdr(&heater[0].data).unwrap();
+    assert_eq!((cmd.zone.as_str(), cmd.temperature), ("bottom_wall", 330.0));
+    assert!(
+        statuses(&recorded)
+            .iter()
+            .any(|s| s.last_command_topic == "/bubbly/heater"
+                && s.last_command_accepted
+                && s.last_command_detail.starts_with("applied"))
+    );
 }

@@ -9,18 +9,30 @@ use bubbly::{Scene, Simulation};
 
 /// A coarse Hysing bubble (800 particles) under `node_toml`.
 fn node(node_toml: &str, end_time: f64) -> CoSim {
-    let overrides = ["numerics.dx=0.05".to_string(), format!("numerics.end_time={end_time}")];
+    let overrides = [
+        "numerics.dx=0.05".to_string(),
+        format!("numerics.end_time={end_time}"),
+    ];
     let scene = Scene::load("config/scenes/hysing1.toml".as_ref(), &overrides).unwrap();
     let config = NodeConfig::parse(node_toml, "test").unwrap();
     CoSim::new(Simulation::new(scene).unwrap(), config)
 }
 
 fn stamped(t: f64) -> Header {
-    Header { stamp: Time::from_seconds(t), frame_id: String::new() }
+    Header {
+        stamp: Time::from_seconds(t),
+        frame_id: String::new(),
+    }
 }
 
 fn heater(t: f64, zone: &str, temperature: f64) -> Vec<u8> {
-    HeaterCommand { header: stamped(t), zone: zone.into(), temperature, ramp_rate: 0.0 }.to_cdr()
+    HeaterCommand {
+        header: stamped(t),
+        zone: zone.into(),
+        temperature,
+        ramp_rate: 0.0,
+    }
+    .to_cdr()
 }
 
 fn statuses(messages: &[Message]) -> Vec<SolverStatus> {
@@ -35,20 +47,44 @@ fn statuses(messages: &[Message]) -> Vec<SolverStatus> {
 fn lockstep_advances_exactly_to_each_grant_and_waits() {
     let mut n = node("[pacing]\nmode = \"lockstep\"\n", 1.0);
     n.start();
-    assert_eq!(n.step().unwrap(), StepOutcome::Waiting, "nothing granted yet");
+    assert_eq!(
+        n.step().unwrap(),
+        StepOutcome::Waiting,
+        "nothing granted yet"
+    );
     let mut log: Vec<Message> = n.drain().collect();
     for until in [0.0123, 0.05, 0.0501] {
-        n.receive(TopicKind::StepRequest, &StepRequest { header: stamped(0.0), until }.to_cdr());
+        n.receive(
+            TopicKind::StepRequest,
+            &StepRequest {
+                header: stamped(0.0),
+                until,
+            }
+            .to_cdr(),
+        );
         while n.step().unwrap() == StepOutcome::Stepped {}
         assert_eq!(n.simulation().time(), until, "lands exactly on the grant");
         log.extend(n.drain());
         let last = statuses(&log).pop().unwrap();
-        assert_eq!(last.sim_time, until, "a status at the granted time tells the controller");
+        assert_eq!(
+            last.sim_time, until,
+            "a status at the granted time tells the controller"
+        );
     }
     // A grant that is not finite is rejected and changes nothing.
-    n.receive(TopicKind::StepRequest, &StepRequest { header: stamped(0.0), until: f64::NAN }.to_cdr());
+    n.receive(
+        TopicKind::StepRequest,
+        &StepRequest {
+            header: stamped(0.0),
+            until: f64::NAN,
+        }
+        .to_cdr(),
+    );
     assert_eq!(n.step().unwrap(), StepOutcome::Waiting);
-    let rejected: Vec<Message> = n.drain().filter(|m| m.direction == Direction::Rejected).collect();
+    let rejected: Vec<Message> = n
+        .drain()
+        .filter(|m| m.direction == Direction::Rejected)
+        .collect();
     assert_eq!(rejected.len(), 1);
 }
 
@@ -96,12 +132,36 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
         .to_cdr()
     };
     let cases: [(TopicKind, Vec<u8>, &str); 7] = [
-        (TopicKind::Heater, heater(0.0, "roof", 300.0), "unknown heater zone \"roof\""),
-        (TopicKind::Heater, heater(0.0, "bottom_wall", f64::NAN), "temperature = NaN"),
-        (TopicKind::Heater, heater(0.0, "bottom_wall", 1000.0), "must lie in [273.15, 373.15]"),
-        (TopicKind::Heater, heater(now / 2.0, "bottom_wall", 300.0), "already at"),
-        (TopicKind::Inflow, inflow(0.3, -1.0), "droplet_diameter = -1"),
-        (TopicKind::Inflow, inflow(1.5, 0.001), "water_fraction = -0.5"),
+        (
+            TopicKind::Heater,
+            heater(0.0, "roof", 300.0),
+            "unknown heater zone \"roof\"",
+        ),
+        (
+            TopicKind::Heater,
+            heater(0.0, "bottom_wall", f64::NAN),
+            "temperature = NaN",
+        ),
+        (
+            TopicKind::Heater,
+            heater(0.0, "bottom_wall", 1000.0),
+            "must lie in [273.15, 373.15]",
+        ),
+        (
+            TopicKind::Heater,
+            heater(now / 2.0, "bottom_wall", 300.0),
+            "already at",
+        ),
+        (
+            TopicKind::Inflow,
+            inflow(0.3, -1.0),
+            "droplet_diameter = -1",
+        ),
+        (
+            TopicKind::Inflow,
+            inflow(1.5, 0.001),
+            "water_fraction = -0.5",
+        ),
         (TopicKind::Inflow, vec![0, 1, 0, 0, 7], "CDR"),
     ];
     for (topic, cdr, reason) in cases {
@@ -111,19 +171,31 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
         assert_eq!(out[0].cdr, cdr, "the rejected message is kept as received");
         let status = statuses(&out).pop().unwrap();
         assert!(!status.last_command_accepted);
-        assert!(status.last_command_detail.contains(reason), "{}", status.last_command_detail);
+        assert!(
+            status.last_command_detail.contains(reason),
+            "{}",
+            status.last_command_detail
+        );
     }
     n.receive(TopicKind::Inflow, &inflow(0.25, 0.002));
     let status = statuses(&n.drain().collect::<Vec<_>>()).pop().unwrap();
-    assert!(status.last_command_accepted, "{}", status.last_command_detail);
-    assert_eq!(n.simulation().controls().inlets["bottom"].fractions.gas, 0.25);
+    assert!(
+        status.last_command_accepted,
+        "{}",
+        status.last_command_detail
+    );
+    assert_eq!(
+        n.simulation().controls().inlets["bottom"].fractions.gas,
+        0.25
+    );
     while n.step().unwrap() == StepOutcome::Stepped {}
     assert_eq!(n.simulation().time(), 0.02);
 }
 
 #[test]
 fn outputs_follow_their_rates_in_simulation_time() {
-    let rates = "[rates]\nparticles = 20.0\ncontours = 10.0\nmetrics = 40.0\nstatus = 0.0\nclock = 100.0\n";
+    let rates =
+        "[rates]\nparticles = 20.0\ncontours = 10.0\nmetrics = 40.0\nstatus = 0.0\nclock = 100.0\n";
     let mut n = node(rates, 0.1);
     n.start();
     let mut out: Vec<Message> = n.drain().collect();
@@ -131,7 +203,10 @@ fn outputs_follow_their_rates_in_simulation_time() {
         out.extend(n.drain());
     }
     let times = |kind| -> Vec<f64> {
-        out.iter().filter(|m| m.topic == kind).map(|m| (m.time * 1e9).round() / 1e9).collect()
+        out.iter()
+            .filter(|m| m.topic == kind)
+            .map(|m| (m.time * 1e9).round() / 1e9)
+            .collect()
     };
     assert_eq!(times(TopicKind::Particles), [0.0, 0.05, 0.1]);
     assert_eq!(times(TopicKind::Contours), [0.0, 0.1]);
@@ -140,12 +215,31 @@ fn outputs_follow_their_rates_in_simulation_time() {
     assert_eq!(times(TopicKind::Clock).len(), 11);
     // Only the final status (the end reached), as the status rate is 0.
     assert_eq!(times(TopicKind::Status), [0.1]);
-    let cloud = PointCloud2::from_cdr(&out.iter().find(|m| m.topic == TopicKind::Particles).unwrap().cdr).unwrap();
+    let cloud = PointCloud2::from_cdr(
+        &out.iter()
+            .find(|m| m.topic == TopicKind::Particles)
+            .unwrap()
+            .cdr,
+    )
+    .unwrap();
     assert_eq!(cloud.width as usize, n.simulation().particle_count());
-    let contours = Contours::from_cdr(&out.iter().find(|m| m.topic == TopicKind::Contours).unwrap().cdr).unwrap();
+    let contours = Contours::from_cdr(
+        &out.iter()
+            .find(|m| m.topic == TopicKind::Contours)
+            .unwrap()
+            .cdr,
+    )
+    .unwrap();
     assert_eq!(contours.contours.len(), 1, "one bubble");
     let c = &contours.contours[0];
     assert_eq!(c.phase, "gas");
-    assert!((c.equivalent_diameter - 0.5).abs() < 0.05, "{}", c.equivalent_diameter);
-    assert!((c.centroid.y - 0.5).abs() < 0.02 && c.circularity > 0.95, "{c:?}");
+    assert!(
+        (c.equivalent_diameter - 0.5).abs() < 0.05,
+        "{}",
+        c.equivalent_diameter
+    );
+    assert!(
+        (c.centroid.y - 0.5).abs() < 0.02 && c.circularity > 0.95,
+        "{c:?}"
+    );
 }

@@ -13,6 +13,24 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
+/// The node's QoS (reliable, volatile, keep last 10) in rosbag2's YAML.
+const RELIABLE_VOLATILE_QOS: &str = "- history: 1
+  depth: 10
+  reliability: 1
+  durability: 2
+  deadline:
+    sec: 9223372036
+    nsec: 854775807
+  lifespan:
+    sec: 9223372036
+    nsec: 854775807
+  liveliness: 1
+  liveliness_lease_duration:
+    sec: 9223372036
+    nsec: 854775807
+  avoid_ros_namespace_conventions: false
+";
+
 /// Recorder failures (they stop recording, never a step).
 #[derive(Debug, Error)]
 pub enum RecordError {
@@ -172,8 +190,11 @@ impl Recorder {
         if direction == Direction::Rejected {
             metadata.insert("rejected".to_string(), "true".to_string());
         }
-        // rosbag2 writes the QoS here; an empty list means "the defaults".
-        metadata.insert("offered_qos_profiles".to_string(), String::new());
+        // rosbag2 reads the publisher's QoS from here when it plays a file back.
+        metadata.insert(
+            "offered_qos_profiles".to_string(),
+            RELIABLE_VOLATILE_QOS.to_string(),
+        );
         let id = self
             .writer
             .add_channel(schema, &topic, "cdr", &metadata)
