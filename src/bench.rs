@@ -1,5 +1,7 @@
 //! `bubbly bench`: throughput (particle-steps per second) and memory per particle of the
-//! square droplet at several sizes and thread counts, and the PySPH side-by-side case.
+//! square droplet at several sizes and thread counts, the PySPH side-by-side case, and the
+//! co-simulation node's cost: publishing and recording at the default rates as a share of
+//! the step time, and iceoryx2 frame throughput at 10^6 particles.
 
 use crate::cases::{self, CaseOptions};
 use crate::{Scene, Simulation};
@@ -50,6 +52,52 @@ pub struct BenchReport {
     pub square_droplet: Vec<BenchRow>,
     /// PySPH side-by-side.
     pub pysph_square: Option<PeerComparison>,
+    /// Node overhead.
+    pub node: Option<NodeOverhead>,
+    /// iceoryx2 frames.
+    pub frames: Option<FrameThroughput>,
+}
+
+/// The node's cost at the default rates, against the same run with no outputs.
+#[derive(Clone, Debug, Serialize)]
+pub struct NodeOverhead {
+    /// Scene and particles.
+    pub case: String,
+    /// Fluid particles.
+    pub particles: usize,
+    /// Simulated seconds of each run.
+    pub sim_time: f64,
+    /// Wall seconds with no outputs, no transports, no recording.
+    pub bare_wall_s: f64,
+    /// Wall seconds at the default rates with ROS 2, Zenoh, iceoryx2 and the recorder.
+    pub node_wall_s: f64,
+    /// Seconds of the node run spent in solver steps.
+    pub step_s: f64,
+    /// Seconds building outputs (clouds, contours, metrics, frames).
+    pub output_s: f64,
+    /// Seconds publishing and recording.
+    pub io_s: f64,
+    /// `(output_s + io_s) / step_s`.
+    pub overhead_share: f64,
+    /// `node_wall_s / bare_wall_s - 1`: also counts the transports' background threads.
+    pub wall_overhead: f64,
+    /// Messages published in the node run.
+    pub published: u64,
+}
+
+/// iceoryx2 publishing of full-resolution frames.
+#[derive(Clone, Debug, Serialize)]
+pub struct FrameThroughput {
+    /// Particles per frame.
+    pub particles: usize,
+    /// Bytes per frame.
+    pub frame_bytes: usize,
+    /// Frames timed.
+    pub frames: usize,
+    /// Frames per second (loan, write in place, send).
+    pub frames_per_s: f64,
+    /// Bytes per second.
+    pub bytes_per_s: f64,
 }
 
 /// Bench settings.
@@ -63,6 +111,8 @@ pub struct BenchOptions {
     pub work: f64,
     /// Run the PySPH side-by-side (about a minute).
     pub peer: bool,
+    /// Run the node benchmarks (about a minute).
+    pub node: bool,
 }
 
 impl Default for BenchOptions {
@@ -72,6 +122,7 @@ impl Default for BenchOptions {
             threads: vec![1, 2],
             work: 1.5e7,
             peer: true,
+            node: true,
         }
     }
 }
@@ -159,8 +210,127 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     } else {
         None
     };
+    let (node, frames) = if opts.node {
+        let node = node_overhead()?;
+        log(&format!(
+            "node {} particles, {} s simulated at the default rates: publishing + recording {:.2} % of step time ({} messages); wall {:+.2} % against no outputs",
+            node.particles,
+            node.sim_time,
+            100.0 * node.overhead_share,
+            node.published,
+            100.0 * node.wall_overhead
+        ));
+        let frames = frame_throughput(1_000_000)?;
+        if let Some(f) = &frames {
+            log(&format!(
+                "iceoryx2 frames of {} particles ({:.1} MB): {:.1} frames/s, {:.2} GB/s",
+                f.particles,
+                f.frame_bytes as f64 / 1e6,
+                f.frames_per_s,
+                f.bytes_per_s / 1e9
+            ));
+        }
+        (Some(node), frames)
+    } else {
+        (None, None)
+    };
     Ok(BenchReport {
         square_droplet: rows,
         pysph_square: peer,
+        node,
+        frames,
     })
+}
+
+const HYSING1: &str = include_str!("../config/scenes/hysing1.toml");
+
+/// The Hysing bubble at R/Δx = 25 (20 000 particles) for 0.15 s of simulated time, once with
+/// no outputs and once as a node at the default rates with every transport and the recorder.
+fn node_overhead() -> anyhow::Result<NodeOverhead> {
+    use crate::cosim::runtime::Runtime;
+    use crate::cosim::{CoSim, NodeConfig};
+    let sim_time = 0.15;
+    let scene = || {
+        Scene::parse(
+            HYSING1,
+            "hysing1.toml",
+            &[format!("numerics.end_time={sim_time}")],
+        )
+        .expect("shipped scene")
+    };
+    let mut bare = NodeConfig::default();
+    for r in [
+        &mut bare.rates.particles,
+        &mut bare.rates.contours,
+        &mut bare.rates.metrics,
+        &mut bare.rates.status,
+        &mut bare.rates.clock,
+    ] {
+        *r = 0.0;
+    }
+    bare.record.enabled = false;
+    bare.ros2.enabled = false;
+    bare.zenoh.enabled = false;
+    bare.shm.enabled = false;
+    let mut node = NodeConfig::default();
+    // Any free port: the bench must not collide with a node already running here.
+    node.zenoh.listen = vec!["tcp/127.0.0.1:0".into()];
+    node.shm.service = format!("bubbly/bench_{}", std::process::id());
+    let dir = std::env::temp_dir().join(format!("bubbly-bench-{}", std::process::id()));
+    let mcap = dir.join("node.mcap");
+    let timed = |config: NodeConfig, record: Option<&std::path::Path>| {
+        let sim = Simulation::new(scene())?;
+        let particles = sim.particle_count();
+        let runtime = Runtime::new(CoSim::new(sim, config), record, &[])?;
+        let start = Instant::now();
+        let summary = runtime.run(&mut |_| {})?;
+        anyhow::Ok((start.elapsed().as_secs_f64(), summary, particles))
+    };
+    let (bare_wall_s, _, particles) = timed(bare, None)?;
+    let (node_wall_s, s, _) = timed(node, Some(&mcap))?;
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(NodeOverhead {
+        case: "hysing1 R/dx 25".into(),
+        particles,
+        sim_time,
+        bare_wall_s,
+        node_wall_s,
+        step_s: s.step_s,
+        output_s: s.output_s,
+        io_s: s.io_s,
+        overhead_share: (s.output_s + s.io_s) / s.step_s,
+        wall_overhead: node_wall_s / bare_wall_s - 1.0,
+        published: s.published,
+    })
+}
+
+/// Publishes full-resolution frames of a square droplet of about `particles` particles.
+#[cfg(feature = "shm")]
+fn frame_throughput(particles: usize) -> anyhow::Result<Option<FrameThroughput>> {
+    use crate::cosim::NodeConfig;
+    use crate::transport::shm::ShmFrames;
+    let sim = square_droplet(particles);
+    let mut config = NodeConfig::default();
+    config.shm.service = format!("bubbly/bench_frames_{}", std::process::id());
+    let mut shm = ShmFrames::open(&config)?;
+    shm.publish_frame(&sim)?; // warm-up: the publisher's segment grows to the frame size
+    let frames = 20;
+    let start = Instant::now();
+    for _ in 0..frames {
+        shm.publish_frame(&sim)?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let frame_bytes = crate::msgs::frame::FrameHeader::frame_size(sim.particle_count());
+    Ok(Some(FrameThroughput {
+        particles: sim.particle_count(),
+        frame_bytes,
+        frames,
+        frames_per_s: frames as f64 / wall,
+        bytes_per_s: (frames * frame_bytes) as f64 / wall,
+    }))
+}
+
+#[cfg(not(feature = "shm"))]
+fn frame_throughput(_particles: usize) -> anyhow::Result<Option<FrameThroughput>> {
+    Ok(None)
 }

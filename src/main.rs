@@ -73,9 +73,12 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
-        /// Only 10^4 and 10^5 particles, no PySPH side-by-side.
+        /// Only 10^4 and 10^5 particles, no PySPH side-by-side, no node benchmarks.
         #[arg(long)]
         quick: bool,
+        /// Only the node benchmarks (publishing and recording overhead, iceoryx2 frames).
+        #[arg(long)]
+        node: bool,
     },
 }
 
@@ -107,7 +110,7 @@ fn dispatch(command: Command) -> Result<()> {
             series,
         } => validate(&case, resolution, json, overrides, series),
         Command::Topics { node, json } => topics(node, json),
-        Command::Bench { json, quick } => run_bench(json, quick),
+        Command::Bench { json, quick, node } => run_bench(json, quick, node),
     }
 }
 
@@ -192,6 +195,10 @@ fn run(
         ("node.toml", config_text.as_str()),
     ];
     let runtime = Runtime::new(CoSim::new(sim, config), Some(&out), &attachments)?;
+    // Ctrl-C or SIGTERM ends the run cleanly, with a finished recording.
+    let stop = runtime.stop_flag();
+    ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::Relaxed))
+        .context("installing the signal handler")?;
     let bar = progress_bar(end);
     let started = Instant::now();
     let mut next_row = interval;
@@ -217,12 +224,17 @@ fn run(
     }
     let wall = started.elapsed().as_secs_f64();
     let (t, steps, particles) = last.unwrap_or((0.0, 0, 0));
-    println!("{name}: done, t = {t} in {steps} steps, {wall:.1} s wall");
+    let how = if summary.stopped {
+        "stopped by signal"
+    } else {
+        "done"
+    };
+    println!("{name}: {how}, t = {t} in {steps} steps, {wall:.1} s wall");
     println!(
-        "  {:.3e} particle-steps/s, real-time factor {:.4}, publishing and recording {:.1} % of the wall time",
+        "  {:.3e} particle-steps/s, real-time factor {:.4}; outputs, publishing and recording took {:.2} % of the step time",
         particles as f64 * steps as f64 / wall,
         t / wall,
-        100.0 * summary.io_s / wall
+        100.0 * (summary.output_s + summary.io_s) / summary.step_s.max(1e-9)
     );
     println!(
         "  {} messages published, {} received ({} rejected), {} iceoryx2 frames, {} transport errors",
@@ -328,11 +340,17 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
     Ok(())
 }
 
-fn run_bench(json: bool, quick: bool) -> Result<()> {
+fn run_bench(json: bool, quick: bool, node_only: bool) -> Result<()> {
     let mut opts = bench::BenchOptions::default();
     if quick {
         opts.sizes = vec![10_000, 100_000];
         opts.peer = false;
+        opts.node = false;
+    }
+    if node_only {
+        opts.sizes.clear();
+        opts.peer = false;
+        opts.node = true;
     }
     let report = bench::run(&opts, &mut |line| eprintln!("{line}"))?;
     if json {

@@ -77,9 +77,22 @@ pub struct CoSim {
     last_dt: f64,
     real_time_factor: f64,
     rtf_mark: (f64, std::time::Instant),
-    /// Whether full-resolution frames are wanted (iceoryx2 on).
-    pub frames_wanted: bool,
-    frame: Option<(f64, Vec<u8>)>,
+    /// Receives the state each time particles are published (full-resolution frames).
+    frame_sink: Option<FrameSink>,
+    /// Wall-clock seconds in solver steps and in building outputs.
+    timing: Timing,
+}
+
+/// Called with the simulation whenever the particles are published.
+pub type FrameSink = Box<dyn FnMut(&Simulation)>;
+
+/// Where the node's wall-clock time goes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timing {
+    /// In solver steps.
+    pub step_s: f64,
+    /// Building output messages (clouds, contours, metrics) and frames.
+    pub output_s: f64,
 }
 
 /// Round-off allowance when comparing simulation times.
@@ -108,8 +121,8 @@ impl CoSim {
             last_dt: 0.0,
             real_time_factor: 0.0,
             rtf_mark: (sim.time(), std::time::Instant::now()),
-            frames_wanted: false,
-            frame: None,
+            frame_sink: None,
+            timing: Timing::default(),
             sim,
             config,
         };
@@ -163,9 +176,14 @@ impl CoSim {
         self.outbox.drain(..)
     }
 
-    /// The latest full-resolution frame (time, bytes), taken by the caller.
-    pub fn take_frame(&mut self) -> Option<(f64, Vec<u8>)> {
-        self.frame.take()
+    /// Sets what receives the state at each particle output (the iceoryx2 frames).
+    pub fn set_frame_sink(&mut self, sink: FrameSink) {
+        self.frame_sink = Some(sink);
+    }
+
+    /// Wall-clock time spent stepping and building outputs so far.
+    pub fn timing(&self) -> Timing {
+        self.timing
     }
 
     fn push<M: RosMessage>(&mut self, topic: TopicKind, direction: Direction, msg: &M) {
@@ -286,7 +304,9 @@ impl CoSim {
         if let Some(p) = self.pending.first() {
             target = target.min(p.at);
         }
+        let started = std::time::Instant::now();
         let result = self.sim.step_toward(target);
+        self.timing.step_s += started.elapsed().as_secs_f64();
         let report = match result {
             Ok(r) => r,
             Err(e) => {
@@ -345,6 +365,7 @@ impl CoSim {
         if due.is_empty() {
             return;
         }
+        let started = std::time::Instant::now();
         let frame_id = self.config.node.frame_id.clone();
         let bodies: Option<Vec<Body>> = (due.contains(&TopicKind::Contours)
             || due.contains(&TopicKind::Metrics))
@@ -362,11 +383,8 @@ impl CoSim {
                         &frame_id,
                     );
                     self.push(kind, Direction::Out, &m);
-                    if self.frames_wanted {
-                        let n = self.sim.particle_count();
-                        let mut bytes = vec![0; crate::msgs::frame::FrameHeader::frame_size(n)];
-                        crate::msgs::frame::write_frame(&self.sim, &mut bytes);
-                        self.frame = Some((now, bytes));
+                    if let Some(sink) = &mut self.frame_sink {
+                        sink(&self.sim);
                     }
                 }
                 TopicKind::Contours => {
@@ -400,6 +418,7 @@ impl CoSim {
                 self.next_due[k] = index * period;
             }
         }
+        self.timing.output_s += started.elapsed().as_secs_f64();
     }
 
     /// The dispersed bodies now (bubbles and droplets).

@@ -42,21 +42,34 @@ pub struct RunSummary {
     pub frames: u64,
     /// Wall-clock seconds.
     pub wall_s: f64,
-    /// Seconds spent publishing and recording.
+    /// Ended by the stop flag before the end time.
+    pub stopped: bool,
+    /// Seconds spent publishing and recording (iceoryx2 frames are in `output_s`).
     pub io_s: f64,
+    /// Seconds in solver steps.
+    pub step_s: f64,
+    /// Seconds building output messages and frames.
+    pub output_s: f64,
+}
+
+/// iceoryx2 frames sent and failed.
+#[derive(Clone, Copy, Debug, Default)]
+struct FrameStats {
+    sent: u64,
+    errors: u64,
 }
 
 /// The running node.
 pub struct Runtime {
     cosim: CoSim,
     transports: Vec<Box<dyn Transport>>,
-    #[cfg(feature = "shm")]
-    frames: Option<crate::transport::shm::ShmFrames>,
+    frame_stats: std::rc::Rc<std::cell::RefCell<FrameStats>>,
     recorder: Option<Recorder>,
     channels: BTreeMap<(TopicKind, u8), ChannelId>,
     last_flush: Instant,
     summary: RunSummary,
     warned: Vec<&'static str>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
 fn direction_code(d: Direction) -> u8 {
@@ -76,13 +89,32 @@ impl Runtime {
     ) -> Result<Runtime, RuntimeError> {
         let config = cosim.config().clone();
         let transports = crate::transport::open_enabled(&config, cosim.topics())?;
+        let frame_stats = std::rc::Rc::new(std::cell::RefCell::new(FrameStats::default()));
         #[cfg(feature = "shm")]
-        let frames = if config.shm.enabled {
-            cosim.frames_wanted = true;
-            Some(crate::transport::shm::ShmFrames::open(&config)?)
-        } else {
-            None
-        };
+        if config.shm.enabled {
+            let mut frames = crate::transport::shm::ShmFrames::open(&config)?;
+            let stats = frame_stats.clone();
+            cosim.set_frame_sink(Box::new(move |sim| {
+                let mut stats = stats.borrow_mut();
+                match frames.publish_frame(sim) {
+                    Ok(_) => stats.sent += 1,
+                    Err(e) => {
+                        if stats.errors == 0 {
+                            eprintln!("warning: {e} (further shm errors are counted)");
+                        }
+                        stats.errors += 1;
+                    }
+                }
+            }));
+        }
+        #[cfg(not(feature = "shm"))]
+        if config.shm.enabled {
+            return Err(TransportError::new(
+                "shm",
+                "enabled in the node config, but this build lacks feature `shm`",
+            )
+            .into());
+        }
         let recorder = match record.filter(|_| config.record.enabled) {
             Some(path) => {
                 let options = RecordOptions {
@@ -100,14 +132,20 @@ impl Runtime {
         Ok(Runtime {
             cosim,
             transports,
-            #[cfg(feature = "shm")]
-            frames,
+            frame_stats,
             recorder,
             channels: BTreeMap::new(),
             last_flush: Instant::now(),
             summary: RunSummary::default(),
             warned: Vec::new(),
+            stop: Default::default(),
         })
+    }
+
+    /// Setting this flag (from a signal handler, say) ends the run cleanly after the
+    /// current step: the outputs so far are published and the MCAP file is finished.
+    pub fn stop_flag(&self) -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+        self.stop.clone()
     }
 
     /// The node state.
@@ -123,6 +161,11 @@ impl Runtime {
         if let Some(recorder) = self.recorder.take() {
             recorder.finish()?;
         }
+        let frames = *self.frame_stats.borrow();
+        self.summary.frames = frames.sent;
+        self.summary.transport_errors += frames.errors;
+        self.summary.step_s = self.cosim.timing().step_s;
+        self.summary.output_s = self.cosim.timing().output_s;
         result.map(|()| self.summary)
     }
 
@@ -134,7 +177,7 @@ impl Runtime {
         self.cosim.start();
         self.dispatch();
         let mut inbox = Vec::new();
-        loop {
+        while !self.stop.load(std::sync::atomic::Ordering::Relaxed) {
             for t in &mut self.transports {
                 t.poll(&mut inbox);
             }
@@ -168,6 +211,7 @@ impl Runtime {
             progress(&self.cosim);
         }
         self.summary.wall_s = started.elapsed().as_secs_f64();
+        self.summary.stopped = self.stop.load(std::sync::atomic::Ordering::Relaxed);
         Ok(())
     }
 
@@ -197,21 +241,6 @@ impl Runtime {
             if let Err(e) = self.record(m) {
                 eprintln!("warning: recording stopped: {e}");
                 self.recorder = None;
-            }
-        }
-        #[cfg(feature = "shm")]
-        if let Some((_, frame)) = self.cosim.take_frame()
-            && let Some(frames) = &mut self.frames
-        {
-            match frames.publish(&frame) {
-                Ok(_) => self.summary.frames += 1,
-                Err(e) => {
-                    self.summary.transport_errors += 1;
-                    if !self.warned.contains(&"shm") {
-                        eprintln!("warning: {e} (further shm errors are counted)");
-                        self.warned.push("shm");
-                    }
-                }
             }
         }
         if let Some(recorder) = &mut self.recorder {

@@ -6,7 +6,9 @@
 //! oldest frame dropped when a subscriber's buffer is full.
 
 use super::TransportError;
+use crate::Simulation;
 use crate::cosim::NodeConfig;
+use crate::msgs::frame::{FrameHeader, write_frame};
 use iceoryx2::prelude::*;
 
 const NAME: &str = "shm";
@@ -26,6 +28,8 @@ pub struct ShmFrames {
 impl ShmFrames {
     /// Creates (or opens) the service and a publisher whose slices grow with the frames.
     pub fn open(config: &NodeConfig) -> Result<ShmFrames, TransportError> {
+        // iceoryx2 logs to stderr; only its errors concern a user (IOX2_LOG_LEVEL overrides).
+        set_log_level_from_env_or(LogLevel::Error);
         let node_name: NodeName = config.node.name.as_str().try_into().map_err(err)?;
         let node = NodeBuilder::new()
             .name(&node_name)
@@ -57,10 +61,17 @@ impl ShmFrames {
         })
     }
 
-    /// Publishes one frame; returns how many subscribers it reached.
-    pub fn publish(&mut self, frame: &[u8]) -> Result<usize, TransportError> {
-        let sample = self.publisher.loan_slice_uninit(frame.len()).map_err(err)?;
-        let sample = sample.write_from_slice(frame);
+    /// Writes the state's frame straight into loaned shared memory and sends it; returns how
+    /// many subscribers it reached.
+    pub fn publish_frame(&mut self, sim: &Simulation) -> Result<usize, TransportError> {
+        let size = FrameHeader::frame_size(sim.particle_count());
+        let mut sample = self.publisher.loan_slice_uninit(size).map_err(err)?;
+        for byte in sample.payload_mut() {
+            byte.write(0);
+        }
+        // SAFETY: every byte was just initialised.
+        let mut sample = unsafe { sample.assume_init() };
+        write_frame(sim, sample.payload_mut());
         sample.send().map_err(err)
     }
 }
