@@ -165,10 +165,13 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
         key_of(&topics, "/bubbly/inflow"),
         dir.join("peer.json").display()
     );
+    let started = std::time::Instant::now();
     in_loopback_netns(&format!(
         "{peer} & P=$!; {}; S=$?; wait $P || exit 1; exit $S",
         bubbly_run(&node, &mcap, 0.6)
     ));
+    // Realtime pacing at a factor 0.1: 0.6 s simulated take at least 6 s.
+    assert!(started.elapsed().as_secs_f64() >= 6.0);
     let result: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("peer.json")).unwrap()).unwrap();
     let clouds = result["clouds"].as_array().unwrap();
@@ -387,4 +390,63 @@ fn cyclone_dds_peer_gets_metrics_and_its_heater_commands_are_applied() {
                 && s.last_command_accepted
                 && s.last_command_detail.starts_with("applied"))
     );
+}
+
+/// Regression: the Foxglove context was dropped after start-up, so no channel was advertised.
+#[test]
+fn foxglove_client_sees_every_channel_and_gets_metrics() {
+    let Some(py) = python() else { return };
+    let dir = scratch("foxglove");
+    let node = node_config(
+        &dir,
+        "[ros2]\nenabled = false\n[zenoh]\nenabled = false\n[shm]\nenabled = false\n[foxglove]\nenabled = true\nport = 8765\n",
+    );
+    let result = dir.join("peer.json");
+    in_loopback_netns(&format!(
+        "{} tests/peers/foxglove_peer.py --port 8765 --topic /bubbly/metrics --messages 2 --seconds 10 --out {} & P=$!; {}; S=$?; wait $P || exit 1; exit $S",
+        py.display(),
+        result.display(),
+        bubbly_run(&node, &dir.join("run.mcap"), 0.6)
+    ));
+    let peer: serde_json::Value = serde_json::from_slice(&std::fs::read(&result).unwrap()).unwrap();
+    let channels = peer["channels"].as_array().unwrap();
+    assert_eq!(channels.len(), 6, "{peer}");
+    for c in channels {
+        assert_eq!(
+            (c["encoding"].as_str(), c["schemaEncoding"].as_str()),
+            (Some("cdr"), Some("ros2msg"))
+        );
+    }
+    for m in peer["messages"].as_array().unwrap() {
+        assert_eq!(m["head"], "00010000", "CDR little-endian encapsulation");
+        assert_eq!(m["length"], 108);
+    }
+}
+
+#[test]
+fn a_killed_run_keeps_its_recording_up_to_the_open_chunk() {
+    let dir = scratch("killed");
+    let node = node_config(
+        &dir,
+        "[ros2]\nenabled = false\n[zenoh]\nenabled = false\n[shm]\nenabled = false\n[record]\nflush_interval_s = 0.2\n",
+    );
+    let mcap = dir.join("killed.mcap");
+    // SIGKILL: no handler runs, no summary or footer is written.
+    let started = std::time::Instant::now();
+    in_loopback_netns(&format!(
+        "{} & P=$!; sleep 3; kill -KILL $P; wait $P; true",
+        bubbly_run(&node, &mcap, 10.0)
+    ));
+    assert!(started.elapsed().as_secs_f64() < 30.0);
+    let bytes = std::fs::read(&mcap).unwrap();
+    let mut times = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        match m {
+            Ok(m) => times.push(m.log_time),
+            Err(_) => break, // the open chunk, cut off
+        }
+    }
+    // 3 s of wall time at a tenth of real time is about 0.3 s simulated, flushed every 0.2 s.
+    let last = *times.iter().max().expect("messages survive the kill") as f64 * 1e-9;
+    assert!(last >= 0.1, "recorded up to t = {last} s");
 }

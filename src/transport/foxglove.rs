@@ -11,6 +11,8 @@ const NAME: &str = "foxglove";
 
 /// The server and its channels.
 pub struct FoxgloveTransport {
+    // The server and channels hold the context weakly: it must live as long as they do.
+    _context: Arc<Context>,
     server: Option<foxglove::WebSocketServerHandle>,
     channels: BTreeMap<TopicKind, Arc<RawChannel>>,
 }
@@ -45,6 +47,7 @@ impl FoxgloveTransport {
             channels.insert(topic.kind, channel);
         }
         Ok(FoxgloveTransport {
+            _context: context,
             server: Some(server),
             channels,
         })

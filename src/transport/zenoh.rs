@@ -15,6 +15,58 @@ use zenoh::sample::Sample;
 
 const NAME: &str = "zenoh";
 
+/// rmw_zenoh's QoS text of reliable, volatile, keep-last 10 (empty fields are its defaults).
+const DEFAULT_QOS: &str = "::,10:,:,:,,";
+
+/// What names the node in rmw_zenoh's liveliness keys.
+struct NodeNames<'a> {
+    domain: u16,
+    zid: &'a str,
+    namespace: &'a str,
+    node: &'a str,
+}
+
+impl NodeNames<'_> {
+    /// Node id within this session (one node per session).
+    const NODE_ID: usize = 0;
+
+    /// `@ros2_lv/<domain>/<zid>/<nid>/<nid>/NN/<enclave>/<namespace>/<node>`.
+    fn node_key(&self) -> String {
+        let n = Self::NODE_ID;
+        format!(
+            "@ros2_lv/{}/{}/{n}/{n}/NN/{}",
+            self.domain,
+            self.zid,
+            self.node_part()
+        )
+    }
+
+    /// `@ros2_lv/<domain>/<zid>/<nid>/<eid>/<MP|MS>/<enclave>/<ns>/<node>/<topic>/<type>/<hash>/<qos>`.
+    fn entity_key(
+        &self,
+        entity: usize,
+        kind: &str,
+        topic: &str,
+        dds_type: &str,
+        hash: &str,
+        qos: &str,
+    ) -> String {
+        format!(
+            "@ros2_lv/{}/{}/{}/{entity}/{kind}/{}/{}/{dds_type}/{hash}/{qos}",
+            self.domain,
+            self.zid,
+            Self::NODE_ID,
+            self.node_part(),
+            mangle(topic)
+        )
+    }
+
+    /// Enclave (the default `/`), namespace and node name, mangled.
+    fn node_part(&self) -> String {
+        format!("%/{}/{}", mangle(self.namespace), mangle(self.node))
+    }
+}
+
 /// `/` → `%`, as rmw_zenoh mangles names inside liveliness keys.
 fn mangle(name: &str) -> String {
     name.replace('/', "%")
@@ -89,25 +141,28 @@ impl ZenohTransport {
         let session = zenoh::open(session_config(zc)?).wait().map_err(err)?;
         let domain = zc.domain_id;
         let zid = session.zid().to_string();
-        let node_id = 0;
-        let (namespace, node) = (&config.node.namespace, &config.node.name);
-        let node_part = format!("%/{}/{}", mangle(namespace), mangle(node));
-        let node_key = format!("@ros2_lv/{domain}/{zid}/{node_id}/{node_id}/NN/{node_part}");
+        let names = NodeNames {
+            domain,
+            zid: &zid,
+            namespace: &config.node.namespace,
+            node: &config.node.name,
+        };
         let liveliness = session.liveliness();
-        let node_token = liveliness.declare_token(node_key).wait().map_err(err)?;
-        // Reliable, volatile, keep-last 10: the rmw_zenoh QoS text of the ROS defaults.
-        let qos = "::,10:,:,:,,";
+        let node_token = liveliness
+            .declare_token(names.node_key())
+            .wait()
+            .map_err(err)?;
         let mut outputs = BTreeMap::new();
         let mut inputs = Vec::new();
-        let mut entity = 1;
-        for topic in topics.outputs().chain(topics.inputs()) {
-            entity += 1;
+        for (k, topic) in topics.outputs().chain(topics.inputs()).enumerate() {
             let kind = if topic.kind.is_input() { "MS" } else { "MP" };
-            let entity_key = format!(
-                "@ros2_lv/{domain}/{zid}/{node_id}/{entity}/{kind}/{node_part}/{}/{}/{}/{qos}",
-                mangle(&topic.name),
-                topic.dds_type,
-                topic.type_hash
+            let entity_key = names.entity_key(
+                k + 1,
+                kind,
+                &topic.name,
+                &topic.dds_type,
+                &topic.type_hash,
+                DEFAULT_QOS,
             );
             let key = topic.zenoh_key(domain);
             let token = liveliness
@@ -173,5 +228,59 @@ impl Transport for ZenohTransport {
                 inbox.push((*kind, sample.payload().to_bytes().into_owned()));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn liveliness_keys_follow_rmw_zenoh() {
+        // The examples of rmw_zenoh's design document (docs/design.md, "Graph Cache").
+        let names = NodeNames {
+            domain: 2,
+            zid: "8b20917502ee955ac4476e0266340d5c",
+            namespace: "/",
+            node: "talker",
+        };
+        let hash = "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18";
+        assert_eq!(
+            names.entity_key(
+                10,
+                "MP",
+                "/chatter",
+                "std_msgs::msg::dds_::String_",
+                hash,
+                "::,7:,:,:,,"
+            ),
+            format!(
+                "@ros2_lv/2/8b20917502ee955ac4476e0266340d5c/0/10/MP/%/%/talker/%chatter/std_msgs::msg::dds_::String_/{hash}/::,7:,:,:,,"
+            )
+        );
+        let listener = NodeNames {
+            zid: "aac3178e146ba6f1fc6e6a4085e77f21",
+            node: "listener",
+            ..names
+        };
+        assert_eq!(
+            listener.node_key(),
+            "@ros2_lv/2/aac3178e146ba6f1fc6e6a4085e77f21/0/0/NN/%/%/listener"
+        );
+        let ours = NodeNames {
+            namespace: "/bubbly",
+            node: "bubbly",
+            ..names
+        };
+        assert!(ours.node_key().ends_with("/NN/%/%bubbly/bubbly"));
+    }
+
+    #[test]
+    fn attachment_is_33_bytes_little_endian() {
+        let a = attachment(7, -2, &[9; 16]);
+        assert_eq!(&a[..8], &7i64.to_le_bytes());
+        assert_eq!(&a[8..16], &(-2i64).to_le_bytes());
+        assert_eq!(a[16], 16);
+        assert_eq!(&a[17..], &[9; 16]);
     }
 }
