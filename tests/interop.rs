@@ -232,6 +232,27 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
         |s| !s.last_command_accepted && s.last_command_detail.contains("water_fraction = -0.5")
     ));
     assert_eq!(st.last().unwrap().health, SolverStatus::HEALTH_FINISHED);
+    // The received channels decode with the third-party readers too.
+    let out = Command::new(&py)
+        .arg("tests/peers/decode_mcap.py")
+        .arg(&mcap)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let inflow = &summary["channels"]["/bubbly/inflow"];
+    assert_eq!(inflow["schema"], "bubbly_msgs/msg/InflowCommand");
+    assert_eq!(inflow["metadata"]["direction"], "in");
+    assert_eq!(inflow["first"]["inlet"], "bottom");
+    assert_eq!(
+        summary["channels"]["/bubbly/inflow/rejected"]["rosbags_count"],
+        1
+    );
 }
 
 #[test]

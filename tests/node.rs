@@ -243,3 +243,31 @@ fn outputs_follow_their_rates_in_simulation_time() {
         "{c:?}"
     );
 }
+
+#[test]
+fn two_bubbles_give_two_contours_with_their_own_centroids() {
+    // R/Δx = 8: 8000 particles.
+    let scene = Scene::load(
+        "config/scenes/two_bubbles_eccentric.toml".as_ref(),
+        &["numerics.dx=0.000125".into()],
+    )
+    .unwrap();
+    let n = CoSim::new(Simulation::new(scene).unwrap(), NodeConfig::default());
+    let bodies = n.bodies();
+    assert_eq!(bodies.len(), 2);
+    let mut centres: Vec<(f64, f64)> = bodies
+        .iter()
+        .map(|b| (b.centroid.x as f64, b.centroid.y as f64))
+        .collect();
+    centres.sort_by(|a, b| a.1.total_cmp(&b.1));
+    for ((x, y), (x0, y0)) in centres.iter().zip([(0.0047, 0.003), (0.005, 0.008)]) {
+        assert!(
+            (x - x0).abs() < 1e-4 && (y - y0).abs() < 1e-4,
+            "({x}, {y}) vs ({x0}, {y0})"
+        );
+    }
+    for b in &bodies {
+        let d = b.equivalent_diameter() as f64;
+        assert!((d / 0.002 - 1.0).abs() < 0.05, "equivalent diameter {d}");
+    }
+}
