@@ -124,6 +124,23 @@ fn bubbly_run(node: &Path, mcap: &Path, end_time: f64) -> String {
     )
 }
 
+/// `decode_mcap.py`'s summary of a recording (both third-party readers, every message).
+fn decode_with_peers(py: &Path, mcap: &Path, extra: &[&str]) -> serde_json::Value {
+    let out = Command::new(py)
+        .arg("tests/peers/decode_mcap.py")
+        .arg(mcap)
+        .args(extra)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 fn topics_json(node: &Path, dir: &Path) -> (PathBuf, serde_json::Value) {
     let out = Command::new(env!("CARGO_BIN_EXE_bubbly"))
         .args(["topics", "--json", "--node"])
@@ -233,18 +250,7 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
     ));
     assert_eq!(st.last().unwrap().health, SolverStatus::HEALTH_FINISHED);
     // The received channels decode with the third-party readers too.
-    let out = Command::new(&py)
-        .arg("tests/peers/decode_mcap.py")
-        .arg(&mcap)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let summary = decode_with_peers(&py, &mcap, &[]);
     let inflow = &summary["channels"]["/bubbly/inflow"];
     assert_eq!(inflow["schema"], "bubbly_msgs/msg/InflowCommand");
     assert_eq!(inflow["metadata"]["direction"], "in");
@@ -280,21 +286,12 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let out = Command::new(&py)
-        .arg("tests/peers/decode_mcap.py")
-        .arg(&mcap)
-        .args(["--topics"])
-        .arg(&topics_path)
-        .args(["--msg-dir", "msgs/msg"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let topics_arg = topics_path.display().to_string();
+    let summary = decode_with_peers(
+        &py,
+        &mcap,
+        &["--topics", &topics_arg, "--msg-dir", "msgs/msg"],
     );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["profile"], "ros2");
     assert_eq!(
         summary["attachments"],
