@@ -131,7 +131,7 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
         }
         .to_cdr()
     };
-    let cases: [(TopicKind, Vec<u8>, &str); 7] = [
+    let cases: [(TopicKind, Vec<u8>, &str); 8] = [
         (
             TopicKind::Heater,
             heater(0.0, "roof", 300.0),
@@ -151,6 +151,11 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
             TopicKind::Heater,
             heater(now / 2.0, "bottom_wall", 300.0),
             "already at",
+        ),
+        (
+            TopicKind::Heater,
+            heater(0.5, "bottom_wall", 300.0),
+            "after the run's end",
         ),
         (
             TopicKind::Inflow,

@@ -246,6 +246,10 @@ impl CoSim {
         self.sim.check(&command).map_err(|e| e.to_string())?;
         match at {
             Some(at) if at < now - eps(now) => Err(CommandError::InThePast { at, now }.to_string()),
+            Some(at) if at > self.end_time + eps(self.end_time) => Err(format!(
+                "stamped for t = {at} s, after the run's end at t = {} s",
+                self.end_time
+            )),
             Some(at) if at > now + eps(now) => {
                 self.pending.push(Pending { at, topic, command });
                 // Stable: equal times keep arrival order.
