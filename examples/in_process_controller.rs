@@ -45,7 +45,7 @@ fn main() -> anyhow::Result<()> {
             temperature,
             ramp_rate: 0.0,
         };
-        node.schedule(TopicKind::Heater, Some(until), command)
+        node.schedule(Some(until), command)
             .map_err(anyhow::Error::msg)?;
         println!("{until:>6.2} {rise:>10.4} {temperature:>10.2}");
     }

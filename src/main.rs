@@ -190,8 +190,10 @@ fn run(
     let mut diagnostics = DiagnosticsCsv::create(&csv_path)
         .with_context(|| format!("cannot create {}", csv_path.display()))?;
     diagnostics.write(&sim.diagnostics())?;
+    let source = std::fs::read_to_string(&scene_path).unwrap_or_default();
     let attachments = [
         ("scene.toml", scene_text.as_str()),
+        ("scene_source.toml", source.as_str()),
         ("node.toml", config_text.as_str()),
     ];
     let runtime = Runtime::new(CoSim::new(sim, config), Some(&out), &attachments)?;

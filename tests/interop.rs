@@ -259,6 +259,18 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
         summary["channels"]["/bubbly/inflow/rejected"]["rosbags_count"],
         1
     );
+    // The bytes that were no InflowCommand are kept, as an attachment, not on a channel.
+    let undecodable: Vec<&serde_json::Value> = summary["attachments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|a| {
+            a.as_str()
+                .unwrap()
+                .starts_with("undecodable/bubbly/inflow@")
+        })
+        .collect();
+    assert_eq!(undecodable.len(), 1, "{}", summary["attachments"]);
 }
 
 #[test]
@@ -295,7 +307,7 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
     assert_eq!(summary["profile"], "ros2");
     assert_eq!(
         summary["attachments"],
-        serde_json::json!(["scene.toml", "node.toml"])
+        serde_json::json!(["scene.toml", "scene_source.toml", "node.toml"])
     );
     let channels = summary["channels"].as_object().unwrap();
     for topic in [
@@ -452,7 +464,7 @@ fn a_killed_run_keeps_its_recording_up_to_the_open_chunk() {
     // SIGKILL: no handler runs, no summary or footer is written.
     let started = std::time::Instant::now();
     in_loopback_netns(&format!(
-        "{} & P=$!; sleep 3; kill -KILL $P; wait $P; true",
+        "{} & P=$!; sleep 4; kill -KILL $P; wait $P; true",
         bubbly_run(&node, &mcap, 10.0)
     ));
     assert!(started.elapsed().as_secs_f64() < 30.0);
@@ -464,7 +476,7 @@ fn a_killed_run_keeps_its_recording_up_to_the_open_chunk() {
             Err(_) => break, // the open chunk, cut off
         }
     }
-    // 3 s of wall time at a tenth of real time is about 0.3 s simulated, flushed every 0.2 s.
+    // 4 s of wall time at a tenth of real time is about 0.4 s simulated, flushed every 0.2 s.
     let last = *times.iter().max().expect("messages survive the kill") as f64 * 1e-9;
     assert!(last >= 0.1, "recorded up to t = {last} s");
 }

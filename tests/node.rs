@@ -172,7 +172,12 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
     for (topic, cdr, reason) in cases {
         n.receive(topic, &cdr);
         let out: Vec<Message> = n.drain().collect();
-        assert_eq!(out[0].direction, Direction::Rejected);
+        let expected = if reason == "CDR" {
+            Direction::Undecodable
+        } else {
+            Direction::Rejected
+        };
+        assert_eq!(out[0].direction, expected);
         assert_eq!(out[0].cdr, cdr, "the rejected message is kept as received");
         let status = statuses(&out).pop().unwrap();
         assert!(!status.last_command_accepted);

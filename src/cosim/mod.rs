@@ -81,6 +81,8 @@ pub struct CoSim {
     frame_sink: Option<FrameSink>,
     /// Wall-clock seconds in solver steps and in building outputs.
     timing: Timing,
+    /// The outputs at the start time have been emitted.
+    started: bool,
 }
 
 /// Called with the simulation whenever the particles are published.
@@ -97,7 +99,11 @@ pub struct Timing {
 
 /// Round-off allowance when comparing simulation times.
 fn eps(t: f64) -> f64 {
-    1e-12 * t.abs().max(1.0)
+    if t.is_finite() {
+        1e-12 * t.abs().max(1.0)
+    } else {
+        0.0
+    }
 }
 
 impl CoSim {
@@ -123,6 +129,7 @@ impl CoSim {
             rtf_mark: (sim.time(), std::time::Instant::now()),
             frame_sink: None,
             timing: Timing::default(),
+            started: false,
             sim,
             config,
         };
@@ -202,24 +209,29 @@ impl CoSim {
     pub fn receive(&mut self, topic: TopicKind, cdr: &[u8]) {
         let now = self.sim.time();
         let name = self.topics.get(topic).name.clone();
-        let result: Result<String, String> = match topic {
+        // A message that does not decode is kept too, but apart (see `Direction`).
+        let decoded: Result<Result<String, String>, String> = match topic {
             TopicKind::Heater => HeaterCommand::from_cdr(cdr)
-                .map_err(|e| e.to_string())
-                .and_then(|m| self.schedule(topic, convert::apply_time(&m.header), (&m).into())),
+                .map(|m| self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())),
             TopicKind::Inflow => InflowCommand::from_cdr(cdr)
-                .map_err(|e| e.to_string())
-                .and_then(|m| self.schedule(topic, convert::apply_time(&m.header), (&m).into())),
-            TopicKind::StepRequest => StepRequest::from_cdr(cdr)
-                .map_err(|e| e.to_string())
-                .and_then(|m| self.extend_grant(m.until)),
-            _ => Err(format!("{name} is not an input topic")),
+                .map(|m| self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())),
+            TopicKind::StepRequest => {
+                StepRequest::from_cdr(cdr).map(|m| self.extend_grant(m.until))
+            }
+            _ => Ok(Err(format!("{name} is not an input topic"))),
+        }
+        .map_err(|e| {
+            format!(
+                "does not decode as {}: {e}",
+                self.topics.get(topic).type_name
+            )
+        });
+        let (direction, result) = match decoded {
+            Ok(Ok(detail)) => (Direction::In, Ok(detail)),
+            Ok(Err(reason)) => (Direction::Rejected, Err(reason)),
+            Err(reason) => (Direction::Undecodable, Err(reason)),
         };
         let accepted = result.is_ok();
-        let direction = if accepted {
-            Direction::In
-        } else {
-            Direction::Rejected
-        };
         self.outbox.push(Message {
             topic,
             direction,
@@ -234,9 +246,35 @@ impl CoSim {
         self.emit_status();
     }
 
-    /// Schedules a typed command: at `at` (simulation time) or, for `None`, before the next
-    /// step. Returns when it applies, or why it was rejected.
-    pub fn schedule(
+    /// Schedules a typed command from an in-process controller: at `at` (simulation time)
+    /// or, for `None`, before the next step. Like [`CoSim::receive`], the command goes to the
+    /// outbox as its message (accepted or rejected) with a status reply. Returns when it
+    /// applies, or why it was rejected.
+    pub fn schedule(&mut self, at: Option<f64>, command: Command) -> Result<String, String> {
+        let (topic, cdr) = convert::command_message(at, &command);
+        let now = self.sim.time();
+        let result = self.schedule_command(topic, at, command);
+        let direction = if result.is_ok() {
+            Direction::In
+        } else {
+            Direction::Rejected
+        };
+        self.outbox.push(Message {
+            topic,
+            direction,
+            time: now,
+            cdr,
+        });
+        self.last_outcome = CommandOutcome {
+            topic: self.topics.get(topic).name.clone(),
+            accepted: result.is_ok(),
+            detail: result.clone().unwrap_or_else(|e| e),
+        };
+        self.emit_status();
+        result
+    }
+
+    fn schedule_command(
         &mut self,
         topic: TopicKind,
         at: Option<f64>,
@@ -288,12 +326,16 @@ impl CoSim {
 
     /// Emits the outputs due at the start (t = 0). Call once before stepping.
     pub fn start(&mut self) {
-        self.emit_due();
+        if !self.started {
+            self.started = true;
+            self.emit_due();
+        }
     }
 
     /// Takes one step towards the next event (output time, command time, grant, end time),
     /// landing exactly on it; then applies the commands and emits the outputs due.
     pub fn step(&mut self) -> Result<StepOutcome, SimError> {
+        self.start();
         let now = self.sim.time();
         if now >= self.end_time - eps(self.end_time) {
             return Ok(StepOutcome::Finished);
@@ -326,18 +368,23 @@ impl CoSim {
         let finished = now >= self.end_time - eps(self.end_time);
         if reached_grant || finished {
             // The controller (or the log) learns the node is here, whatever the rates.
-            if !self.emitted_status_now() {
+            if !self.emitted_now(TopicKind::Status) {
                 self.emit_status();
+            }
+            if !self.emitted_now(TopicKind::Clock) {
+                let m = convert::clock(now);
+                self.push(TopicKind::Clock, Direction::Out, &m);
             }
         }
         Ok(StepOutcome::Stepped)
     }
 
-    fn emitted_status_now(&self) -> bool {
+    /// Whether the outbox holds a message on `topic` stamped now.
+    fn emitted_now(&self, topic: TopicKind) -> bool {
         let now = self.sim.time();
         self.outbox
             .iter()
-            .any(|m| m.topic == TopicKind::Status && m.time == now)
+            .any(|m| m.topic == topic && m.time == now)
     }
 
     fn apply_due(&mut self) {
@@ -418,7 +465,7 @@ impl CoSim {
             if due.contains(&kind) {
                 // Output k of a stream lands at k / rate exactly, not at accumulated sums.
                 let period = 1.0 / self.rate(kind);
-                let index = (now / period + 1e-9).floor() + 1.0;
+                let index = ((now + eps(now)) / period).floor() + 1.0;
                 self.next_due[k] = index * period;
             }
         }
@@ -437,13 +484,15 @@ impl CoSim {
         all
     }
 
+    /// The real-time factor over the last half second of wall time or more (statuses that
+    /// answer commands come close together and would give noise).
     fn update_rtf(&mut self) {
         let (t0, w0) = self.rtf_mark;
         let wall = w0.elapsed().as_secs_f64();
-        if wall > 0.0 {
+        if wall >= 0.5 {
             self.real_time_factor = (self.sim.time() - t0) / wall;
+            self.rtf_mark = (self.sim.time(), std::time::Instant::now());
         }
-        self.rtf_mark = (self.sim.time(), std::time::Instant::now());
     }
 
     fn emit_status(&mut self) {

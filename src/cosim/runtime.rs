@@ -22,9 +22,6 @@ pub enum RuntimeError {
     /// A transport could not be opened.
     #[error(transparent)]
     Transport(#[from] TransportError),
-    /// Lockstep waited longer than `pacing.lockstep_timeout_s`.
-    #[error("lockstep: no step request for {0} s at t = {1} s")]
-    LockstepTimeout(f64, f64),
 }
 
 /// Counts of one run.
@@ -42,7 +39,8 @@ pub struct RunSummary {
     pub frames: u64,
     /// Wall-clock seconds.
     pub wall_s: f64,
-    /// Ended by the stop flag before the end time.
+    /// Ended before the end time: by the stop flag, or a lockstep controller that went quiet
+    /// for `pacing.lockstep_timeout_s`.
     pub stopped: bool,
     /// Seconds spent publishing and recording (iceoryx2 frames are in `output_s`).
     pub io_s: f64,
@@ -76,7 +74,7 @@ fn direction_code(d: Direction) -> u8 {
     match d {
         Direction::Out => 0,
         Direction::In => 1,
-        Direction::Rejected => 2,
+        Direction::Rejected | Direction::Undecodable => 2,
     }
 }
 
@@ -200,8 +198,12 @@ impl Runtime {
                     let since = *waiting_since.get_or_insert_with(Instant::now);
                     let limit = pacing.lockstep_timeout_s;
                     if limit > 0.0 && since.elapsed().as_secs_f64() > limit {
+                        // The controller is gone: end cleanly, with a finished recording.
                         let now = self.cosim.simulation().time();
-                        return Err(RuntimeError::LockstepTimeout(limit, now));
+                        eprintln!(
+                            "lockstep: no step request for {limit} s at t = {now} s; stopping"
+                        );
+                        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
                     }
                     std::thread::sleep(Duration::from_micros(500));
                 }
@@ -234,7 +236,7 @@ impl Runtime {
                 }
             } else {
                 self.summary.received += 1;
-                if m.direction == Direction::Rejected {
+                if matches!(m.direction, Direction::Rejected | Direction::Undecodable) {
                     self.summary.rejected += 1;
                 }
             }
@@ -260,6 +262,10 @@ impl Runtime {
         let Some(recorder) = &mut self.recorder else {
             return Ok(());
         };
+        if m.direction == Direction::Undecodable {
+            let topic = &self.cosim.topics().get(m.topic).name;
+            return recorder.record_undecodable(topic, Time::nanos_of(m.time), &m.cdr);
+        }
         let key = (m.topic, direction_code(m.direction));
         let channel = match self.channels.get(&key) {
             Some(&c) => c,

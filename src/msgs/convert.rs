@@ -6,6 +6,8 @@ use super::types::*;
 use crate::Simulation;
 use crate::analysis::bodies::Body;
 use crate::command::{Command, PhaseFractions};
+use crate::cosim::TopicKind;
+use crate::msgs::RosMessage;
 
 /// A header stamped with simulation time `time` in frame `frame_id`.
 pub fn header(time: f64, frame_id: &str) -> Header {
@@ -36,15 +38,17 @@ pub const CLOUD_FIELDS: [&str; 10] = [
     "id",
 ];
 
-/// The particles as a PointCloud2, every `stride`-th one so that at most `max_points` remain
-/// (0 = all). `temperature` is NaN until the thermal module exists.
+/// The particles as a PointCloud2: those whose id is a multiple of a stride chosen so that
+/// about `max_points` remain (0 = all). Selecting by id keeps the same particles in the cloud
+/// from one output to the next although the solver reorders them. `temperature` is NaN
+/// until the thermal module exists.
 pub fn particle_cloud(sim: &Simulation, max_points: usize, frame_id: &str) -> PointCloud2 {
     let p = sim.solver().particles();
     let n = p.n_fluid;
     let stride = if max_points == 0 || n <= max_points {
         1
     } else {
-        n.div_ceil(max_points)
+        n.div_ceil(max_points) as u32
     };
     let fields: Vec<PointField> = CLOUD_FIELDS
         .iter()
@@ -61,9 +65,8 @@ pub fn particle_cloud(sim: &Simulation, max_points: usize, frame_id: &str) -> Po
         })
         .collect();
     let point_step = 4 * CLOUD_FIELDS.len();
-    let count = n.div_ceil(stride);
-    let mut data = Vec::with_capacity(count * point_step);
-    for i in (0..n).step_by(stride) {
+    let mut data = Vec::with_capacity(n.div_ceil(stride as usize) * point_step);
+    for i in (0..n).filter(|&i| p.id[i].is_multiple_of(stride)) {
         let [x, y, vx, vy, pressure, density, temperature] =
             crate::msgs::frame::particle_floats(sim, i);
         let values = [x, y, 0.0, vx, vy, pressure, density, temperature];
@@ -73,6 +76,7 @@ pub fn particle_cloud(sim: &Simulation, max_points: usize, frame_id: &str) -> Po
         data.extend_from_slice(&(p.phase[i] as u32).to_le_bytes());
         data.extend_from_slice(&p.id[i].to_le_bytes());
     }
+    let count = data.len() / point_step;
     PointCloud2 {
         header: header(sim.time(), frame_id),
         height: 1,
@@ -259,6 +263,46 @@ pub fn status(
 /// The simulation time a stamped message asks for (`None` for a zero stamp: the next step).
 pub fn apply_time(header: &Header) -> Option<f64> {
     (!header.stamp.is_zero()).then(|| header.stamp.seconds())
+}
+
+/// A typed command as the message that would carry it: its topic and CDR bytes.
+pub fn command_message(at: Option<f64>, command: &Command) -> (TopicKind, Vec<u8>) {
+    let header = Header {
+        stamp: at.map_or(Time::default(), Time::from_seconds),
+        frame_id: String::new(),
+    };
+    match command {
+        Command::Heater {
+            zone,
+            temperature,
+            ramp_rate,
+        } => {
+            let m = HeaterCommand {
+                header,
+                zone: zone.clone(),
+                temperature: *temperature,
+                ramp_rate: *ramp_rate,
+            };
+            (TopicKind::Heater, m.to_cdr())
+        }
+        Command::Inflow {
+            inlet,
+            velocity,
+            fractions,
+            droplet_diameter,
+        } => {
+            let m = InflowCommand {
+                header,
+                inlet: inlet.clone(),
+                velocity: *velocity,
+                oil_fraction: fractions.oil,
+                water_fraction: fractions.water,
+                gas_fraction: fractions.gas,
+                droplet_diameter: *droplet_diameter,
+            };
+            (TopicKind::Inflow, m.to_cdr())
+        }
+    }
 }
 
 impl From<&HeaterCommand> for Command {

@@ -121,7 +121,9 @@ pub fn write_frame(sim: &Simulation, out: &mut [u8]) {
     };
     out[..72].copy_from_slice(&header.to_bytes());
     let (_, body) = out.split_at_mut(72);
-    body.fill(0);
+    for column in body.chunks_exact_mut(stride) {
+        column[4 * n..].fill(0); // padding
+    }
     let mut put = |column: usize, i: usize, bytes: [u8; 4]| {
         let at = column * stride + 4 * i;
         body[at..at + 4].copy_from_slice(&bytes);

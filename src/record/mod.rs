@@ -61,6 +61,9 @@ pub enum Direction {
     In,
     /// Received by the node and rejected.
     Rejected,
+    /// Received, but not a valid message of the topic's type: kept as an attachment
+    /// `undecodable<topic>@<sim time ns>` so the channels stay decodable for every reader.
+    Undecodable,
 }
 
 /// A channel handle of one recorder.
@@ -184,7 +187,7 @@ impl Recorder {
         let mut metadata = BTreeMap::new();
         let direction_name = match direction {
             Direction::Out => "out",
-            Direction::In | Direction::Rejected => "in",
+            Direction::In | Direction::Rejected | Direction::Undecodable => "in",
         };
         metadata.insert("direction".to_string(), direction_name.to_string());
         if direction == Direction::Rejected {
@@ -221,6 +224,23 @@ impl Recorder {
         self.writer
             .write_to_known_channel(&header, cdr)
             .map_err(|e| self.err(e))
+    }
+
+    /// Stores bytes received on `topic` that are not a valid message, as an attachment.
+    pub fn record_undecodable(
+        &mut self,
+        topic: &str,
+        sim_time_ns: u64,
+        bytes: &[u8],
+    ) -> Result<(), RecordError> {
+        let attachment = mcap::Attachment {
+            log_time: sim_time_ns,
+            create_time: sim_time_ns,
+            name: format!("undecodable{topic}@{sim_time_ns}"),
+            media_type: "application/octet-stream".into(),
+            data: std::borrow::Cow::Borrowed(bytes),
+        };
+        self.writer.attach(&attachment).map_err(|e| self.err(e))
     }
 
     /// Closes the open chunk and hands it to the operating system.

@@ -16,7 +16,6 @@ use ros2_client::{
 };
 use std::collections::BTreeMap;
 use std::net::Ipv4Addr;
-use std::time::Duration;
 
 const NAME: &str = "ros2";
 
@@ -41,14 +40,15 @@ impl serde::Serialize for CdrBody {
 
 /// A subscription that hands over re-encoded CDR.
 trait Input {
-    fn take_cdr(&self) -> Option<Vec<u8>>;
+    /// The next message, `Ok(None)` when there is none, or why one could not be read.
+    fn take_cdr(&self) -> Result<Option<Vec<u8>>, String>;
 }
 
 impl<M: RosMessage + serde::de::DeserializeOwned + 'static> Input for Subscription<M> {
-    fn take_cdr(&self) -> Option<Vec<u8>> {
+    fn take_cdr(&self) -> Result<Option<Vec<u8>>, String> {
         match self.take() {
-            Ok(Some((m, _info))) => Some(m.to_cdr()),
-            _ => None,
+            Ok(m) => Ok(m.map(|(m, _info)| m.to_cdr())),
+            Err(e) => Err(format!("{e:?}")),
         }
     }
 }
@@ -59,6 +59,7 @@ pub struct Ros2Transport {
     _node: Node,
     publishers: BTreeMap<TopicKind, Publisher<CdrBody>>,
     inputs: Vec<(TopicKind, Box<dyn Input>)>,
+    warned_undecodable: bool,
 }
 
 fn name_of(topic: &str) -> Result<Name, TransportError> {
@@ -85,21 +86,18 @@ impl Ros2Transport {
             .start_parameter_services(false);
         let mut node = context.new_node(node_name, options).map_err(err)?;
 
-        // Never let a slow subscriber stall the solver: a full send window drops the sample.
+        // Never let a slow subscriber stall the solver: a full send window fails the publish
+        // at once (the sample is dropped and counted as a transport error).
         let qos = |depth| {
             QosProfile::publisher_default()
-                .reliability_reliable(WhenFull::Wait(Duration::from_millis(5)))
+                .reliability_reliable(WhenFull::Fail)
                 .durability(Durability::Volatile)
                 .history(History::KeepLast { depth })
         };
         let mut publishers = BTreeMap::new();
         for topic in topics.outputs() {
             let (package, short) = topic.package_and_type();
-            let depth = if topic.kind == TopicKind::Particles {
-                2
-            } else {
-                10
-            };
+            let depth = 10;
             let t = node
                 .create_topic(
                     &name_of(&topic.name)?,
@@ -143,6 +141,7 @@ impl Ros2Transport {
             _node: node,
             publishers,
             inputs,
+            warned_undecodable: false,
         })
     }
 }
@@ -163,9 +162,23 @@ impl Transport for Ros2Transport {
     }
 
     fn poll(&mut self, inbox: &mut Vec<(TopicKind, Vec<u8>)>) {
-        for (kind, input) in &self.inputs {
-            while let Some(cdr) = input.take_cdr() {
-                inbox.push((*kind, cdr));
+        for (kind, input) in &mut self.inputs {
+            loop {
+                match input.take_cdr() {
+                    Ok(Some(cdr)) => inbox.push((*kind, cdr)),
+                    Ok(None) => break,
+                    // RustDDS does not hand over the bytes of a sample it cannot decode, so
+                    // it cannot be recorded; say so once per run.
+                    Err(e) => {
+                        if !self.warned_undecodable {
+                            eprintln!(
+                                "warning: ros2: a received {kind:?} message does not decode: {e}"
+                            );
+                            self.warned_undecodable = true;
+                        }
+                        break;
+                    }
+                }
             }
         }
     }

@@ -67,6 +67,15 @@ impl NodeNames<'_> {
     }
 }
 
+/// The endpoint with its port replaced by 0 (any free port): `tcp/127.0.0.1:7447` →
+/// `tcp/127.0.0.1:0`.
+fn free_port(endpoint: &str) -> String {
+    match endpoint.rsplit_once(':') {
+        Some((host, _)) => format!("{host}:0"),
+        None => endpoint.to_string(),
+    }
+}
+
 /// `/` → `%`, as rmw_zenoh mangles names inside liveliness keys.
 fn mangle(name: &str) -> String {
     name.replace('/', "%")
@@ -138,7 +147,22 @@ impl ZenohTransport {
     /// Opens a session and declares every topic with its liveliness token.
     pub fn open(config: &NodeConfig, topics: &Topics) -> Result<ZenohTransport, TransportError> {
         let zc = &config.zenoh;
-        let session = zenoh::open(session_config(zc)?).wait().map_err(err)?;
+        let session = match zenoh::open(session_config(zc)?).wait() {
+            Ok(session) => session,
+            // Someone (a zenohd / rmw_zenohd router, another node) already listens there:
+            // join it instead, listening on a free port as rmw_zenoh's own nodes do.
+            Err(e) if !zc.listen.is_empty() && zc.connect.is_empty() => {
+                let mut joining = zc.clone();
+                joining.connect = zc.listen.clone();
+                joining.listen = zc.listen.iter().map(|l| free_port(l)).collect();
+                eprintln!(
+                    "zenoh: cannot listen on {:?} ({e}); connecting to it instead",
+                    zc.listen
+                );
+                zenoh::open(session_config(&joining)?).wait().map_err(err)?
+            }
+            Err(e) => return Err(err(e)),
+        };
         let domain = zc.domain_id;
         let zid = session.zid().to_string();
         let names = NodeNames {

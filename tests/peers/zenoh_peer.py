@@ -61,10 +61,12 @@ def main():
     pub = session.declare_publisher(args.inflow_key)
     gid = bytes(range(16))
 
-    clouds, sent, rejected_sent, seq = [], 0, 0, 0
+    clouds, sent, rejected_sent, garbage_sent, seq = [], 0, 0, 0, 0
     deadline = time.monotonic() + args.seconds
-    next_send = time.monotonic() + 0.3
-    while time.monotonic() < deadline and (len(clouds) < 3 or sent < 3):
+    next_send = None
+    # Commands go out only once a cloud has arrived (the link is up both ways then), one every
+    # 0.2 s: valid ones, and a single invalid one after the first valid one.
+    while time.monotonic() < deadline and (len(clouds) < 3 or sent < 4):
         sample = sub.try_recv()
         if sample is not None:
             payload = sample.payload.to_bytes()
@@ -81,23 +83,31 @@ def main():
                 "attachment_seq": att_seq,
                 "attachment_gid_len": attachment[16] if len(attachment) == 33 else None,
             })
+            if next_send is None:
+                next_send = time.monotonic()
             continue
         now = time.monotonic()
-        if now >= next_send:
+        if next_send is not None and now >= next_send:
             seq += 1
             bad = sent == 1 and rejected_sent == 0
             att = struct.pack("<qqB", seq, time.time_ns(), 16) + gid
-            pub.put(inflow(1.5 if bad else 0.3), attachment=att)
-            if bad:
-                rejected_sent += 1
+            if sent == 2 and garbage_sent == 0:
+                # Not an InflowCommand at all: CDR header, then too few bytes.
+                pub.put(b"\x00\x01\x00\x00\x07", attachment=att)
+                garbage_sent += 1
             else:
-                sent += 1
+                pub.put(inflow(1.5 if bad else 0.3), attachment=att)
+                if bad:
+                    rejected_sent += 1
+                else:
+                    sent += 1
             next_send = now + 0.2
         else:
             time.sleep(0.002)
     session.close()
     Path(args.out).write_text(json.dumps({
         "clouds": clouds, "inflow_sent": sent, "invalid_sent": rejected_sent,
+        "garbage_sent": garbage_sent,
     }, indent=1))
 
 
