@@ -34,8 +34,7 @@ fn main() -> anyhow::Result<()> {
         while node.step()? == StepOutcome::Stepped {}
         let metrics = node
             .drain()
-            .filter(|m| m.topic == TopicKind::Metrics)
-            .last()
+            .rfind(|m| m.topic == TopicKind::Metrics)
             .map(|m| SeparatorMetrics::from_cdr(&m.cdr))
             .transpose()?;
         let rise = metrics.map_or(f64::NAN, |m| m.max_rise_velocity);

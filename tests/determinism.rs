@@ -1,5 +1,8 @@
 //! The same scene gives bit-identical particle states after N steps with 1 and 2 threads.
 
+// Casts are no-ops in the f64 build but convert in the f32 one.
+#![allow(clippy::unnecessary_cast)]
+
 use bubbly::{Scene, Simulation};
 
 fn run_with_threads(threads: usize, steps: usize) -> Vec<(u32, [u64; 4])> {

@@ -1,6 +1,9 @@
 //! The node without transports, as a control loop that links the solver in-process uses it:
 //! lockstep grants, commands stamped for exact times, rejections, output rates.
 
+// Casts are no-ops in the f64 build but convert in the f32 one.
+#![allow(clippy::unnecessary_cast)]
+
 use bubbly::cosim::{CoSim, Message, NodeConfig, StepOutcome, TopicKind};
 use bubbly::msgs::RosMessage;
 use bubbly::msgs::types::*;

@@ -19,8 +19,7 @@ fn load(name: &str, overrides: &[&str]) -> Result<Scene, bubbly::SceneError> {
 fn error(name: &str, overrides: &[&str]) -> String {
     load(name, overrides)
         .and_then(|s| s.build().map(|_| s))
-        .err()
-        .expect("should fail")
+        .expect_err("should fail")
         .to_string()
 }
 

@@ -95,7 +95,7 @@ impl TopicInfo {
     pub fn package_and_type(&self) -> (&str, &str) {
         let mut parts = self.type_name.split('/');
         let package = parts.next().unwrap_or_default();
-        (package, parts.last().unwrap_or_default())
+        (package, parts.next_back().unwrap_or_default())
     }
 }
 
