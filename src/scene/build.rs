@@ -132,7 +132,10 @@ impl Scene {
 
         let mu: Vec<Real> = phases.iter().map(|p| p.viscosity).collect();
         let momentum = MomentumTerms {
-            viscosity: mu.iter().any(|&m| m > 0.0).then(|| PairViscosity::new(&mu)),
+            viscosity: mu
+                .iter()
+                .any(|&m| m > 0.0)
+                .then(|| PairViscosity::new(&mu, self.viscosity.interface_average)),
             repulsion: self
                 .repulsion
                 .as_ref()

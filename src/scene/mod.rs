@@ -91,6 +91,9 @@ pub struct Scene {
     pub repulsion: Option<RepulsionSpec>,
     /// Particle shifting module.
     pub shifting: Option<ShiftingSpec>,
+    /// Viscosity settings.
+    #[serde(default)]
+    pub viscosity: ViscositySpec,
     /// Resolution, kernel, time stepping and output.
     pub numerics: Numerics,
     /// Heater zones by name (`[heater.bottom]`): the targets of heater commands.
@@ -99,6 +102,15 @@ pub struct Scene {
     /// Inlets by name (`[inlet.left]`): the targets of inflow commands.
     #[serde(default)]
     pub inlet: BTreeMap<String, InletSpec>,
+}
+
+/// `[viscosity]`: how the viscous force between two phases is formed.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViscositySpec {
+    /// `harmonic` (default, PHYSICS.md Eq 18) or `arithmetic`.
+    #[serde(default)]
+    pub interface_average: crate::sph::physics::viscosity::InterfaceAverage,
 }
 
 /// `[heater.NAME]`: a heated wall zone and the temperatures a command may ask of it.

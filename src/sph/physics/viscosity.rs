@@ -5,7 +5,18 @@ use crate::real::{Real, Vec2};
 /// Regularisation `ε` of `r² + (εh)²`.
 pub const EPSILON: Real = 0.01;
 
-/// Harmonic-mean viscosity `2 μ_a μ_b / (μ_a + μ_b)` for every pair of phases.
+/// How the viscosity of a pair of different phases is formed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InterfaceAverage {
+    /// `2 μ_a μ_b / (μ_a + μ_b)` (PHYSICS.md Eq 18, Hu & Adams): shear-stress continuity.
+    #[default]
+    Harmonic,
+    /// `(μ_a + μ_b) / 2`.
+    Arithmetic,
+}
+
+/// The pair viscosity `μ_ab` for every pair of phases.
 #[derive(Clone, Debug)]
 pub struct PairViscosity {
     n: usize,
@@ -14,16 +25,16 @@ pub struct PairViscosity {
 
 impl PairViscosity {
     /// Table from the phases' dynamic viscosities.
-    pub fn new(mu: &[Real]) -> Self {
+    pub fn new(mu: &[Real], average: InterfaceAverage) -> Self {
         let n = mu.len();
         let mut table = vec![0.0; n * n];
         for a in 0..n {
             for b in 0..n {
                 let s = mu[a] + mu[b];
-                table[a * n + b] = if s > 0.0 {
-                    2.0 * mu[a] * mu[b] / s
-                } else {
-                    0.0
+                table[a * n + b] = match average {
+                    _ if s <= 0.0 => 0.0,
+                    InterfaceAverage::Harmonic => 2.0 * mu[a] * mu[b] / s,
+                    InterfaceAverage::Arithmetic => 0.5 * s,
                 };
             }
         }
