@@ -207,7 +207,6 @@ impl CoSim {
     /// or rejected, step requests extend the lockstep grant. The message itself (marked
     /// accepted or rejected) and a status reply go to the outbox.
     pub fn receive(&mut self, topic: TopicKind, cdr: &[u8]) {
-        let now = self.sim.time();
         let name = self.topics.get(topic).name.clone();
         // A message that does not decode is kept too, but apart (see `Direction`).
         let decoded: Result<Result<String, String>, String> = match topic {
@@ -231,16 +230,28 @@ impl CoSim {
             Ok(Err(reason)) => (Direction::Rejected, Err(reason)),
             Err(reason) => (Direction::Undecodable, Err(reason)),
         };
-        let accepted = result.is_ok();
+        self.answer(topic, direction, cdr.to_vec(), result);
+    }
+
+    /// Puts a received command (as its message) in the outbox, marked as `direction`, records
+    /// its outcome and replies with a status.
+    fn answer(
+        &mut self,
+        topic: TopicKind,
+        direction: Direction,
+        cdr: Vec<u8>,
+        result: Result<String, String>,
+    ) {
+        let time = self.sim.time();
         self.outbox.push(Message {
             topic,
             direction,
-            time: now,
-            cdr: cdr.to_vec(),
+            time,
+            cdr,
         });
         self.last_outcome = CommandOutcome {
-            topic: name,
-            accepted,
+            topic: self.topics.get(topic).name.clone(),
+            accepted: result.is_ok(),
             detail: result.unwrap_or_else(|e| e),
         };
         self.emit_status();
@@ -252,25 +263,13 @@ impl CoSim {
     /// applies, or why it was rejected.
     pub fn schedule(&mut self, at: Option<f64>, command: Command) -> Result<String, String> {
         let (topic, cdr) = convert::command_message(at, &command);
-        let now = self.sim.time();
         let result = self.schedule_command(topic, at, command);
         let direction = if result.is_ok() {
             Direction::In
         } else {
             Direction::Rejected
         };
-        self.outbox.push(Message {
-            topic,
-            direction,
-            time: now,
-            cdr,
-        });
-        self.last_outcome = CommandOutcome {
-            topic: self.topics.get(topic).name.clone(),
-            accepted: result.is_ok(),
-            detail: result.clone().unwrap_or_else(|e| e),
-        };
-        self.emit_status();
+        self.answer(topic, direction, cdr, result.clone());
         result
     }
 
@@ -503,25 +502,20 @@ impl CoSim {
         } else {
             SolverStatus::HEALTH_RUNNING
         };
+        self.push_status(health, "");
+    }
+
+    fn emit_failure(&mut self, e: &SimError) {
+        self.push_status(SolverStatus::HEALTH_FAILED, &e.to_string());
+    }
+
+    fn push_status(&mut self, health: u8, detail: &str) {
         let m = convert::status(
             &self.sim,
             self.last_dt,
             self.real_time_factor,
             health,
-            "",
-            &self.last_outcome,
-            &self.config.node.frame_id,
-        );
-        self.push(TopicKind::Status, Direction::Out, &m);
-    }
-
-    fn emit_failure(&mut self, e: &SimError) {
-        let m = convert::status(
-            &self.sim,
-            self.last_dt,
-            self.real_time_factor,
-            SolverStatus::HEALTH_FAILED,
-            &e.to_string(),
+            detail,
             &self.last_outcome,
             &self.config.node.frame_id,
         );

@@ -105,14 +105,6 @@ impl Runtime {
                 }
             }));
         }
-        #[cfg(not(feature = "shm"))]
-        if config.shm.enabled {
-            return Err(TransportError::new(
-                "shm",
-                "enabled in the node config, but this build lacks feature `shm`",
-            )
-            .into());
-        }
         let recorder = match record.filter(|_| config.record.enabled) {
             Some(path) => {
                 let options = RecordOptions {
@@ -222,11 +214,11 @@ impl Runtime {
         let started = Instant::now();
         let messages: Vec<Message> = self.cosim.drain().collect();
         for m in &messages {
-            let topic = self.cosim.topics().get(m.topic).clone();
             if m.direction == Direction::Out {
+                let topic = self.cosim.topics().get(m.topic);
                 self.summary.published += 1;
                 for t in &mut self.transports {
-                    if let Err(e) = t.publish(&topic, m.time, &m.cdr) {
+                    if let Err(e) = t.publish(topic, m.time, &m.cdr) {
                         self.summary.transport_errors += 1;
                         if !self.warned.contains(&t.name()) {
                             eprintln!("warning: {e} (further {} errors are counted)", t.name());

@@ -47,22 +47,10 @@ pub fn open_enabled(
     config: &NodeConfig,
     topics: &Topics,
 ) -> Result<Vec<Box<dyn Transport>>, TransportError> {
-    let mut out: Vec<Box<dyn Transport>> = Vec::new();
-    #[cfg(feature = "ros2")]
-    if config.ros2.enabled {
-        out.push(Box::new(ros2::Ros2Transport::open(config, topics)?));
-    }
-    #[cfg(feature = "zenoh")]
-    if config.zenoh.enabled {
-        out.push(Box::new(zenoh::ZenohTransport::open(config, topics)?));
-    }
-    #[cfg(feature = "foxglove")]
-    if config.foxglove.enabled {
-        out.push(Box::new(foxglove::FoxgloveTransport::open(config, topics)?));
-    }
     for (enabled, name, built) in [
         (config.ros2.enabled, "ros2", cfg!(feature = "ros2")),
         (config.zenoh.enabled, "zenoh", cfg!(feature = "zenoh")),
+        (config.shm.enabled, "shm", cfg!(feature = "shm")),
         (
             config.foxglove.enabled,
             "foxglove",
@@ -75,6 +63,19 @@ pub fn open_enabled(
                 format!("enabled in the node config, but this build lacks feature `{name}`"),
             ));
         }
+    }
+    let mut out: Vec<Box<dyn Transport>> = Vec::new();
+    #[cfg(feature = "ros2")]
+    if config.ros2.enabled {
+        out.push(Box::new(ros2::Ros2Transport::open(config, topics)?));
+    }
+    #[cfg(feature = "zenoh")]
+    if config.zenoh.enabled {
+        out.push(Box::new(zenoh::ZenohTransport::open(config, topics)?));
+    }
+    #[cfg(feature = "foxglove")]
+    if config.foxglove.enabled {
+        out.push(Box::new(foxglove::FoxgloveTransport::open(config, topics)?));
     }
     let _ = (config, topics);
     Ok(out)

@@ -118,8 +118,6 @@ fn err(e: impl std::fmt::Display) -> TransportError {
 pub fn session_config(
     c: &crate::cosim::config::ZenohConfig,
 ) -> Result<zenoh::Config, TransportError> {
-    // insert_json5 takes JSON text: strings need their quotes.
-    let json = |v: &dyn erased_json::Json| v.to_json();
     let mut z = zenoh::Config::default();
     z.insert_json5("mode", &json(&c.mode)).map_err(err)?;
     z.insert_json5("scouting/multicast/enabled", &json(&c.multicast_scouting))
@@ -131,16 +129,9 @@ pub fn session_config(
     Ok(z)
 }
 
-mod erased_json {
-    /// A config value as JSON text (object-safe, so one closure serves every value type).
-    pub trait Json {
-        fn to_json(&self) -> String;
-    }
-    impl<T: serde::Serialize> Json for T {
-        fn to_json(&self) -> String {
-            serde_json::to_string(self).expect("config values serialise")
-        }
-    }
+/// A config value as JSON text: `insert_json5` takes JSON, so strings need their quotes.
+fn json<T: serde::Serialize>(value: &T) -> String {
+    serde_json::to_string(value).expect("config values serialise")
 }
 
 impl ZenohTransport {
