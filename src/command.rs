@@ -34,7 +34,7 @@ pub enum Command {
 }
 
 /// Volume fractions of an inflow.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseFractions {
     /// Oil fraction.
     pub oil: f64,
@@ -78,7 +78,7 @@ pub enum CommandError {
 }
 
 /// A heater zone's state.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HeaterState {
     /// Current temperature in K.
     pub temperature: f64,
@@ -89,7 +89,7 @@ pub struct HeaterState {
 }
 
 /// An inlet's state.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InletState {
     /// Normal inflow velocity in m/s.
     pub velocity: f64,
@@ -100,7 +100,7 @@ pub struct InletState {
 }
 
 /// The set points of every heater zone and inlet.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Controls {
     /// Heater zones by name.
     pub heaters: BTreeMap<String, HeaterState>,

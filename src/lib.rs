@@ -27,6 +27,7 @@
 pub mod analysis;
 pub mod bench;
 pub mod cases;
+pub mod checkpoint;
 pub mod command;
 pub mod cosim;
 pub mod msgs;

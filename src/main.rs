@@ -58,6 +58,10 @@ enum Command {
         /// Write the sampled time series to this CSV file (hysing1).
         #[arg(long)]
         series: Option<PathBuf>,
+        /// Save the run to this file every 5 minutes and at the end, and resume from it when
+        /// it exists (long runs over several sittings; a later end time continues a run).
+        #[arg(long)]
+        checkpoint: Option<PathBuf>,
     },
     /// List the node's topics: ROS names, types, DDS names, RIHS01 hashes and Zenoh keys.
     Topics {
@@ -108,7 +112,8 @@ fn dispatch(command: Command) -> Result<()> {
             json,
             overrides,
             series,
-        } => validate(&case, resolution, json, overrides, series),
+            checkpoint,
+        } => validate(&case, resolution, json, overrides, series, checkpoint),
         Command::Topics { node, json } => topics(node, json),
         Command::Bench { json, quick, node } => run_bench(json, quick, node),
     }
@@ -123,9 +128,11 @@ fn progress_bar(end: f64) -> ProgressBar {
     bar
 }
 
-fn update_bar(bar: &ProgressBar, t: f64, end: f64, started: Instant) {
+/// `since`: a wall-clock instant and the sim time then, for the real-time factor.
+fn update_bar(bar: &ProgressBar, t: f64, end: f64, since: (Instant, f64)) {
+    let (started, t0) = since;
     bar.set_position((t * 1e6).round() as u64);
-    let rtf = t / started.elapsed().as_secs_f64().max(1e-9);
+    let rtf = (t - t0) / started.elapsed().as_secs_f64().max(1e-9);
     bar.set_message(format!("t = {t:.4}/{end} s, real-time factor {rtf:.3}"));
 }
 
@@ -216,7 +223,7 @@ fn run(
             next_row = (((t / interval) + 1e-9).floor() + 1.0) * interval;
         }
         last = Some((t, sim.solver().step_count(), sim.particle_count()));
-        update_bar(&bar, t, end, started);
+        update_bar(&bar, t, end, (started, 0.0));
     });
     bar.finish_and_clear();
     let summary =
@@ -260,18 +267,22 @@ fn validate(
     json: bool,
     overrides: Vec<String>,
     series: Option<PathBuf>,
+    checkpoint: Option<PathBuf>,
 ) -> Result<()> {
     let opts = CaseOptions {
         resolution,
         overrides,
         series,
+        checkpoint,
         ..Default::default()
     };
-    let started = Instant::now();
     let bar = progress_bar(1.0);
+    // The real-time factor counts from the first sample: a resumed run starts late.
+    let mut first_sample = None;
     let results = cases::run(case, &opts, &mut |t, end| {
         bar.set_length((end * 1e6).round() as u64);
-        update_bar(&bar, t, end, started);
+        let since = *first_sample.get_or_insert((Instant::now(), t));
+        update_bar(&bar, t, end, since);
     });
     bar.finish_and_clear();
     let results = results?;

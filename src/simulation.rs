@@ -1,5 +1,6 @@
 //! The embedding API: a scene's solver with a clock that can land on given times.
 
+use crate::checkpoint::{Checkpoint, CheckpointError};
 use crate::command::{Command, CommandError, Controls};
 use crate::scene::{Scene, SceneError};
 use crate::sph::health::SimError;
@@ -15,6 +16,9 @@ pub enum SimulationError {
     /// The run stopped on a bad state.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A checkpoint could not be written or used.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
 }
 
 /// A running simulation of one scene.
@@ -36,6 +40,36 @@ impl Simulation {
             solver,
             phase_names: built.phase_names,
         })
+    }
+
+    /// Goes on from a checkpoint written by [`Simulation::checkpoint`] for the same scene
+    /// (its end time may differ): the run continues bit-identically to one never stopped.
+    pub fn resume(
+        scene: Scene,
+        checkpoint: &Checkpoint,
+        path: &std::path::Path,
+    ) -> Result<Self, SimulationError> {
+        checkpoint.check_scene(&scene_text(&scene), path)?;
+        let mut sim = Simulation::new(scene)?;
+        sim.solver
+            .restore(checkpoint.particles.clone(), checkpoint.clock())
+            .map_err(|reason| CheckpointError::Invalid {
+                path: path.to_path_buf(),
+                reason,
+            })?;
+        sim.controls = checkpoint.controls().clone();
+        Ok(sim)
+    }
+
+    /// The state now, with the caller's own `extra` state, for [`Simulation::resume`].
+    pub fn checkpoint(&self, extra: serde_json::Value) -> Checkpoint {
+        Checkpoint::new(
+            &scene_text(&self.scene),
+            self.solver.clock(),
+            &self.controls,
+            self.solver.particles(),
+            extra,
+        )
     }
 
     /// The scene this simulation runs.
@@ -131,6 +165,11 @@ impl Simulation {
     pub fn diagnostics(&self) -> Diagnostics {
         self.solver.diagnostics()
     }
+}
+
+/// The scene as run, as TOML: what a checkpoint is matched against.
+fn scene_text(scene: &Scene) -> String {
+    toml::to_string(scene).expect("a scene serialises")
 }
 
 #[cfg(test)]

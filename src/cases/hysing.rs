@@ -1,10 +1,8 @@
 //! Hysing et al. (2009) test case 1: a rising bubble's rise velocity, circularity and centroid.
 
-use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, RunStats, result};
-use crate::Simulation;
+use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, result};
 use crate::analysis::phase_body;
 use std::io::Write;
-use std::time::Instant;
 
 const SCENE: EmbeddedScene = EmbeddedScene {
     file: "config/scenes/hysing1.toml",
@@ -19,45 +17,50 @@ const MIN_CIRCULARITY: f64 = 0.9013;
 const MIN_CIRCULARITY_TIME: f64 = 1.90;
 const CENTROID_AT_3: f64 = 1.0813;
 
+/// Time, rise velocity, circularity, centroid height and area at every output time.
+#[derive(Default, serde::Serialize, serde::Deserialize)]
+struct Track {
+    series: Vec<[f64; 5]>,
+}
+
 /// Runs the bubble, sampling every output interval, and compares the five numbers.
 /// Tolerances: 3 % on the maxima/minima, 1.5 % on the centroid, 10 % on the times.
 pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResult>, CaseError> {
     let scene = SCENE.load(RADIUS, opts)?;
-    let (end, interval) = (scene.numerics.end_time, scene.numerics.output_interval);
-    let mut sim = Simulation::new(scene).map_err(crate::SimulationError::from)?;
-    let gas = sim
-        .phase_index("gas")
-        .ok_or_else(|| CaseError::Measurement("hysing1 needs a phase named gas".into()))?;
-    let start = Instant::now();
-    let (mut vmax, mut t_vmax) = (f64::NEG_INFINITY, 0.0);
-    let (mut cmin, mut t_cmin) = (f64::INFINITY, 0.0);
-    let mut centroid = f64::NAN;
-    let mut series = match &opts.series {
-        Some(path) => {
-            let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-            writeln!(f, "time,rise_velocity,circularity,centroid_y,area")?;
-            Some(f)
-        }
-        None => None,
-    };
-    for t in Simulation::output_times(end, interval) {
-        sim.advance_to(t).map_err(crate::SimulationError::from)?;
-        progress(t, end);
+    let end = scene.numerics.end_time;
+    let (_, track, stats) = super::drive(scene, opts, progress, |sim, t, track: &mut Track| {
+        let gas = sim
+            .phase_index("gas")
+            .ok_or_else(|| CaseError::Measurement("hysing1 needs a phase named gas".into()))?;
         let body = phase_body::measure(sim.solver(), gas)
             .ok_or_else(|| CaseError::Measurement("the bubble vanished".into()))?;
         let (v, c) = (body.velocity.y as f64, body.contour.circularity() as f64);
-        if v > vmax {
-            (vmax, t_vmax) = (v, t);
-        }
-        if c < cmin {
-            (cmin, t_cmin) = (c, t);
-        }
-        centroid = body.centroid.y as f64;
-        if let Some(f) = &mut series {
-            writeln!(f, "{t},{v},{c},{centroid},{}", body.area)?;
+        let centroid = body.centroid.y as f64;
+        track.series.push([t, v, c, centroid, body.area as f64]);
+        Ok(())
+    })?;
+    if let Some(path) = &opts.series {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(f, "time,rise_velocity,circularity,centroid_y,area")?;
+        for [t, v, c, y, a] in &track.series {
+            writeln!(f, "{t},{v},{c},{y},{a}")?;
         }
     }
-    let stats = RunStats::of(&sim, start);
+    let extremum = |column: usize, better: fn(f64, f64) -> bool| {
+        track
+            .series
+            .iter()
+            .fold((f64::NAN, 0.0), |(best, at), row| {
+                if best.is_nan() || better(row[column], best) {
+                    (row[column], row[0])
+                } else {
+                    (best, at)
+                }
+            })
+    };
+    let (vmax, t_vmax) = extremum(1, |a, b| a > b);
+    let (cmin, t_cmin) = extremum(2, |a, b| a < b);
+    let centroid = track.series.last().map_or(f64::NAN, |row| row[3]);
     let s = opts.tolerance_scale;
     let mut out = vec![
         result(

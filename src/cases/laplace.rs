@@ -1,9 +1,7 @@
 //! Laplace cases: a square droplet relaxes; its pressure jump is compared with σ/R.
 
-use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, RunStats, result};
-use crate::Simulation;
+use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, result};
 use crate::analysis::laplace::pressure_jump;
-use std::time::Instant;
 
 /// Paper Table 2 square droplet.
 pub(crate) const SQUARE_DROPLET: EmbeddedScene = EmbeddedScene {
@@ -21,6 +19,13 @@ const TOLERANCE: f64 = 0.03;
 /// The jump is averaged over the last part of the run, where the droplet has relaxed.
 const AVERAGE_FRACTION: f64 = 0.3;
 
+/// The jumps sampled so far.
+#[derive(Default, serde::Serialize, serde::Deserialize)]
+struct JumpSum {
+    sum: f64,
+    samples: usize,
+}
+
 /// Runs the droplet to the scene's end and averages the jump over its last 30 %.
 pub(crate) fn run(
     scene: EmbeddedScene,
@@ -35,30 +40,25 @@ pub(crate) fn run(
     let sigma = scene
         .surface_tension_coefficient()
         .ok_or_else(|| CaseError::Measurement("the scene has no surface tension".into()))?;
-    let (end, interval) = (scene.numerics.end_time, scene.numerics.output_interval);
+    let end = scene.numerics.end_time;
     let inner_name = scene
         .body
         .last()
         .expect("validated scene has bodies")
         .phase
         .clone();
-    let mut sim = Simulation::new(scene).map_err(crate::SimulationError::from)?;
-    let inner = sim.phase_index(&inner_name).expect("body phase exists");
-    let start = Instant::now();
-    let (mut sum, mut samples) = (0.0, 0usize);
-    for t in Simulation::output_times(end, interval) {
-        sim.advance_to(t).map_err(crate::SimulationError::from)?;
-        progress(t, end);
+    let (_, jumps, stats) = super::drive(scene, opts, progress, |sim, t, jumps: &mut JumpSum| {
         if t >= (1.0 - AVERAGE_FRACTION) * end - 1e-12 {
+            let inner = sim.phase_index(&inner_name).expect("body phase exists");
             let jump = pressure_jump(sim.solver(), inner).ok_or_else(|| {
                 CaseError::Measurement("no particles far from the interface".into())
             })?;
-            sum += jump as f64;
-            samples += 1;
+            jumps.sum += jump as f64;
+            jumps.samples += 1;
         }
-    }
-    let stats = RunStats::of(&sim, start);
-    let jump = sum / samples as f64;
+        Ok(())
+    })?;
+    let jump = jumps.sum / jumps.samples as f64;
     Ok(vec![result(
         case,
         "pressure_jump",

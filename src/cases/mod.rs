@@ -45,6 +45,8 @@ pub struct CaseOptions {
     pub overrides: Vec<String>,
     /// Write the sampled time series of the case's measures to this CSV file.
     pub series: Option<std::path::PathBuf>,
+    /// Resume from this checkpoint if it exists, and save to it as the run goes.
+    pub checkpoint: Option<std::path::PathBuf>,
 }
 
 impl Default for CaseOptions {
@@ -55,6 +57,7 @@ impl Default for CaseOptions {
             tolerance_scale: 1.0,
             overrides: Vec::new(),
             series: None,
+            checkpoint: None,
         }
     }
 }
@@ -114,6 +117,86 @@ impl EmbeddedScene {
         }
         Ok(Scene::parse(self.text, self.file, &overrides)?)
     }
+}
+
+/// Wall time between two checkpoints of a case run.
+const CHECKPOINT_EVERY: std::time::Duration = std::time::Duration::from_secs(300);
+
+/// What a case's checkpoint holds besides the simulation: its running measurements and the
+/// wall time spent so far.
+#[derive(Serialize, serde::Deserialize)]
+struct Saved<S> {
+    case: S,
+    wall_s: f64,
+}
+
+/// Runs `scene` through its output times, calling `sample(sim, t, state)` at each. With
+/// `opts.checkpoint`, it resumes from that file when it exists (a run continued further, or
+/// one that was stopped), and saves to it every few minutes and at the end.
+pub(crate) fn drive<S>(
+    scene: Scene,
+    opts: &CaseOptions,
+    progress: Progress,
+    mut sample: impl FnMut(&crate::Simulation, f64, &mut S) -> Result<(), CaseError>,
+) -> Result<(crate::Simulation, S, RunStats), CaseError>
+where
+    S: Serialize + serde::de::DeserializeOwned + Default,
+{
+    use crate::checkpoint::Checkpoint;
+    let (end, interval) = (scene.numerics.end_time, scene.numerics.output_interval);
+    let start = std::time::Instant::now();
+    let path = opts.checkpoint.as_deref();
+    let (mut sim, mut state, wall_before) = match path.filter(|p| p.exists()) {
+        Some(path) => {
+            let checkpoint = Checkpoint::read(path).map_err(SimulationError::from)?;
+            let saved: Saved<S> =
+                serde_json::from_value(checkpoint.extra().clone()).map_err(|e| {
+                    CaseError::Measurement(format!(
+                        "checkpoint {} holds another case's state: {e}",
+                        path.display()
+                    ))
+                })?;
+            let sim = crate::Simulation::resume(scene, &checkpoint, path)?;
+            eprintln!(
+                "resuming from {} at t = {} (step {})",
+                path.display(),
+                checkpoint.time(),
+                checkpoint.step()
+            );
+            (sim, saved.case, saved.wall_s)
+        }
+        None => (
+            crate::Simulation::new(scene).map_err(SimulationError::from)?,
+            S::default(),
+            0.0,
+        ),
+    };
+    let save = |sim: &crate::Simulation, state: &S| -> Result<(), CaseError> {
+        let Some(path) = path else { return Ok(()) };
+        let saved = Saved {
+            case: state,
+            wall_s: wall_before + start.elapsed().as_secs_f64(),
+        };
+        let extra = serde_json::to_value(&saved).expect("case state serialises");
+        sim.checkpoint(extra)
+            .write(path)
+            .map_err(|e| CaseError::Simulation(e.into()))
+    };
+    let mut last_save = std::time::Instant::now();
+    let resumed_at = sim.time();
+    for t in crate::Simulation::output_times(end, interval).filter(|&t| t > resumed_at) {
+        sim.advance_to(t).map_err(SimulationError::from)?;
+        progress(t, end);
+        sample(&sim, t, &mut state)?;
+        if last_save.elapsed() >= CHECKPOINT_EVERY {
+            save(&sim, &state)?;
+            last_save = std::time::Instant::now();
+        }
+    }
+    save(&sim, &state)?;
+    let mut stats = RunStats::of(&sim, start);
+    stats.wall_s += wall_before;
+    Ok((sim, state, stats))
 }
 
 /// Builds a result row.

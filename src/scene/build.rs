@@ -132,10 +132,9 @@ impl Scene {
 
         let mu: Vec<Real> = phases.iter().map(|p| p.viscosity).collect();
         let momentum = MomentumTerms {
-            viscosity: mu
-                .iter()
-                .any(|&m| m > 0.0)
-                .then(|| PairViscosity::new(&mu, self.viscosity.interface_average)),
+            viscosity: mu.iter().any(|&m| m > 0.0).then(|| {
+                PairViscosity::new(&mu, self.viscosity.interface_average, self.viscosity.form)
+            }),
             repulsion: self
                 .repulsion
                 .as_ref()

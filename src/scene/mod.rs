@@ -111,6 +111,10 @@ pub struct ViscositySpec {
     /// `harmonic` (default, PHYSICS.md Eq 18) or `arithmetic`.
     #[serde(default)]
     pub interface_average: crate::sph::physics::viscosity::InterfaceAverage,
+    /// `stress` (default: type 1, Eq 19, the divergence of the full viscous stress) or
+    /// `laplacian` (the paper's choice, type 2, Eq 18; it drops interface shear where μ jumps).
+    #[serde(default)]
+    pub form: crate::sph::physics::viscosity::ViscousForm,
 }
 
 /// `[heater.NAME]`: a heated wall zone and the temperatures a command may ask of it.

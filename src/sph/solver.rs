@@ -246,6 +246,40 @@ impl Solver {
         })
     }
 
+    /// `(time, steps, last dt)`: with the particles, all a checkpoint needs of the solver.
+    pub fn clock(&self) -> (f64, u64, f64) {
+        (self.time, self.step, self.last_dt)
+    }
+
+    /// Replaces the evolving state with a saved one of the same scene. The next step rebuilds
+    /// ghosts, neighbour lists and module fields from it, as it does after any step.
+    pub fn restore(&mut self, particles: Particles, clock: (f64, u64, f64)) -> Result<(), String> {
+        let n = particles.n_fluid;
+        let len = particles.len();
+        let lengths_agree = particles.id.len() == n
+            && n <= len
+            && [particles.phase.len(), particles.vel.len()]
+                .iter()
+                .chain(&[particles.number_density.len(), particles.pressure.len()])
+                .all(|&l| l == len);
+        if !lengths_agree {
+            return Err("its particle arrays have different lengths".into());
+        }
+        if let Some(&bad) = particles
+            .phase
+            .iter()
+            .find(|&&ph| ph as usize >= self.cfg.phases.len())
+        {
+            return Err(format!(
+                "phase index {bad}, but the scene has {} phases",
+                self.cfg.phases.len()
+            ));
+        }
+        self.particles = particles;
+        (self.time, self.step, self.last_dt) = clock;
+        Ok(())
+    }
+
     /// Sets the clock to `time` after a step that was shortened to end there, removing the
     /// round-off of `t + (time - t)`.
     pub fn land_on(&mut self, time: f64) {

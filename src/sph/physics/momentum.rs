@@ -9,7 +9,7 @@ use rayon::prelude::*;
 /// The momentum terms the scene switched on (pressure is always on).
 #[derive(Clone, Debug)]
 pub struct MomentumTerms {
-    /// Type-2 viscosity with pairwise viscosities; `None` when every phase is inviscid.
+    /// Pairwise viscosity (type 1 or 2); `None` when every phase is inviscid.
     pub viscosity: Option<viscosity::PairViscosity>,
     /// Repulsion coefficient ζ; `None` when off.
     pub repulsion: Option<Real>,
@@ -49,7 +49,7 @@ pub fn accelerations(
             force += pressure_gradient::pair_force(pv2_i, pv2_j, grad);
             if let Some(mu) = &terms.viscosity {
                 let mu_ij = mu.get(ph_i, p.phase[j]);
-                force += viscosity::pair_force(
+                force += mu.pair_force(
                     mu_ij,
                     vol2_i + vol2_j,
                     rij,
@@ -78,33 +78,128 @@ mod tests {
     use crate::sph::kernel::KernelKind;
     use crate::sph::physics::density::number_density;
 
-    /// A lattice with phase 0 on the left (x < 0) and phase 1 on the right: the extra
-    /// acceleration repulsion adds to the particles next to the interface points away from it.
-    #[test]
-    fn repulsion_pushes_the_phases_apart() {
-        let dx = 0.1;
-        let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * dx);
-        let (mut pos, mut phase) = (Vec::new(), Vec::new());
-        for a in -10..10 {
-            for b in -10..10 {
-                pos.push(Vec2::new((a as Real + 0.5) * dx, (b as Real + 0.5) * dx));
-                phase.push(u8::from(a >= 0));
-            }
-        }
+    use crate::sph::physics::viscosity::{InterfaceAverage, PairViscosity, ViscousForm};
+
+    const DX: Real = 0.1;
+
+    /// A 40 × 40 lattice of spacing `DX` centred on the origin, phase 1 where `upper(pos)`,
+    /// with neighbours and number densities ready, and the velocity field `vel(pos)`.
+    fn lattice(
+        upper: impl Fn(Vec2) -> bool,
+        vel: impl Fn(Vec2) -> Vec2,
+    ) -> (Particles, NeighbourList, Kernel) {
+        let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * DX);
+        let pos: Vec<Vec2> = (-20..20)
+            .flat_map(|a| (-20..20).map(move |b| (a, b)))
+            .map(|(a, b)| Vec2::new((a as Real + 0.5) * DX, (b as Real + 0.5) * DX))
+            .collect();
+        let phase = pos.iter().map(|&x| u8::from(upper(x))).collect();
         let mut p = Particles::new(pos, phase);
+        p.vel = p.pos.iter().map(|&x| vel(x)).collect();
         let mut nl = NeighbourList::default();
         nl.build(
             &p.pos,
             p.n_fluid,
             kernel.support(),
-            Vec2::splat(-2.0),
-            Vec2::splat(2.0),
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
         );
         let mut sigma = vec![0.0; p.n_fluid];
         number_density(&p.pos, &mut nl, &kernel, &mut sigma);
         p.number_density = sigma;
+        (p, nl, kernel)
+    }
+
+    /// Viscous force per particle (`m_i a_i`, i.e. force per volume times volume).
+    fn viscous_forces(
+        p: &Particles,
+        nl: &NeighbourList,
+        kernel: &Kernel,
+        mu: [Real; 2],
+        form: ViscousForm,
+    ) -> Vec<Vec2> {
+        let mass = [DX * DX * 1000.0, DX * DX * 100.0];
+        let terms = MomentumTerms {
+            viscosity: Some(PairViscosity::new(&mu, InterfaceAverage::Harmonic, form)),
+            repulsion: None,
+            gravity: Vec2::ZERO,
+        };
+        let mut acc = vec![Vec2::ZERO; p.n_fluid];
+        accelerations(p, nl, kernel, &mass, &terms, None, &mut acc);
+        (0..p.n_fluid)
+            .map(|i| acc[i] * mass[p.phase[i] as usize])
+            .collect()
+    }
+
+    /// On a square lattice the stress form's sum is off by up to 5 % at h = 1.4 Δx: its
+    /// summand has `r_x⁴/r²` in it, which is not smooth at `r = 0`, so the lattice does not
+    /// reproduce the fourth moment of the kernel exactly. (The Laplacian form's summand is
+    /// smooth and its lattice sums are exact to 1e-3.) Disordered particles average it out.
+    const STRESS_LATTICE_TOLERANCE: Real = 0.07;
+
+    /// Inside one phase both forms give `μ∇²v` for a divergence-free field, and the stress
+    /// form adds `2μ∇(∇·v)` where it is not: `v = (y², 0)` has `μ∇²v = (2μ, 0)`;
+    /// `v = (x², 0)` has `∇²v = (2, 0)` and `∇(∇·v) = (2, 0)`.
+    #[test]
+    fn both_viscous_forms_are_the_laplacian_inside_a_phase() {
+        let mu = 3.0;
+        let check = |vel: fn(Vec2) -> Vec2, form, expected: Vec2| {
+            let tolerance = match form {
+                ViscousForm::Laplacian => 0.01,
+                ViscousForm::Stress => STRESS_LATTICE_TOLERANCE,
+            };
+            let (p, nl, kernel) = lattice(|_| false, vel);
+            let force = viscous_forces(&p, &nl, &kernel, [mu, mu], form);
+            for i in (0..p.n_fluid).filter(|&i| p.pos[i].abs().max_element() < 1.0) {
+                let per_volume = force[i] * p.number_density[i];
+                assert!(
+                    (per_volume - expected).length() < tolerance * expected.length(),
+                    "{form:?} at {}: {per_volume} vs {expected}",
+                    p.pos[i]
+                );
+            }
+        };
+        let shear: fn(Vec2) -> Vec2 = |x| Vec2::new(x.y * x.y, 0.0);
+        let squeeze: fn(Vec2) -> Vec2 = |x| Vec2::new(x.x * x.x, 0.0);
+        check(shear, ViscousForm::Laplacian, Vec2::new(2.0 * mu, 0.0));
+        check(shear, ViscousForm::Stress, Vec2::new(2.0 * mu, 0.0));
+        check(squeeze, ViscousForm::Laplacian, Vec2::new(2.0 * mu, 0.0));
+        check(squeeze, ViscousForm::Stress, Vec2::new(6.0 * mu, 0.0));
+    }
+
+    /// The regression test for the Hysing velocity bias: across a viscosity jump at y = 0 the
+    /// shear `v = (0, x)` has stress `τ_xy = μ`, so the x force on a band around the interface
+    /// is the jump of `μ` times the band's width. The stress form gets it; the Laplacian form
+    /// (type 2) sees no force at all, because its stress `μ∇v` has no `∂v_y/∂x` in `τ_xy`.
+    #[test]
+    fn only_the_stress_form_carries_shear_across_a_viscosity_jump() {
+        let (mu_lower, mu_upper) = (10.0, 1.0);
+        let (p, nl, kernel) = lattice(|x| x.y > 0.0, |x| Vec2::new(0.0, x.x));
+        let band = |i: usize| p.pos[i].x.abs() < 0.5 && p.pos[i].y.abs() < 0.8;
+        let total = |form| {
+            let force = viscous_forces(&p, &nl, &kernel, [mu_lower, mu_upper], form);
+            (0..p.n_fluid)
+                .filter(|&i| band(i))
+                .map(|i| force[i])
+                .sum::<Vec2>()
+        };
+        let expected = (mu_upper - mu_lower) * 1.0; // band width 1
+        let stress = total(ViscousForm::Stress);
+        assert!(
+            (stress.x - expected).abs() < STRESS_LATTICE_TOLERANCE * expected.abs(),
+            "stress form: {stress} vs {expected}"
+        );
+        let laplacian = total(ViscousForm::Laplacian);
+        assert!(laplacian.x.abs() < 1e-9, "laplacian form: {laplacian}");
+    }
+
+    /// A lattice with phase 0 on the left (x < 0) and phase 1 on the right: the extra
+    /// acceleration repulsion adds to the particles next to the interface points away from it.
+    #[test]
+    fn repulsion_pushes_the_phases_apart() {
+        let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |_| Vec2::ZERO);
         p.pressure = vec![50.0; p.n_fluid];
-        let mass = [dx * dx * 1000.0, dx * dx * 100.0];
+        let mass = [DX * DX * 1000.0, DX * DX * 100.0];
         let accel = |repulsion| {
             let terms = MomentumTerms {
                 viscosity: None,

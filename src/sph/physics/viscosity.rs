@@ -1,4 +1,11 @@
-//! Type-2 viscosity (Eq 18) with the harmonic mean of the two viscosities.
+//! Pairwise viscosity: the paper's type 2 (Eq 18, a Laplacian of velocity) or type 1 (Eq 19
+//! with `ξ = 2(d + 2)`, a central force that is the divergence of the full viscous stress).
+//!
+//! Inside one phase both give `μ∇²v` for incompressible flow. They differ where `μ` jumps:
+//! a sum of pair terms with a pair viscosity `μ_ij` is the divergence of a stress, and for
+//! type 2 that stress is `μ∇v`, which drops the `∇μ·(∇v)ᵀ` part of `∇·(μ(∇v + ∇vᵀ))` at an
+//! interface (the shear from the tangential variation of the normal velocity). Type 1's stress
+//! is `μ(∇v + ∇vᵀ + (∇·v)I)`: the right one plus a bulk term that vanishes as `∇·v → 0`.
 
 use crate::real::{Real, Vec2};
 
@@ -16,16 +23,34 @@ pub enum InterfaceAverage {
     Arithmetic,
 }
 
-/// The pair viscosity `μ_ab` for every pair of phases.
+/// Which discrete operator forms the viscous force.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousForm {
+    /// Type 2 (Eq 18, Morris): `μ_ij (V_i² + V_j²) (r_ij·∇W)/(r² + (εh)²) v_ij`.
+    Laplacian,
+    /// Type 1 (Eq 19, ξ = 2(d + 2)): `ξ/2 μ_ij (V_i² + V_j²) (v_ij·r_ij)/(r² + (εh)²) ∇W`.
+    /// The default: with type 2, the Hysing bubble rises 3.5 % too fast and deforms 3.5 % too
+    /// much at every resolution (12.5 to 50), because the interface misses its `∇μ·(∇v)ᵀ`
+    /// shear; with type 1 both are within 0.5 % at R/Δx = 25.
+    #[default]
+    Stress,
+}
+
+/// `ξ = 2(d + 2)` of the type-1 form: makes it `μ∇²v + 2μ∇(∇·v)` inside a phase.
+const STRESS_XI: Real = 2.0 * (2.0 + 2.0);
+
+/// The pair viscosity `μ_ab` for every pair of phases, and the operator that uses it.
 #[derive(Clone, Debug)]
 pub struct PairViscosity {
     n: usize,
     table: Vec<Real>,
+    form: ViscousForm,
 }
 
 impl PairViscosity {
     /// Table from the phases' dynamic viscosities.
-    pub fn new(mu: &[Real], average: InterfaceAverage) -> Self {
+    pub fn new(mu: &[Real], average: InterfaceAverage, form: ViscousForm) -> Self {
         let n = mu.len();
         let mut table = vec![0.0; n * n];
         for a in 0..n {
@@ -38,7 +63,7 @@ impl PairViscosity {
                 };
             }
         }
-        PairViscosity { n, table }
+        PairViscosity { n, table, form }
     }
 
     /// `μ_ab`.
@@ -46,18 +71,24 @@ impl PairViscosity {
     pub fn get(&self, a: u8, b: u8) -> Real {
         self.table[a as usize * self.n + b as usize]
     }
-}
 
-/// Viscous force on `i` from `j`: `μ_ij (V_i² + V_j²) (r_ij·∇_i W_ij)/(r² + (εh)²) v_ij`.
-/// Since `r_ij·∇_i W_ij < 0` it damps relative motion; antisymmetric in `i, j`.
-#[inline]
-pub fn pair_force(
-    mu_ij: Real,
-    vol2_sum: Real,
-    rij: Vec2,
-    grad: Vec2,
-    r2_reg: Real,
-    vij: Vec2,
-) -> Vec2 {
-    (mu_ij * vol2_sum * rij.dot(grad) / r2_reg) * vij
+    /// Viscous force on `i` from `j` (antisymmetric in `i, j`); `vol2_sum = V_i² + V_j²`,
+    /// `r2_reg = r² + (εh)²`. Since `r_ij·∇_i W_ij < 0` it damps relative motion.
+    #[inline]
+    pub fn pair_force(
+        &self,
+        mu_ij: Real,
+        vol2_sum: Real,
+        rij: Vec2,
+        grad: Vec2,
+        r2_reg: Real,
+        vij: Vec2,
+    ) -> Vec2 {
+        match self.form {
+            ViscousForm::Laplacian => (mu_ij * vol2_sum * rij.dot(grad) / r2_reg) * vij,
+            ViscousForm::Stress => {
+                (0.5 * STRESS_XI * mu_ij * vol2_sum * vij.dot(rij) / r2_reg) * grad
+            }
+        }
+    }
 }

@@ -1,0 +1,315 @@
+//! Checkpoints: everything a run evolves, in one file, so that a long run can stop and go on
+//! bit-identically (the R/Δx = 50 validations take hours on two cores).
+//!
+//! What is saved is what the next step reads: the particle arrays (ghosts included, because
+//! measurements taken between steps see them), the clock, the step count and the controls.
+//! Everything else (neighbour lists, module fields, accelerations) is rebuilt by the next
+//! step from these, exactly as it would have been without the stop.
+//!
+//! File layout, little-endian: `BUBBLYCK`, a `u64` header length, the header as JSON (format,
+//! float width, scene as run, clock, counts, controls, the caller's own state), then the
+//! arrays `id` (u32 × fluid), `phase` (u8 × all), `pos`, `vel` (2 floats × all),
+//! `number_density`, `pressure` (float × all), floats of the solver's width.
+
+use crate::command::Controls;
+use crate::real::{Real, Vec2};
+use crate::sph::particles::Particles;
+use serde::{Deserialize, Serialize};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+const MAGIC: &[u8; 8] = b"BUBBLYCK";
+const FORMAT: u32 = 1;
+
+/// Why a checkpoint cannot be written or used.
+#[derive(Debug, Error)]
+pub enum CheckpointError {
+    /// Reading or writing the file failed.
+    #[error("checkpoint {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Not a checkpoint, or a damaged one.
+    #[error("checkpoint {path} is not usable: {reason}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Written for another scene (or other overrides) than the one asked for.
+    #[error(
+        "checkpoint {path} was written for another scene: {difference}; \
+         remove it or run the scene it was written for"
+    )]
+    SceneMismatch {
+        /// The file.
+        path: PathBuf,
+        /// The first line that differs, both ways.
+        difference: String,
+    },
+}
+
+/// The clock and control state saved beside the particles.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Header {
+    format: u32,
+    real_bytes: u32,
+    /// The scene as run (TOML), without its end time: a run may be continued further.
+    scene: String,
+    time: f64,
+    step: u64,
+    last_dt: f64,
+    n_fluid: usize,
+    len: usize,
+    controls: Controls,
+    /// The caller's own state (e.g. a validation case's running extrema).
+    extra: serde_json::Value,
+}
+
+/// A run's state at the end of a step.
+#[derive(Clone, Debug)]
+pub struct Checkpoint {
+    header: Header,
+    /// The particle arrays, ghosts included.
+    pub(crate) particles: Particles,
+}
+
+impl Checkpoint {
+    /// A checkpoint of the given state; `scene` is the scene as run, as TOML.
+    pub(crate) fn new(
+        scene: &str,
+        clock: (f64, u64, f64),
+        controls: &Controls,
+        particles: &Particles,
+        extra: serde_json::Value,
+    ) -> Self {
+        let (time, step, last_dt) = clock;
+        Checkpoint {
+            header: Header {
+                format: FORMAT,
+                real_bytes: size_of::<Real>() as u32,
+                scene: without_end_time(scene),
+                time,
+                step,
+                last_dt,
+                n_fluid: particles.n_fluid,
+                len: particles.len(),
+                controls: controls.clone(),
+                extra,
+            },
+            particles: particles.clone(),
+        }
+    }
+
+    /// Simulation time of the saved state.
+    pub fn time(&self) -> f64 {
+        self.header.time
+    }
+
+    /// Steps taken up to the saved state.
+    pub fn step(&self) -> u64 {
+        self.header.step
+    }
+
+    /// `(time, step, last_dt)`.
+    pub(crate) fn clock(&self) -> (f64, u64, f64) {
+        (self.header.time, self.header.step, self.header.last_dt)
+    }
+
+    /// The saved controls.
+    pub(crate) fn controls(&self) -> &Controls {
+        &self.header.controls
+    }
+
+    /// The caller's own state.
+    pub fn extra(&self) -> &serde_json::Value {
+        &self.header.extra
+    }
+
+    /// Errors unless the checkpoint was written for `scene` (TOML, end time aside).
+    pub(crate) fn check_scene(&self, scene: &str, path: &Path) -> Result<(), CheckpointError> {
+        let asked = without_end_time(scene);
+        if asked == self.header.scene {
+            return Ok(());
+        }
+        let (mut saved_lines, mut asked_lines) = (self.header.scene.lines(), asked.lines());
+        let difference = loop {
+            match (saved_lines.next(), asked_lines.next()) {
+                (Some(a), Some(b)) if a == b => continue,
+                (a, b) => {
+                    break format!(
+                        "saved `{}`, asked `{}`",
+                        a.unwrap_or("(end)"),
+                        b.unwrap_or("(end)")
+                    );
+                }
+            }
+        };
+        Err(CheckpointError::SceneMismatch {
+            path: path.to_path_buf(),
+            difference,
+        })
+    }
+
+    /// Writes the checkpoint to `path` (through a temporary file, so a stop mid-write keeps
+    /// the previous checkpoint).
+    pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
+        let io = |source| CheckpointError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let tmp = path.with_extension("tmp");
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io)?);
+        let header = serde_json::to_vec(&self.header).expect("the header serialises");
+        let p = &self.particles;
+        let mut body = Vec::with_capacity(p.len() * (1 + 6 * size_of::<Real>()) + 4 * p.n_fluid);
+        body.extend(p.id.iter().flat_map(|x| x.to_le_bytes()));
+        body.extend_from_slice(&p.phase);
+        for v in p.pos.iter().chain(&p.vel) {
+            body.extend(v.x.to_le_bytes().into_iter().chain(v.y.to_le_bytes()));
+        }
+        for x in p.number_density.iter().chain(&p.pressure) {
+            body.extend(x.to_le_bytes());
+        }
+        f.write_all(MAGIC).map_err(io)?;
+        f.write_all(&(header.len() as u64).to_le_bytes())
+            .map_err(io)?;
+        f.write_all(&header).map_err(io)?;
+        f.write_all(&body).map_err(io)?;
+        f.into_inner()
+            .map_err(|e| io(e.into_error()))?
+            .sync_all()
+            .map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+
+    /// Reads a checkpoint written by [`Checkpoint::write`] with the same float width.
+    pub fn read(path: &Path) -> Result<Self, CheckpointError> {
+        let invalid = |reason: String| CheckpointError::Invalid {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|mut f| f.read_to_end(&mut bytes))
+            .map_err(|source| CheckpointError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let mut r = ByteReader(&bytes);
+        if r.take(8) != Some(MAGIC.as_slice()) {
+            return Err(invalid("it does not start with BUBBLYCK".into()));
+        }
+        let truncated = || invalid("it is truncated".into());
+        let header_len = r.u64().ok_or_else(truncated)? as usize;
+        let header: Header = serde_json::from_slice(r.take(header_len).ok_or_else(truncated)?)
+            .map_err(|e| invalid(format!("bad header: {e}")))?;
+        if header.format != FORMAT {
+            return Err(invalid(format!(
+                "format {} (this build reads {FORMAT})",
+                header.format
+            )));
+        }
+        if header.real_bytes as usize != size_of::<Real>() {
+            return Err(invalid(format!(
+                "written by a {}-bit build, this one is {}-bit (`--features f32` differs)",
+                8 * header.real_bytes,
+                8 * size_of::<Real>()
+            )));
+        }
+        let (n, len) = (header.n_fluid, header.len);
+        let id = (0..n)
+            .map(|_| r.u32())
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(truncated)?;
+        let phase = r.take(len).ok_or_else(truncated)?.to_vec();
+        let mut vectors = (0..2 * len).map(|_| Some(Vec2::new(r.real()?, r.real()?)));
+        let pos = vectors.by_ref().take(len).collect::<Option<Vec<_>>>();
+        let vel = vectors.collect::<Option<Vec<_>>>();
+        let (pos, vel) = pos.zip(vel).ok_or_else(truncated)?;
+        let number_density = (0..len)
+            .map(|_| r.real())
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(truncated)?;
+        let pressure = (0..len)
+            .map(|_| r.real())
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(truncated)?;
+        if !r.0.is_empty() {
+            return Err(invalid(format!("{} bytes after the arrays", r.0.len())));
+        }
+        let particles = Particles {
+            n_fluid: n,
+            id,
+            phase,
+            pos,
+            vel,
+            number_density,
+            pressure,
+        };
+        Ok(Checkpoint { header, particles })
+    }
+}
+
+/// The scene text with the `end_time` line of `[numerics]` dropped.
+fn without_end_time(scene: &str) -> String {
+    let mut out = String::with_capacity(scene.len());
+    let mut in_numerics = false;
+    for line in scene.lines() {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with('[') {
+            in_numerics = trimmed.starts_with("[numerics]");
+        }
+        if in_numerics && trimmed.starts_with("end_time") {
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    out
+}
+
+/// Reads little-endian values off the front of a byte slice.
+struct ByteReader<'a>(&'a [u8]);
+
+impl<'a> ByteReader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        if self.0.len() < n {
+            return None;
+        }
+        let (head, rest) = self.0.split_at(n);
+        self.0 = rest;
+        Some(head)
+    }
+
+    fn u32(&mut self) -> Option<u32> {
+        Some(u32::from_le_bytes(self.take(4)?.try_into().ok()?))
+    }
+
+    fn u64(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+
+    fn real(&mut self) -> Option<Real> {
+        let b = self.take(size_of::<Real>())?;
+        Some(Real::from_le_bytes(b.try_into().ok()?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn end_time_is_left_out_of_the_scene_comparison() {
+        let a = "[numerics]\ndx = 0.01\nend_time = 3.0\n[eos]\nend_time = 1\n";
+        let b = "[numerics]\ndx = 0.01\nend_time = 1.2\n[eos]\nend_time = 1\n";
+        assert_eq!(without_end_time(a), without_end_time(b));
+        assert!(without_end_time(a).contains("[eos]\nend_time = 1"));
+    }
+}

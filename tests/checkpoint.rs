@@ -1,0 +1,147 @@
+//! A run stopped at a checkpoint and resumed is bit-identical to one never stopped; a
+//! checkpoint of another scene or a damaged one is refused with a clear error.
+
+// Casts are no-ops in the f64 build but convert in the f32 one.
+#![allow(clippy::unnecessary_cast)]
+
+use bubbly::cases::{self, CaseOptions};
+use bubbly::checkpoint::Checkpoint;
+use bubbly::{Command, Scene, Simulation, SimulationError};
+use std::path::PathBuf;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bubbly-checkpoint-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Coarse Hysing bubble: walls, gravity, surface tension, repulsion, shifting, reordering
+/// every 10 steps, and a heater ramp in the controls.
+fn scene(extra: &[&str]) -> Scene {
+    let mut overrides: Vec<String> = [
+        "numerics.dx=0.04",
+        "numerics.jitter=0.2",
+        "numerics.seed=7",
+        "shifting.coefficient=0.01",
+    ]
+    .iter()
+    .chain(extra)
+    .map(|s| s.to_string())
+    .collect();
+    overrides.dedup();
+    Scene::load("config/scenes/hysing1.toml".as_ref(), &overrides).unwrap()
+}
+
+/// Every particle array, ghosts included, as bits.
+fn state(sim: &Simulation) -> Vec<u64> {
+    let p = sim.solver().particles();
+    let mut out: Vec<u64> = p.id.iter().map(|&x| x as u64).collect();
+    out.extend(p.phase.iter().map(|&x| x as u64));
+    for v in p.pos.iter().chain(&p.vel) {
+        out.extend([v.x.to_bits() as u64, v.y.to_bits() as u64]);
+    }
+    for x in p.number_density.iter().chain(&p.pressure) {
+        out.push(x.to_bits() as u64);
+    }
+    out.push(sim.time().to_bits());
+    out
+}
+
+#[test]
+fn a_resumed_run_is_bit_identical_to_an_unbroken_one() {
+    let heat = Command::Heater {
+        zone: "bottom_wall".into(),
+        temperature: 320.0,
+        ramp_rate: 5.0,
+    };
+    let mut straight = Simulation::new(scene(&[])).unwrap();
+    straight.apply(heat.clone()).unwrap();
+    let mut first = Simulation::new(scene(&[])).unwrap();
+    first.apply(heat).unwrap();
+    // 13 steps: the checkpoint falls between two reorderings.
+    for _ in 0..13 {
+        straight.step().unwrap();
+        first.step().unwrap();
+    }
+    let path = scratch("resume.ck");
+    first
+        .checkpoint(serde_json::json!({"note": "mine"}))
+        .write(&path)
+        .unwrap();
+    drop(first);
+    let checkpoint = Checkpoint::read(&path).unwrap();
+    assert_eq!(checkpoint.extra()["note"], "mine");
+    assert_eq!(checkpoint.step(), 13);
+    // A later end time is allowed: a run may be continued further.
+    let mut resumed =
+        Simulation::resume(scene(&["numerics.end_time=5.0"]), &checkpoint, &path).unwrap();
+    assert_eq!(state(&resumed), state(&straight));
+    for _ in 0..17 {
+        straight.step().unwrap();
+        resumed.step().unwrap();
+    }
+    assert_eq!(state(&resumed), state(&straight));
+    assert_eq!(resumed.controls(), straight.controls());
+    assert_eq!(resumed.solver().step_count(), 30);
+}
+
+#[test]
+fn a_checkpoint_of_another_scene_or_a_damaged_one_is_refused() {
+    let sim = Simulation::new(scene(&[])).unwrap();
+    let path = scratch("refused.ck");
+    sim.checkpoint(serde_json::Value::Null)
+        .write(&path)
+        .unwrap();
+    let checkpoint = Checkpoint::read(&path).unwrap();
+    let err = Simulation::resume(
+        scene(&["gravity.acceleration=[0.0, -9.8]"]),
+        &checkpoint,
+        &path,
+    )
+    .err()
+    .expect("another scene is refused");
+    let text = err.to_string();
+    assert!(matches!(err, SimulationError::Checkpoint(_)), "{text}");
+    assert!(
+        text.contains("another scene") && text.contains("-9.8"),
+        "{text}"
+    );
+
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = scratch("truncated.ck");
+    std::fs::write(&cut, &bytes[..bytes.len() - 5]).unwrap();
+    let text = Checkpoint::read(&cut).unwrap_err().to_string();
+    assert!(text.contains("truncated"), "{text}");
+    let wrong = scratch("not-a-checkpoint.ck");
+    std::fs::write(&wrong, b"hello").unwrap();
+    let text = Checkpoint::read(&wrong).unwrap_err().to_string();
+    assert!(text.contains("BUBBLYCK"), "{text}");
+}
+
+/// `bubbly validate --checkpoint`: a case run to t = 0.1, then continued to t = 0.2 from its
+/// checkpoint, reports exactly what a straight run to t = 0.2 reports.
+#[test]
+fn a_validation_case_continues_from_its_checkpoint() {
+    let opts = |end: f64, checkpoint: Option<PathBuf>| CaseOptions {
+        resolution: Some(6.25),
+        end_time: Some(end),
+        checkpoint,
+        ..Default::default()
+    };
+    let path = scratch("case.ck");
+    let _ = std::fs::remove_file(&path);
+    let first = cases::run("hysing1", &opts(0.1, Some(path.clone())), &mut |_, _| {}).unwrap();
+    assert!(path.exists());
+    let continued = cases::run("hysing1", &opts(0.2, Some(path.clone())), &mut |_, _| {}).unwrap();
+    let straight = cases::run("hysing1", &opts(0.2, None), &mut |_, _| {}).unwrap();
+    assert_eq!(continued.len(), straight.len());
+    for (c, s) in continued.iter().zip(&straight) {
+        assert_eq!(
+            (c.metric.as_str(), c.value.to_bits(), c.steps),
+            (s.metric.as_str(), s.value.to_bits(), s.steps)
+        );
+    }
+    // The first leg's maximum is at its end (the bubble is still accelerating), the
+    // continued run's later: the case state really went on.
+    assert!(continued[0].value > first[0].value);
+}
