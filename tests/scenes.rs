@@ -36,6 +36,27 @@ fn shipped_scenes_parse_and_build() {
 }
 
 #[test]
+fn shipped_scenes_step_stably_at_their_own_resolution() {
+    for name in SHIPPED {
+        let mut sim = Simulation::new(load(name, &[]).unwrap()).unwrap();
+        for _ in 0..100 {
+            sim.step().unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+}
+
+/// Regression: the stress (type-1) viscosity at the Laplacian form's viscous step limit blew
+/// the PySPH square droplet up at step 61 (Wendland C2). Its step limit is a third of it.
+#[test]
+fn stress_viscosity_is_stable_at_its_own_step_limit() {
+    let scene = load("pysph_square", &["viscosity.form=stress"]).unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    for _ in 0..200 {
+        sim.step().unwrap();
+    }
+}
+
+#[test]
 fn unknown_key_is_named() {
     let e = error("square_droplet", &["numerics.kernal=gaussian"]);
     assert!(e.contains("kernal"), "{e}");

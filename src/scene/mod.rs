@@ -111,8 +111,9 @@ pub struct ViscositySpec {
     /// `harmonic` (default, PHYSICS.md Eq 18) or `arithmetic`.
     #[serde(default)]
     pub interface_average: crate::sph::physics::viscosity::InterfaceAverage,
-    /// `stress` (default: type 1, Eq 19, the divergence of the full viscous stress) or
-    /// `laplacian` (the paper's choice, type 2, Eq 18; it drops interface shear where μ jumps).
+    /// `auto` (default: `stress` where the phases' viscosities differ, else `laplacian`),
+    /// `stress` (type 1, Eq 19, the divergence of the full viscous stress) or `laplacian`
+    /// (the paper's choice, type 2, Eq 18; it drops interface shear where μ jumps).
     #[serde(default)]
     pub form: crate::sph::physics::viscosity::ViscousForm,
 }

@@ -473,9 +473,10 @@ fn fixed_time_step_limit(cfg: &SolverConfig) -> Real {
             .fold(Real::INFINITY, Real::min);
         dt = dt.min(0.5 * (rho_min * h * h * h / (2.0 * PI * sigma)).sqrt());
     }
-    if cfg.momentum.viscosity.is_some() {
+    if let Some(viscosity) = &cfg.momentum.viscosity {
         for p in cfg.phases.iter().filter(|p| p.viscosity > 0.0) {
-            dt = dt.min(0.125 * p.rest_density * h * h / p.viscosity);
+            let limit = 0.125 * p.rest_density * h * h / p.viscosity;
+            dt = dt.min(viscosity.step_factor() * limit);
         }
     }
     dt

@@ -145,8 +145,8 @@ mod tests {
         let mu = 3.0;
         let check = |vel: fn(Vec2) -> Vec2, form, expected: Vec2| {
             let tolerance = match form {
-                ViscousForm::Laplacian => 0.01,
                 ViscousForm::Stress => STRESS_LATTICE_TOLERANCE,
+                _ => 0.01,
             };
             let (p, nl, kernel) = lattice(|_| false, vel);
             let force = viscous_forces(&p, &nl, &kernel, [mu, mu], form);
