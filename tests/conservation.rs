@@ -1,5 +1,8 @@
-//! Momentum is conserved in a periodic box without walls or gravity: pressure, viscosity
-//! and repulsion forces are pairwise antisymmetric.
+//! Momentum is conserved in a periodic box without walls or gravity: pressure, pairwise
+//! viscosity and repulsion forces are antisymmetric.
+
+// Casts are no-ops in the f64 build but convert in the f32 one.
+#![allow(clippy::unnecessary_cast)]
 
 use bubbly::{Scene, Simulation};
 
@@ -39,31 +42,46 @@ jitter = 0.3
 seed = 5
 "#;
 
-#[test]
-fn periodic_box_conserves_momentum() {
-    let scene = Scene::parse(SCENE, "periodic_box", &[]).unwrap();
+/// Σ m v and Σ m |v| after 200 steps with the given viscous form.
+fn momentum_after_200_steps(form: &str) -> (bubbly::real::Vec2, f64) {
+    let overrides = [format!("viscosity.form={form}")];
+    let scene = Scene::parse(SCENE, "periodic_box", &overrides).unwrap();
     let mut sim = Simulation::new(scene).unwrap();
-    let momentum = |sim: &Simulation| {
-        let s = sim.solver();
-        let p = s.particles();
-        let (mut total, mut scale) = (bubbly::real::Vec2::ZERO, 0.0);
-        for i in 0..p.n_fluid {
-            let m = s.config().phases[p.phase[i] as usize].mass;
-            total += m * p.vel[i];
-            scale += m * p.vel[i].length();
-        }
-        (total, scale)
-    };
     for _ in 0..200 {
         sim.step().unwrap();
     }
-    let (total, scale) = momentum(&sim);
-    assert!(
-        scale > 1e-6,
-        "the jittered box should be moving (Σ m|v| = {scale})"
-    );
-    assert!(
-        total.length() < 1e-10 * scale,
-        "Σ m v = {total} against Σ m |v| = {scale}"
-    );
+    let s = sim.solver();
+    let p = s.particles();
+    let (mut total, mut scale) = (bubbly::real::Vec2::ZERO, 0.0);
+    for i in 0..p.n_fluid {
+        let m = s.config().phases[p.phase[i] as usize].mass;
+        total += m * p.vel[i];
+        scale += m * p.vel[i].length();
+    }
+    (total, scale as f64)
+}
+
+#[test]
+fn periodic_box_conserves_momentum() {
+    for form in ["laplacian", "stress"] {
+        let (total, scale) = momentum_after_200_steps(form);
+        assert!(
+            scale > 1e-6,
+            "the jittered box should be moving (Σ m|v| = {scale})"
+        );
+        assert!(
+            total.length() as f64 <= 1e-10 * scale,
+            "{form}: Σ m v = {total} against Σ m |v| = {scale}"
+        );
+    }
+}
+
+/// The default here (viscosities differ) adds `∇μ·(∇v)ᵀ` as a force on each interface
+/// particle, not as pair forces: its sum over the box vanishes only as the discretisation
+/// converges. Measured: 7.6e-6 of Σ m|v| after 200 steps.
+#[test]
+fn the_transpose_term_keeps_momentum_to_discretisation_error() {
+    let (total, scale) = momentum_after_200_steps("laplacian_with_transpose");
+    let drift = total.length() as f64 / scale;
+    assert!(drift > 1e-12 && drift < 1e-4, "drift {drift}");
 }

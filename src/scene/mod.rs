@@ -111,9 +111,9 @@ pub struct ViscositySpec {
     /// `harmonic` (default, PHYSICS.md Eq 18) or `arithmetic`.
     #[serde(default)]
     pub interface_average: crate::sph::physics::viscosity::InterfaceAverage,
-    /// `auto` (default: `stress` where the phases' viscosities differ, else `laplacian`),
-    /// `stress` (type 1, Eq 19, the divergence of the full viscous stress) or `laplacian`
-    /// (the paper's choice, type 2, Eq 18; it drops interface shear where μ jumps).
+    /// `auto` (default: `laplacian_with_transpose` where the phases' viscosities differ, else
+    /// `laplacian`), `laplacian` (the paper's type 2, Eq 18; it drops interface shear where μ
+    /// jumps), `laplacian_with_transpose` (type 2 plus that shear) or `stress` (type 1, Eq 19).
     #[serde(default)]
     pub form: crate::sph::physics::viscosity::ViscousForm,
 }

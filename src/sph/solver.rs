@@ -15,6 +15,7 @@ use crate::sph::physics::density;
 use crate::sph::physics::momentum::{self, MomentumTerms};
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
+use crate::sph::physics::viscosity::{TransposeShear, ViscousForm};
 use rayon::prelude::*;
 
 /// Neighbour lists reach this fraction of the support beyond it, so that lists built at the
@@ -88,6 +89,9 @@ pub struct Solver {
     ghost_maps: Vec<GhostMap>,
     phase_mass: Vec<Real>,
     surface_tension: Option<SurfaceTension>,
+    /// The `∇μ·(∇v)ᵀ` term, when the viscous form asks for it.
+    transpose: Option<TransposeShear>,
+    phase_viscosity: Vec<Real>,
     acc: Vec<Vec2>,
     pos0: Vec<Vec2>,
     vel0: Vec<Vec2>,
@@ -114,6 +118,13 @@ impl Solver {
             .map(|p| p.sound_speed)
             .fold(0.0, Real::max);
         let fixed_dt_limit = fixed_time_step_limit(&cfg);
+        let transpose = cfg
+            .momentum
+            .viscosity
+            .as_ref()
+            .filter(|v| v.form() == ViscousForm::LaplacianWithTranspose)
+            .map(|_| TransposeShear::default());
+        let phase_viscosity = cfg.phases.iter().map(|p| p.viscosity).collect();
         let mut solver = Solver {
             cfg,
             particles,
@@ -121,6 +132,8 @@ impl Solver {
             ghost_maps: Vec::new(),
             phase_mass,
             surface_tension,
+            transpose,
+            phase_viscosity,
             acc: Vec::new(),
             pos0: Vec::new(),
             vel0: Vec::new(),
@@ -343,6 +356,13 @@ impl Solver {
             self.surface_tension.as_ref(),
             &mut self.acc,
         );
+        if let Some(transpose) = &mut self.transpose {
+            transpose.compute(p, &self.neighbours, &self.phase_viscosity);
+            (&mut self.acc[..], &transpose.force[..])
+                .into_par_iter()
+                .zip((&p.number_density[..n], &p.phase[..n]))
+                .for_each(|((a, f), (sigma, phase))| *a += *f / (mass[*phase as usize] * sigma));
+        }
     }
 
     fn check_health(&self) -> Result<(), SimError> {
@@ -448,6 +468,10 @@ impl Solver {
                 * size_of::<Vec2>()
             + self.ghost_maps.capacity() * size_of::<GhostMap>()
             + self.surface_tension.as_ref().map_or(0, |s| s.heap_bytes())
+            + self
+                .transpose
+                .as_ref()
+                .map_or(0, |t| t.force.capacity() * size_of::<Vec2>())
             + self
                 .cfg
                 .shifting

@@ -78,7 +78,9 @@ mod tests {
     use crate::sph::kernel::KernelKind;
     use crate::sph::physics::density::number_density;
 
-    use crate::sph::physics::viscosity::{InterfaceAverage, PairViscosity, ViscousForm};
+    use crate::sph::physics::viscosity::{
+        InterfaceAverage, PairViscosity, TransposeShear, ViscousForm,
+    };
 
     const DX: Real = 0.1;
 
@@ -191,6 +193,18 @@ mod tests {
         );
         let laplacian = total(ViscousForm::Laplacian);
         assert!(laplacian.x.abs() < 1e-9, "laplacian form: {laplacian}");
+        // Type 2 plus the explicit ∇μ·(∇v)ᵀ term (force per volume times volume).
+        let mut transpose = TransposeShear::default();
+        transpose.compute(&p, &nl, &[mu_lower, mu_upper]);
+        let added: Vec2 = (0..p.n_fluid)
+            .filter(|&i| band(i))
+            .map(|i| transpose.force[i] / p.number_density[i])
+            .sum();
+        let split = laplacian + added;
+        assert!(
+            (split.x - expected).abs() < 0.01 * expected.abs(),
+            "laplacian_with_transpose: {split} vs {expected}"
+        );
     }
 
     /// A lattice with phase 0 on the left (x < 0) and phase 1 on the right: the extra

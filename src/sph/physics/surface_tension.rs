@@ -217,12 +217,12 @@ impl SurfaceTension {
 
 /// `a ⊗ b` (`(a ⊗ b) v = a (b · v)`).
 #[inline]
-fn outer(a: Vec2, b: Vec2) -> Mat2 {
+pub(crate) fn outer(a: Vec2, b: Vec2) -> Mat2 {
     Mat2::from_cols(a * b.x, a * b.y)
 }
 
 #[inline]
-fn invert_or_identity(m: Mat2) -> Mat2 {
+pub(crate) fn invert_or_identity(m: Mat2) -> Mat2 {
     let det = m.determinant();
     if det.is_finite() && det.abs() > SINGULAR_DET {
         m.inverse()

@@ -1,5 +1,6 @@
-//! Pairwise viscosity: the paper's type 2 (Eq 18, a Laplacian of velocity) or type 1 (Eq 19
-//! with `ξ = 2(d + 2)`, a central force that is the divergence of the full viscous stress).
+//! Viscosity: the paper's type 2 (Eq 18, a Laplacian of velocity), optionally with the
+//! interface term it lacks, or type 1 (Eq 19 with `ξ = 2(d + 2)`, a central force that is the
+//! divergence of the full viscous stress).
 //!
 //! Inside one phase both give `μ∇²v` for incompressible flow. They differ where `μ` jumps:
 //! a sum of pair terms with a pair viscosity `μ_ij` is the divergence of a stress, and for
@@ -7,7 +8,11 @@
 //! interface (the shear from the tangential variation of the normal velocity). Type 1's stress
 //! is `μ(∇v + ∇vᵀ + (∇·v)I)`: the right one plus a bulk term that vanishes as `∇·v → 0`.
 
-use crate::real::{Real, Vec2};
+use crate::real::{Mat2, Real, Vec2};
+use crate::sph::neighbours::NeighbourList;
+use crate::sph::particles::Particles;
+use crate::sph::physics::surface_tension::{invert_or_identity, outer};
+use rayon::prelude::*;
 
 /// Regularisation `ε` of `r² + (εh)²`.
 pub const EPSILON: Real = 0.01;
@@ -27,16 +32,23 @@ pub enum InterfaceAverage {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ViscousForm {
-    /// `stress` where the phases' viscosities differ, `laplacian` where they are all equal
-    /// (there `∇μ = 0`, the two agree, and the Laplacian form allows a 3× longer viscous step).
+    /// `laplacian_with_transpose` where the phases' viscosities differ, `laplacian` where they
+    /// are all equal (there `∇μ = 0` and the transpose term vanishes: no pass, no storage).
     #[default]
     Auto,
     /// Type 2 (Eq 18, Morris): `μ_ij (V_i² + V_j²) (r_ij·∇W)/(r² + (εh)²) v_ij`.
     Laplacian,
+    /// Type 2 for `∇·(μ∇v)` plus the missing `∇μ·(∇v)ᵀ`, evaluated only where a neighbour has
+    /// another viscosity, from the kernel-smoothed `∇μ` and the corrected velocity gradient.
+    /// Exact in the bulk like type 2 and right at the interface like type 1, for one more
+    /// pass over the interface particles; not momentum-conserving to round-off at the jump.
+    /// With type 2 alone the Hysing bubble (μ 10:1) rises 3.5 % too fast and deforms 3.5 %
+    /// too much at every resolution (12.5 to 50); with the transpose term both are within
+    /// 0.4 % at R/Δx = 25.
+    LaplacianWithTranspose,
     /// Type 1 (Eq 19, ξ = 2(d + 2)): `ξ/2 μ_ij (V_i² + V_j²) (v_ij·r_ij)/(r² + (εh)²) ∇W`.
-    /// With type 2, the Hysing bubble (μ 10:1) rises 3.5 % too fast and deforms 3.5 % too much
-    /// at every resolution (12.5 to 50), because the interface misses its `∇μ·(∇v)ᵀ` shear;
-    /// with type 1 both are within 0.5 % at R/Δx = 25.
+    /// Right at the interface, but it over-damps the bulk by 3–6 % (Taylor–Green test) and
+    /// needs a third of the viscous step.
     Stress,
 }
 
@@ -46,7 +58,7 @@ impl ViscousForm {
         let all_equal = mu.windows(2).all(|w| w[0] == w[1]);
         match self {
             ViscousForm::Auto if all_equal => ViscousForm::Laplacian,
-            ViscousForm::Auto => ViscousForm::Stress,
+            ViscousForm::Auto => ViscousForm::LaplacianWithTranspose,
             chosen => chosen,
         }
     }
@@ -117,7 +129,7 @@ impl PairViscosity {
         vij: Vec2,
     ) -> Vec2 {
         match self.form {
-            ViscousForm::Laplacian | ViscousForm::Auto => {
+            ViscousForm::Laplacian | ViscousForm::LaplacianWithTranspose | ViscousForm::Auto => {
                 (mu_ij * vol2_sum * rij.dot(grad) / r2_reg) * vij
             }
             ViscousForm::Stress => {
@@ -127,19 +139,65 @@ impl PairViscosity {
     }
 }
 
+/// The `∇μ·(∇v)ᵀ` force per volume of [`ViscousForm::LaplacianWithTranspose`]: zero except
+/// on particles with a neighbour of another viscosity.
+#[derive(Clone, Debug, Default)]
+pub struct TransposeShear {
+    /// Force per volume on each fluid particle.
+    pub force: Vec<Vec2>,
+}
+
+impl TransposeShear {
+    /// Computes the force from the current positions and velocities (ghosts included);
+    /// `mu` is the viscosity of each phase.
+    pub fn compute(&mut self, p: &Particles, nl: &NeighbourList, mu: &[Real]) {
+        self.force.resize(p.n_fluid, Vec2::ZERO);
+        self.force.par_iter_mut().enumerate().for_each(|(i, f)| {
+            let mu_i = mu[p.phase[i] as usize];
+            let nbrs = nl.of(i);
+            if nbrs
+                .iter()
+                .all(|&j| mu[p.phase[j as usize] as usize] == mu_i)
+            {
+                *f = Vec2::ZERO;
+                return;
+            }
+            let (pi, vi) = (p.pos[i], p.vel[i]);
+            let (mut grad_mu, mut g, mut m) = (Vec2::ZERO, Mat2::ZERO, Mat2::ZERO);
+            for (&j, &factor) in nbrs.iter().zip(nl.factors(i)) {
+                if factor == 0.0 {
+                    continue;
+                }
+                let j = j as usize;
+                let rij = pi - p.pos[j];
+                let grad = rij * (factor / p.number_density[j]); // V_j ∇_i W_ij
+                grad_mu += (mu[p.phase[j] as usize] - mu_i) * grad;
+                g += outer(grad, p.vel[j] - vi);
+                m += outer(grad, -rij);
+            }
+            // Rows: derivative direction; columns: velocity component (D_ab = ∂_a v_b).
+            let d = invert_or_identity(m) * g;
+            // f_b = Σ_a ∂_a μ ∂_b v_a.
+            *f = d * grad_mu;
+        });
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn auto_takes_the_stress_form_only_where_viscosities_differ() {
+    fn auto_adds_the_transpose_term_only_where_viscosities_differ() {
         let table =
             |mu: &[Real]| PairViscosity::new(mu, InterfaceAverage::Harmonic, ViscousForm::Auto);
         assert_eq!(table(&[0.2, 0.2]).form(), ViscousForm::Laplacian);
-        assert_eq!(table(&[10.0, 1.0]).form(), ViscousForm::Stress);
-        assert_eq!(table(&[10.0, 1.0]).step_factor(), 1.0 / 3.0);
+        let differing = table(&[10.0, 1.0]);
+        assert_eq!(differing.form(), ViscousForm::LaplacianWithTranspose);
+        assert_eq!(differing.step_factor(), 1.0);
         let chosen =
             PairViscosity::new(&[0.2, 0.2], InterfaceAverage::Harmonic, ViscousForm::Stress);
         assert_eq!(chosen.form(), ViscousForm::Stress);
+        assert_eq!(chosen.step_factor(), 1.0 / 3.0);
     }
 }
