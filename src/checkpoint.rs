@@ -6,9 +6,9 @@
 //! Everything else (neighbour lists, module fields, accelerations) is rebuilt by the next
 //! step from these, exactly as it would have been without the stop.
 //!
-//! File layout, little-endian: `BUBBLYCK`, a `u64` header length, the header as JSON (format,
-//! float width, scene as run, clock, counts, controls, the caller's own state), then the
-//! arrays `id` (u32 × fluid), `phase` (u8 × all), `pos`, `vel` (2 floats × all),
+//! File layout, little-endian: `BUBBLYCK`, a `u64` header length, the header as TOML (format,
+//! float width, scene as run, clock, counts, controls, the caller's own state; TOML because its
+//! floats read back bit-exactly and it has NaN and infinities), then the arrays `id` (u32 × fluid), `phase` (u8 × all), `pos`, `vel` (2 floats × all),
 //! `number_density`, `pressure` (float × all), floats of the solver's width.
 
 use crate::command::Controls;
@@ -59,7 +59,7 @@ pub enum CheckpointError {
 struct Header {
     format: u32,
     real_bytes: u32,
-    /// The scene as run (TOML), without its end time: a run may be continued further.
+    /// The scene as run (TOML) with its end time set to 0: a run may be continued further.
     scene: String,
     time: f64,
     step: u64,
@@ -67,8 +67,8 @@ struct Header {
     n_fluid: usize,
     len: usize,
     controls: Controls,
-    /// The caller's own state (e.g. a validation case's running extrema).
-    extra: serde_json::Value,
+    /// The caller's own state (e.g. a validation case's samples so far).
+    extra: toml::Value,
 }
 
 /// A run's state at the end of a step.
@@ -80,20 +80,20 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
-    /// A checkpoint of the given state; `scene` is the scene as run, as TOML.
+    /// A checkpoint of the given state; `scene` is the scene as run, as TOML, end time 0.
     pub(crate) fn new(
-        scene: &str,
+        scene: String,
         clock: (f64, u64, f64),
         controls: &Controls,
         particles: &Particles,
-        extra: serde_json::Value,
+        extra: toml::Value,
     ) -> Self {
         let (time, step, last_dt) = clock;
         Checkpoint {
             header: Header {
                 format: FORMAT,
                 real_bytes: size_of::<Real>() as u32,
-                scene: without_end_time(scene),
+                scene,
                 time,
                 step,
                 last_dt,
@@ -127,13 +127,12 @@ impl Checkpoint {
     }
 
     /// The caller's own state.
-    pub fn extra(&self) -> &serde_json::Value {
+    pub fn extra(&self) -> &toml::Value {
         &self.header.extra
     }
 
-    /// Errors unless the checkpoint was written for `scene` (TOML, end time aside).
-    pub(crate) fn check_scene(&self, scene: &str, path: &Path) -> Result<(), CheckpointError> {
-        let asked = without_end_time(scene);
+    /// Errors unless the checkpoint was written for `scene` (TOML, end time 0).
+    pub(crate) fn check_scene(&self, asked: &str, path: &Path) -> Result<(), CheckpointError> {
         if asked == self.header.scene {
             return Ok(());
         }
@@ -156,16 +155,20 @@ impl Checkpoint {
         })
     }
 
-    /// Writes the checkpoint to `path` (through a temporary file, so a stop mid-write keeps
+    /// Writes the checkpoint to `path` (through `path` + `.tmp`, so a stop mid-write keeps
     /// the previous checkpoint).
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
         let io = |source| CheckpointError::Io {
             path: path.to_path_buf(),
             source,
         };
-        let tmp = path.with_extension("tmp");
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = PathBuf::from(tmp);
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io)?);
-        let header = serde_json::to_vec(&self.header).expect("the header serialises");
+        let header = toml::to_string(&self.header)
+            .expect("the header serialises")
+            .into_bytes();
         let p = &self.particles;
         let mut body = Vec::with_capacity(p.len() * (1 + 6 * size_of::<Real>()) + 4 * p.n_fluid);
         body.extend(p.id.iter().flat_map(|x| x.to_le_bytes()));
@@ -207,8 +210,10 @@ impl Checkpoint {
         }
         let truncated = || invalid("it is truncated".into());
         let header_len = r.u64().ok_or_else(truncated)? as usize;
-        let header: Header = serde_json::from_slice(r.take(header_len).ok_or_else(truncated)?)
+        let header = std::str::from_utf8(r.take(header_len).ok_or_else(truncated)?)
             .map_err(|e| invalid(format!("bad header: {e}")))?;
+        let header: Header =
+            toml::from_str(header).map_err(|e| invalid(format!("bad header: {e}")))?;
         if header.format != FORMAT {
             return Err(invalid(format!(
                 "format {} (this build reads {FORMAT})",
@@ -256,24 +261,6 @@ impl Checkpoint {
     }
 }
 
-/// The scene text with the `end_time` line of `[numerics]` dropped.
-fn without_end_time(scene: &str) -> String {
-    let mut out = String::with_capacity(scene.len());
-    let mut in_numerics = false;
-    for line in scene.lines() {
-        let trimmed = line.trim_start();
-        if trimmed.starts_with('[') {
-            in_numerics = trimmed.starts_with("[numerics]");
-        }
-        if in_numerics && trimmed.starts_with("end_time") {
-            continue;
-        }
-        out.push_str(line);
-        out.push('\n');
-    }
-    out
-}
-
 /// Reads little-endian values off the front of a byte slice.
 struct ByteReader<'a>(&'a [u8]);
 
@@ -298,18 +285,5 @@ impl<'a> ByteReader<'a> {
     fn real(&mut self) -> Option<Real> {
         let b = self.take(size_of::<Real>())?;
         Some(Real::from_le_bytes(b.try_into().ok()?))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn end_time_is_left_out_of_the_scene_comparison() {
-        let a = "[numerics]\ndx = 0.01\nend_time = 3.0\n[eos]\nend_time = 1\n";
-        let b = "[numerics]\ndx = 0.01\nend_time = 1.2\n[eos]\nend_time = 1\n";
-        assert_eq!(without_end_time(a), without_end_time(b));
-        assert!(without_end_time(a).contains("[eos]\nend_time = 1"));
     }
 }

@@ -50,6 +50,17 @@ impl Simulation {
         path: &std::path::Path,
     ) -> Result<Self, SimulationError> {
         checkpoint.check_scene(&scene_text(&scene), path)?;
+        let end = scene.numerics.end_time;
+        if checkpoint.time() > end + Self::round_off(end) {
+            return Err(CheckpointError::Invalid {
+                path: path.to_path_buf(),
+                reason: format!(
+                    "it is at t = {}, past this run's end time {end}",
+                    checkpoint.time()
+                ),
+            }
+            .into());
+        }
         let mut sim = Simulation::new(scene)?;
         sim.solver
             .restore(checkpoint.particles.clone(), checkpoint.clock())
@@ -62,9 +73,9 @@ impl Simulation {
     }
 
     /// The state now, with the caller's own `extra` state, for [`Simulation::resume`].
-    pub fn checkpoint(&self, extra: serde_json::Value) -> Checkpoint {
+    pub fn checkpoint(&self, extra: toml::Value) -> Checkpoint {
         Checkpoint::new(
-            &scene_text(&self.scene),
+            scene_text(&self.scene),
             self.solver.clock(),
             &self.controls,
             self.solver.particles(),
@@ -156,9 +167,17 @@ impl Simulation {
     }
 
     /// The output times of a run: every `interval` up to `end`, the last one exactly `end`.
+    /// Each is `k × interval` rounded to 12 significant digits, so that a time is the same
+    /// number whatever the end (`3 × 0.1` is 0.30000000000000004, but a run that ends at 0.3
+    /// and one continued past it must land on the same time).
     pub fn output_times(end: f64, interval: f64) -> impl Iterator<Item = f64> {
         let count = (end / interval - 1e-9).ceil().max(1.0) as usize;
-        (1..=count).map(move |k| (k as f64 * interval).min(end))
+        (1..=count).map(move |k| {
+            let t: f64 = format!("{:.11e}", k as f64 * interval)
+                .parse()
+                .expect("a formatted float parses");
+            t.min(end)
+        })
     }
 
     /// Global diagnostics of the current state.
@@ -167,9 +186,12 @@ impl Simulation {
     }
 }
 
-/// The scene as run, as TOML: what a checkpoint is matched against.
+/// The scene as run, as TOML with its end time set to 0: what a checkpoint is matched against
+/// (a run may be continued to a later end).
 fn scene_text(scene: &Scene) -> String {
-    toml::to_string(scene).expect("a scene serialises")
+    let mut scene = scene.clone();
+    scene.numerics.end_time = 0.0;
+    toml::to_string(&scene).expect("a scene serialises")
 }
 
 #[cfg(test)]
@@ -184,5 +206,8 @@ mod tests {
         let t: Vec<f64> = Simulation::output_times(3.0, 0.01).collect();
         assert_eq!(t.len(), 300);
         assert_eq!(*t.last().unwrap(), 3.0);
+        assert_eq!(t[34], 0.35); // 35 × 0.01 is 0.35000000000000003
+        let t: Vec<f64> = Simulation::output_times(0.4, 0.1).collect();
+        assert_eq!(t, [0.1, 0.2, 0.3, 0.4]);
     }
 }

@@ -65,17 +65,20 @@ fn a_resumed_run_is_bit_identical_to_an_unbroken_one() {
     }
     let path = scratch("resume.ck");
     first
-        .checkpoint(serde_json::json!({"note": "mine"}))
+        .checkpoint(toml::Value::Table(toml::Table::from_iter([(
+            "note".to_string(),
+            toml::Value::from("mine"),
+        )])))
         .write(&path)
         .unwrap();
     drop(first);
     let checkpoint = Checkpoint::read(&path).unwrap();
-    assert_eq!(checkpoint.extra()["note"], "mine");
+    assert_eq!(checkpoint.extra()["note"].as_str(), Some("mine"));
     assert_eq!(checkpoint.step(), 13);
     // A later end time is allowed: a run may be continued further.
     let mut resumed =
         Simulation::resume(scene(&["numerics.end_time=5.0"]), &checkpoint, &path).unwrap();
-    assert_eq!(state(&resumed), state(&straight));
+    assert_eq!(resumed.time().to_bits(), straight.time().to_bits());
     for _ in 0..17 {
         straight.step().unwrap();
         resumed.step().unwrap();
@@ -89,7 +92,7 @@ fn a_resumed_run_is_bit_identical_to_an_unbroken_one() {
 fn a_checkpoint_of_another_scene_or_a_damaged_one_is_refused() {
     let sim = Simulation::new(scene(&[])).unwrap();
     let path = scratch("refused.ck");
-    sim.checkpoint(serde_json::Value::Null)
+    sim.checkpoint(toml::Value::Table(Default::default()))
         .write(&path)
         .unwrap();
     let checkpoint = Checkpoint::read(&path).unwrap();
@@ -118,22 +121,36 @@ fn a_checkpoint_of_another_scene_or_a_damaged_one_is_refused() {
     assert!(text.contains("BUBBLYCK"), "{text}");
 }
 
-/// `bubbly validate --checkpoint`: a case run to t = 0.1, then continued to t = 0.2 from its
-/// checkpoint, reports exactly what a straight run to t = 0.2 reports.
+/// `bubbly validate --checkpoint`: a case run to t = 0.3, then continued to t = 0.4 from its
+/// checkpoint, reports exactly what a straight run to t = 0.4 reports, time series included.
+/// (With outputs every 0.1, `3 × 0.1` is 0.30000000000000004: the continued run must not
+/// sample t = 0.3 a second time.)
 #[test]
 fn a_validation_case_continues_from_its_checkpoint() {
-    let opts = |end: f64, checkpoint: Option<PathBuf>| CaseOptions {
+    let opts = |end: f64, checkpoint: Option<PathBuf>, series: &str| CaseOptions {
         resolution: Some(6.25),
         end_time: Some(end),
         checkpoint,
+        series: Some(scratch(series)),
+        overrides: vec!["numerics.output_interval=0.1".into()],
         ..Default::default()
     };
     let path = scratch("case.ck");
     let _ = std::fs::remove_file(&path);
-    let first = cases::run("hysing1", &opts(0.1, Some(path.clone())), &mut |_, _| {}).unwrap();
+    let first = cases::run(
+        "hysing1",
+        &opts(0.3, Some(path.clone()), "first.csv"),
+        &mut |_, _| {},
+    )
+    .unwrap();
     assert!(path.exists());
-    let continued = cases::run("hysing1", &opts(0.2, Some(path.clone())), &mut |_, _| {}).unwrap();
-    let straight = cases::run("hysing1", &opts(0.2, None), &mut |_, _| {}).unwrap();
+    let continued = cases::run(
+        "hysing1",
+        &opts(0.4, Some(path.clone()), "continued.csv"),
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let straight = cases::run("hysing1", &opts(0.4, None, "straight.csv"), &mut |_, _| {}).unwrap();
     assert_eq!(continued.len(), straight.len());
     for (c, s) in continued.iter().zip(&straight) {
         assert_eq!(
@@ -141,7 +158,19 @@ fn a_validation_case_continues_from_its_checkpoint() {
             (s.metric.as_str(), s.value.to_bits(), s.steps)
         );
     }
+    let read = |name| std::fs::read_to_string(scratch(name)).unwrap();
+    assert_eq!(read("continued.csv"), read("straight.csv"));
+    assert_eq!(read("straight.csv").lines().count(), 1 + 4);
     // The first leg's maximum is at its end (the bubble is still accelerating), the
     // continued run's later: the case state really went on.
     assert!(continued[0].value > first[0].value);
+    // A checkpoint past the asked end is refused.
+    let err = cases::run(
+        "hysing1",
+        &opts(0.2, Some(path), "early.csv"),
+        &mut |_, _| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("past this run's end time"), "{err}");
 }

@@ -19,11 +19,11 @@ const TOLERANCE: f64 = 0.03;
 /// The jump is averaged over the last part of the run, where the droplet has relaxed.
 const AVERAGE_FRACTION: f64 = 0.3;
 
-/// The jumps sampled so far.
+/// `(time, pressure jump)` at every output time so far (all are kept, so that a run continued
+/// to a later end averages over its own last 30 %).
 #[derive(Default, serde::Serialize, serde::Deserialize)]
-struct JumpSum {
-    sum: f64,
-    samples: usize,
+struct Jumps {
+    samples: Vec<[f64; 2]>,
 }
 
 /// Runs the droplet to the scene's end and averages the jump over its last 30 %.
@@ -47,18 +47,20 @@ pub(crate) fn run(
         .expect("validated scene has bodies")
         .phase
         .clone();
-    let (_, jumps, stats) = super::drive(scene, opts, progress, |sim, t, jumps: &mut JumpSum| {
-        if t >= (1.0 - AVERAGE_FRACTION) * end - 1e-12 {
-            let inner = sim.phase_index(&inner_name).expect("body phase exists");
-            let jump = pressure_jump(sim.solver(), inner).ok_or_else(|| {
-                CaseError::Measurement("no particles far from the interface".into())
-            })?;
-            jumps.sum += jump as f64;
-            jumps.samples += 1;
-        }
+    let (_, jumps, stats) = super::drive(scene, opts, progress, |sim, t, jumps: &mut Jumps| {
+        let inner = sim.phase_index(&inner_name).expect("body phase exists");
+        let jump = pressure_jump(sim.solver(), inner)
+            .ok_or_else(|| CaseError::Measurement("no particles far from the interface".into()))?;
+        jumps.samples.push([t, jump as f64]);
         Ok(())
     })?;
-    let jump = jumps.sum / jumps.samples as f64;
+    let window: Vec<f64> = jumps
+        .samples
+        .iter()
+        .filter(|[t, _]| *t >= (1.0 - AVERAGE_FRACTION) * end - 1e-12)
+        .map(|[_, jump]| *jump)
+        .collect();
+    let jump = window.iter().sum::<f64>() / window.len() as f64;
     Ok(vec![result(
         case,
         "pressure_jump",

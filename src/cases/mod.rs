@@ -149,13 +149,12 @@ where
     let (mut sim, mut state, wall_before) = match path.filter(|p| p.exists()) {
         Some(path) => {
             let checkpoint = Checkpoint::read(path).map_err(SimulationError::from)?;
-            let saved: Saved<S> =
-                serde_json::from_value(checkpoint.extra().clone()).map_err(|e| {
-                    CaseError::Measurement(format!(
-                        "checkpoint {} holds another case's state: {e}",
-                        path.display()
-                    ))
-                })?;
+            let saved: Saved<S> = checkpoint.extra().clone().try_into().map_err(|e| {
+                CaseError::Measurement(format!(
+                    "checkpoint {} holds another case's state: {e}",
+                    path.display()
+                ))
+            })?;
             let sim = crate::Simulation::resume(scene, &checkpoint, path)?;
             eprintln!(
                 "resuming from {} at t = {} (step {})",
@@ -177,14 +176,17 @@ where
             case: state,
             wall_s: wall_before + start.elapsed().as_secs_f64(),
         };
-        let extra = serde_json::to_value(&saved).expect("case state serialises");
+        let extra = toml::Value::try_from(&saved).expect("case state serialises");
         sim.checkpoint(extra)
             .write(path)
             .map_err(|e| CaseError::Simulation(e.into()))
     };
     let mut last_save = std::time::Instant::now();
     let resumed_at = sim.time();
-    for t in crate::Simulation::output_times(end, interval).filter(|&t| t > resumed_at) {
+    // Output times up to the resumed time were sampled before (`k Δt` may differ from the
+    // saved time by round-off when the old run ended on `end`).
+    let done = |t: f64| t <= resumed_at + 1e-9 * t.abs().max(1.0);
+    for t in crate::Simulation::output_times(end, interval).filter(|&t| !done(t)) {
         sim.advance_to(t).map_err(SimulationError::from)?;
         progress(t, end);
         sample(&sim, t, &mut state)?;

@@ -264,8 +264,8 @@ impl Solver {
         (self.time, self.step, self.last_dt)
     }
 
-    /// Replaces the evolving state with a saved one of the same scene. The next step rebuilds
-    /// ghosts, neighbour lists and module fields from it, as it does after any step.
+    /// Replaces the evolving state with a saved one of the same scene. Ghosts and neighbour
+    /// lists are rebuilt now; module fields are recomputed by the next step, as after any step.
     pub fn restore(&mut self, particles: Particles, clock: (f64, u64, f64)) -> Result<(), String> {
         let n = particles.n_fluid;
         let len = particles.len();
@@ -277,6 +277,12 @@ impl Solver {
                 .all(|&l| l == len);
         if !lengths_agree {
             return Err("its particle arrays have different lengths".into());
+        }
+        if n != self.particles.n_fluid {
+            return Err(format!(
+                "it has {n} fluid particles, the scene {}",
+                self.particles.n_fluid
+            ));
         }
         if let Some(&bad) = particles
             .phase
@@ -290,6 +296,9 @@ impl Solver {
         }
         self.particles = particles;
         (self.time, self.step, self.last_dt) = clock;
+        // Ghosts and neighbour lists of the restored positions, for anything that looks
+        // before the next step (which rebuilds them the same way).
+        self.prepare_step();
         Ok(())
     }
 
