@@ -91,7 +91,6 @@ pub struct Solver {
     surface_tension: Option<SurfaceTension>,
     /// The `∇μ·(∇v)ᵀ` term, when the viscous form asks for it.
     transpose: Option<TransposeShear>,
-    phase_viscosity: Vec<Real>,
     acc: Vec<Vec2>,
     pos0: Vec<Vec2>,
     vel0: Vec<Vec2>,
@@ -123,8 +122,7 @@ impl Solver {
             .viscosity
             .as_ref()
             .filter(|v| v.form() == ViscousForm::LaplacianWithTranspose)
-            .map(|_| TransposeShear::default());
-        let phase_viscosity = cfg.phases.iter().map(|p| p.viscosity).collect();
+            .map(|_| TransposeShear::new(cfg.phases.iter().map(|p| p.viscosity).collect()));
         let mut solver = Solver {
             cfg,
             particles,
@@ -133,7 +131,6 @@ impl Solver {
             phase_mass,
             surface_tension,
             transpose,
-            phase_viscosity,
             acc: Vec::new(),
             pos0: Vec::new(),
             vel0: Vec::new(),
@@ -271,10 +268,14 @@ impl Solver {
         let len = particles.len();
         let lengths_agree = particles.id.len() == n
             && n <= len
-            && [particles.phase.len(), particles.vel.len()]
-                .iter()
-                .chain(&[particles.number_density.len(), particles.pressure.len()])
-                .all(|&l| l == len);
+            && [
+                particles.phase.len(),
+                particles.vel.len(),
+                particles.number_density.len(),
+                particles.pressure.len(),
+            ]
+            .iter()
+            .all(|&l| l == len);
         if !lengths_agree {
             return Err("its particle arrays have different lengths".into());
         }
@@ -366,7 +367,7 @@ impl Solver {
             &mut self.acc,
         );
         if let Some(transpose) = &mut self.transpose {
-            transpose.compute(p, &self.neighbours, &self.phase_viscosity);
+            transpose.compute(p, &self.neighbours);
             (&mut self.acc[..], &transpose.force[..])
                 .into_par_iter()
                 .zip((&p.number_density[..n], &p.phase[..n]))

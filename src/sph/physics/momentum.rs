@@ -194,8 +194,8 @@ mod tests {
         let laplacian = total(ViscousForm::Laplacian);
         assert!(laplacian.x.abs() < 1e-9, "laplacian form: {laplacian}");
         // Type 2 plus the explicit ∇μ·(∇v)ᵀ term (force per volume times volume).
-        let mut transpose = TransposeShear::default();
-        transpose.compute(&p, &nl, &[mu_lower, mu_upper]);
+        let mut transpose = TransposeShear::new(vec![mu_lower, mu_upper]);
+        transpose.compute(&p, &nl);
         let added: Vec2 = (0..p.n_fluid)
             .filter(|&i| band(i))
             .map(|i| transpose.force[i] / p.number_density[i])

@@ -141,16 +141,26 @@ impl PairViscosity {
 
 /// The `∇μ·(∇v)ᵀ` force per volume of [`ViscousForm::LaplacianWithTranspose`]: zero except
 /// on particles with a neighbour of another viscosity.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct TransposeShear {
+    /// Viscosity of each phase.
+    mu: Vec<Real>,
     /// Force per volume on each fluid particle.
     pub force: Vec<Vec2>,
 }
 
 impl TransposeShear {
-    /// Computes the force from the current positions and velocities (ghosts included);
-    /// `mu` is the viscosity of each phase.
-    pub fn compute(&mut self, p: &Particles, nl: &NeighbourList, mu: &[Real]) {
+    /// The term for phases of viscosities `mu`.
+    pub fn new(mu: Vec<Real>) -> Self {
+        TransposeShear {
+            mu,
+            force: Vec::new(),
+        }
+    }
+
+    /// Computes the force from the current positions and velocities (ghosts included).
+    pub fn compute(&mut self, p: &Particles, nl: &NeighbourList) {
+        let mu = &self.mu[..];
         self.force.resize(p.n_fluid, Vec2::ZERO);
         self.force.par_iter_mut().enumerate().for_each(|(i, f)| {
             let mu_i = mu[p.phase[i] as usize];
