@@ -95,6 +95,19 @@ fn invalid_values_name_key_value_and_range() {
     assert!(e.contains("boundary.left/right"), "{e}");
     let e = error("hysing1", &["phase.gas.viscosity=-1"]);
     assert!(e.contains("phase.gas.viscosity"), "{e}");
+    let e = error("hysing1", &["eos.background_in=nowhere"]);
+    assert!(e.contains("nowhere") && e.contains("repulsion_only"), "{e}");
+    let e = error(
+        "hysing1",
+        &[
+            "eos.background_in=repulsion_only",
+            "repulsion.enabled=false",
+        ],
+    );
+    assert!(
+        e.contains("eos.background_in") && e.contains("[repulsion]"),
+        "{e}"
+    );
 }
 
 #[test]

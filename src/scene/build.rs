@@ -7,6 +7,7 @@ use crate::sph::eos::{self, SoundSpeedInputs, Tait};
 use crate::sph::kernel::Kernel;
 use crate::sph::particles::{Particles, PhaseProps};
 use crate::sph::physics::momentum::MomentumTerms;
+use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::SurfaceTensionParams;
 use crate::sph::physics::viscosity::PairViscosity;
@@ -141,6 +142,10 @@ impl Scene {
                 .filter(|r| r.enabled)
                 .map(|r| real(r.coefficient)),
             gravity: gravity.map_or(Vec2::ZERO, vec2),
+            gradient_offset: match self.eos.background_in {
+                BackgroundIn::Momentum => 0.0,
+                BackgroundIn::RepulsionOnly => background,
+            },
         };
         let shifting = self
             .shifting

@@ -273,6 +273,9 @@ pub struct EosSpec {
     pub background_pressure: Option<f64>,
     /// Explicit heavy-phase sound speed, replacing Eq 7.
     pub sound_speed: Option<f64>,
+    /// Which forces feel the background pressure.
+    #[serde(default)]
+    pub background_in: crate::sph::physics::pressure_gradient::BackgroundIn,
 }
 
 impl Default for EosSpec {
@@ -281,6 +284,7 @@ impl Default for EosSpec {
             background_alpha: default_alpha(),
             background_pressure: None,
             sound_speed: None,
+            background_in: Default::default(),
         }
     }
 }

@@ -2,6 +2,7 @@
 
 use super::{Scene, SceneError};
 use crate::sph::boundary::SideKind;
+use crate::sph::physics::pressure_gradient::BackgroundIn;
 
 struct Checker<'a> {
     file: &'a str,
@@ -193,6 +194,13 @@ impl Scene {
                 )?;
             }
         }
+        let repulsion_on = self.repulsion.as_ref().is_some_and(|r| r.enabled);
+        c.require(
+            repulsion_on || e.background_in != BackgroundIn::RepulsionOnly,
+            "eos.background_in",
+            "\"repulsion_only\"",
+            "needs [repulsion] on (without it the background pressure acts on nothing)",
+        )?;
         if let Some(r) = self.repulsion.as_ref().filter(|r| r.enabled) {
             c.within("repulsion.coefficient", r.coefficient, 0.0, 1.0)?;
         }

@@ -15,6 +15,9 @@ pub struct MomentumTerms {
     pub repulsion: Option<Real>,
     /// Body acceleration; zero when gravity is off.
     pub gravity: Vec2,
+    /// The part of `P` the pressure gradient leaves out: `P_b` with
+    /// [`BackgroundIn::RepulsionOnly`](super::pressure_gradient::BackgroundIn), else 0.
+    pub gradient_offset: Real,
 }
 
 /// Writes `a_i` for every fluid particle into `acc`.
@@ -34,7 +37,8 @@ pub fn accelerations(
         let ph_i = p.phase[i];
         let vol_i = 1.0 / p.number_density[i];
         let vol2_i = vol_i * vol_i;
-        let pv2_i = p.pressure[i] * vol2_i;
+        let pv2_i = (p.pressure[i] - terms.gradient_offset) * vol2_i;
+        let apv2_i = p.pressure[i].abs() * vol2_i;
         let mut force = Vec2::ZERO;
         for (&j, &factor) in nl.of(i).iter().zip(nl.factors(i)) {
             if factor == 0.0 {
@@ -45,7 +49,7 @@ pub fn accelerations(
             let grad = rij * factor;
             let vol_j = 1.0 / p.number_density[j];
             let vol2_j = vol_j * vol_j;
-            let pv2_j = p.pressure[j] * vol2_j;
+            let pv2_j = (p.pressure[j] - terms.gradient_offset) * vol2_j;
             force += pressure_gradient::pair_force(pv2_i, pv2_j, grad);
             if let Some(mu) = &terms.viscosity {
                 let mu_ij = mu.get(ph_i, p.phase[j]);
@@ -61,7 +65,7 @@ pub fn accelerations(
             if let Some(zeta) = terms.repulsion
                 && p.phase[j] != ph_i
             {
-                force += repulsion::pair_force(zeta, pv2_i.abs(), pv2_j.abs(), grad);
+                force += repulsion::pair_force(zeta, apv2_i, p.pressure[j].abs() * vol2_j, grad);
             }
         }
         let mut total = force / phase_mass[p.phase[i] as usize] + terms.gravity;
@@ -125,6 +129,7 @@ mod tests {
             viscosity: Some(PairViscosity::new(&mu, InterfaceAverage::Harmonic, form)),
             repulsion: None,
             gravity: Vec2::ZERO,
+            gradient_offset: 0.0,
         };
         let mut acc = vec![Vec2::ZERO; p.n_fluid];
         accelerations(p, nl, kernel, &mass, &terms, None, &mut acc);
@@ -207,6 +212,47 @@ mod tests {
         );
     }
 
+    /// A uniform pressure `P_b` on disordered particles: left in the gradient (the paper) its
+    /// Hu–Adams sum pushes them; left out (`background_in = "repulsion_only"`) it exerts
+    /// nothing, whatever the disorder.
+    #[test]
+    fn a_background_left_out_of_the_gradient_exerts_no_force() {
+        let (mut p, mut nl, kernel) = lattice(|_| false, |_| Vec2::ZERO);
+        for (k, x) in p.pos.iter_mut().enumerate() {
+            let k = k as Real;
+            *x += Vec2::new((k * 0.618).fract() - 0.5, (k * 0.414).fract() - 0.5) * 0.2 * DX;
+        }
+        let support = kernel.support();
+        nl.build(
+            &p.pos,
+            p.n_fluid,
+            support,
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+        );
+        number_density(&p.pos, &mut nl, &kernel, &mut p.number_density);
+        let background = 500.0;
+        p.pressure = vec![background; p.n_fluid];
+        let mass = [DX * DX * 1000.0, DX * DX * 100.0];
+        let largest_force = |gradient_offset| {
+            let terms = MomentumTerms {
+                viscosity: None,
+                repulsion: None,
+                gravity: Vec2::ZERO,
+                gradient_offset,
+            };
+            let mut acc = vec![Vec2::ZERO; p.n_fluid];
+            accelerations(&p, &nl, &kernel, &mass, &terms, None, &mut acc);
+            (0..p.n_fluid)
+                .filter(|&i| p.pos[i].abs().max_element() < 1.5)
+                .map(|i| acc[i].length() * mass[0])
+                .fold(0.0, Real::max)
+        };
+        // Scale: P_b times a particle's edge, the force of P_b on one side of it.
+        assert!(largest_force(0.0) > 0.01 * background * DX);
+        assert_eq!(largest_force(background), 0.0);
+    }
+
     /// A lattice with phase 0 on the left (x < 0) and phase 1 on the right: the extra
     /// acceleration repulsion adds to the particles next to the interface points away from it.
     #[test]
@@ -219,6 +265,7 @@ mod tests {
                 viscosity: None,
                 repulsion,
                 gravity: Vec2::ZERO,
+                gradient_offset: 0.0,
             };
             let mut acc = vec![Vec2::ZERO; p.n_fluid];
             accelerations(&p, &nl, &kernel, &mass, &terms, None, &mut acc);
