@@ -96,7 +96,10 @@ fn invalid_values_name_key_value_and_range() {
     let e = error("hysing1", &["phase.gas.viscosity=-1"]);
     assert!(e.contains("phase.gas.viscosity"), "{e}");
     let e = error("hysing1", &["eos.background_in=nowhere"]);
-    assert!(e.contains("nowhere") && e.contains("repulsion_only"), "{e}");
+    assert!(
+        e.contains("nowhere") && e.contains("repulsion_only") && e.contains("transport_velocity"),
+        "{e}"
+    );
     let e = error(
         "hysing1",
         &[

@@ -15,6 +15,21 @@ fn coarse_laplace_pressure_jump() {
     assert!(r.pass, "{r:?}");
 }
 
+/// The transport-velocity placement of the background pressure keeps the square droplet's
+/// jump (taking P_b out of the pressure gradient alone puts it 23 % off at R/Δx 12.5).
+#[test]
+fn coarse_laplace_with_transport_velocity() {
+    // R/Δx = 10. Stated tolerance: 10 %, as above.
+    let opts = CaseOptions {
+        resolution: Some(10.0),
+        tolerance_scale: 10.0 / 3.0,
+        overrides: vec!["eos.background_in=transport_velocity".into()],
+        ..Default::default()
+    };
+    let r = &cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0];
+    assert!(r.pass, "{r:?}");
+}
+
 #[test]
 fn short_coarse_hysing1_rise_velocity() {
     // R/Δx = 10 to t = 1.2, past the velocity maximum (t = 0.921).

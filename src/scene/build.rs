@@ -142,9 +142,10 @@ impl Scene {
                 .filter(|r| r.enabled)
                 .map(|r| real(r.coefficient)),
             gravity: gravity.map_or(Vec2::ZERO, vec2),
-            gradient_offset: match self.eos.background_in {
-                BackgroundIn::Momentum => 0.0,
-                BackgroundIn::RepulsionOnly => background,
+            gradient_offset: if self.eos.background_in.out_of_gradient() {
+                background
+            } else {
+                0.0
             },
         };
         let shifting = self
@@ -180,6 +181,8 @@ impl Scene {
                     curvature: s.curvature,
                 }),
             shifting,
+            transport_background: (self.eos.background_in == BackgroundIn::TransportVelocity)
+                .then_some(background),
             cfl: real(n.cfl),
             characteristic_velocity: real(ch.velocity),
             max_density_error: real(n.max_density_error),

@@ -13,6 +13,7 @@ use crate::sph::neighbours::{Grid, NeighbourList, cell_order};
 use crate::sph::particles::{Particles, PermuteScratch, PhaseProps};
 use crate::sph::physics::density;
 use crate::sph::physics::momentum::{self, MomentumTerms};
+use crate::sph::physics::pressure_gradient;
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
 use crate::sph::physics::viscosity::{TransposeShear, ViscousForm};
@@ -41,6 +42,8 @@ pub struct SolverConfig {
     pub surface_tension: Option<SurfaceTensionParams>,
     /// Shifting module; `None` when off.
     pub shifting: Option<Shifting>,
+    /// `P_b` when it moves the particles as a transport velocity; `None` otherwise.
+    pub transport_background: Option<Real>,
     /// CFL number.
     pub cfl: Real,
     /// Characteristic velocity `U_max` (floor of the velocity in the CFL limit).
@@ -91,6 +94,8 @@ pub struct Solver {
     surface_tension: Option<SurfaceTension>,
     /// The `∇μ·(∇v)ᵀ` term, when the viscous form asks for it.
     transpose: Option<TransposeShear>,
+    /// This step's transport-velocity displacement, when `P_b` acts through the advection.
+    transport: Option<Vec<Vec2>>,
     acc: Vec<Vec2>,
     pos0: Vec<Vec2>,
     vel0: Vec<Vec2>,
@@ -123,6 +128,7 @@ impl Solver {
             .as_ref()
             .filter(|v| v.form() == ViscousForm::LaplacianWithTranspose)
             .map(|_| TransposeShear::new(cfg.phases.iter().map(|p| p.viscosity).collect()));
+        let transport = cfg.transport_background.map(|_| Vec::new());
         let mut solver = Solver {
             cfg,
             particles,
@@ -131,6 +137,7 @@ impl Solver {
             phase_mass,
             surface_tension,
             transpose,
+            transport,
             acc: Vec::new(),
             pos0: Vec::new(),
             vel0: Vec::new(),
@@ -232,14 +239,30 @@ impl Solver {
         if let Some(shifting) = &mut self.cfg.shifting {
             shifting.compute(&self.particles, &self.neighbours, &self.cfg.kernel, dt_r);
         }
+        if let (Some(background), Some(transport)) =
+            (self.cfg.transport_background, &mut self.transport)
+        {
+            pressure_gradient::background_displacement(
+                &self.particles,
+                &self.neighbours,
+                background,
+                &self.phase_mass,
+                dt_r,
+                transport,
+            );
+        }
         let shift = self.cfg.shifting.as_ref().map(|s| &s.displacement[..]);
+        let transport = self.transport.as_deref();
         let (pos, vel) = (&mut self.particles.pos[..n], &mut self.particles.vel[..n]);
         (pos, vel, &self.pos0[..], &self.vel0[..], &self.acc[..])
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (x, v, x0, v0, a))| {
                 *v = *v0 + *a * dt_r;
-                *x = *x0 + (*v0 + *v) * half + shift.map_or(Vec2::ZERO, |s| s[i]);
+                *x = *x0
+                    + (*v0 + *v) * half
+                    + shift.map_or(Vec2::ZERO, |s| s[i])
+                    + transport.map_or(Vec2::ZERO, |t| t[i]);
             });
         self.cfg
             .boundaries
@@ -482,6 +505,10 @@ impl Solver {
                 .transpose
                 .as_ref()
                 .map_or(0, |t| t.force.capacity() * size_of::<Vec2>())
+            + self
+                .transport
+                .as_ref()
+                .map_or(0, |t| t.capacity() * size_of::<Vec2>())
             + self
                 .cfg
                 .shifting

@@ -80,7 +80,7 @@ pub fn accelerations(
 mod tests {
     use super::*;
     use crate::sph::kernel::KernelKind;
-    use crate::sph::physics::density::number_density;
+    use crate::sph::physics::test_support::neighbours_and_density;
 
     use crate::sph::physics::viscosity::{
         InterfaceAverage, PairViscosity, TransposeShear, ViscousForm,
@@ -102,17 +102,7 @@ mod tests {
         let phase = pos.iter().map(|&x| u8::from(upper(x))).collect();
         let mut p = Particles::new(pos, phase);
         p.vel = p.pos.iter().map(|&x| vel(x)).collect();
-        let mut nl = NeighbourList::default();
-        nl.build(
-            &p.pos,
-            p.n_fluid,
-            kernel.support(),
-            Vec2::splat(-3.0),
-            Vec2::splat(3.0),
-        );
-        let mut sigma = vec![0.0; p.n_fluid];
-        number_density(&p.pos, &mut nl, &kernel, &mut sigma);
-        p.number_density = sigma;
+        let nl = neighbours_and_density(&mut p, &kernel);
         (p, nl, kernel)
     }
 
@@ -217,20 +207,12 @@ mod tests {
     /// nothing, whatever the disorder.
     #[test]
     fn a_background_left_out_of_the_gradient_exerts_no_force() {
-        let (mut p, mut nl, kernel) = lattice(|_| false, |_| Vec2::ZERO);
+        let (mut p, _, kernel) = lattice(|_| false, |_| Vec2::ZERO);
         for (k, x) in p.pos.iter_mut().enumerate() {
             let k = k as Real;
             *x += Vec2::new((k * 0.618).fract() - 0.5, (k * 0.414).fract() - 0.5) * 0.2 * DX;
         }
-        let support = kernel.support();
-        nl.build(
-            &p.pos,
-            p.n_fluid,
-            support,
-            Vec2::splat(-3.0),
-            Vec2::splat(3.0),
-        );
-        number_density(&p.pos, &mut nl, &kernel, &mut p.number_density);
+        let nl = neighbours_and_density(&mut p, &kernel);
         let background = 500.0;
         p.pressure = vec![background; p.n_fluid];
         let mass = [DX * DX * 1000.0, DX * DX * 100.0];
