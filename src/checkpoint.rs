@@ -131,12 +131,19 @@ impl Checkpoint {
         &self.header.extra
     }
 
-    /// Errors unless the checkpoint was written for `scene` (TOML, end time 0).
+    /// Errors unless the checkpoint was written for `scene` (TOML, end time 0). The saved
+    /// scene is read back and written again as this version writes scenes first, so that a
+    /// checkpoint from before a scene key was added still matches: a new key's default must
+    /// keep the physics it had.
     pub(crate) fn check_scene(&self, asked: &str, path: &Path) -> Result<(), CheckpointError> {
-        if asked == self.header.scene {
+        let rewritten = toml::from_str::<crate::scene::Scene>(&self.header.scene)
+            .ok()
+            .and_then(|scene| toml::to_string(&scene).ok());
+        let saved = rewritten.as_deref().unwrap_or(&self.header.scene);
+        if asked == saved {
             return Ok(());
         }
-        let (mut saved_lines, mut asked_lines) = (self.header.scene.lines(), asked.lines());
+        let (mut saved_lines, mut asked_lines) = (saved.lines(), asked.lines());
         let difference = loop {
             match (saved_lines.next(), asked_lines.next()) {
                 (Some(a), Some(b)) if a == b => continue,
@@ -285,5 +292,46 @@ impl<'a> ByteReader<'a> {
     fn real(&mut self) -> Option<Real> {
         let b = self.take(size_of::<Real>())?;
         Some(Real::from_le_bytes(b.try_into().ok()?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    fn scene_text(overrides: &[&str]) -> String {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let path = Path::new("config/scenes/square_droplet.toml");
+        let mut scene = Scene::load(path, &overrides).unwrap();
+        scene.numerics.end_time = 0.0;
+        toml::to_string(&scene).unwrap()
+    }
+
+    fn checkpoint_of(scene: String) -> Checkpoint {
+        let particles = Particles::new(Vec::new(), Vec::new());
+        let extra = toml::Value::Table(Default::default());
+        Checkpoint::new(
+            scene,
+            (0.0, 0, 0.0),
+            &Controls::default(),
+            &particles,
+            extra,
+        )
+    }
+
+    /// Regression: `eos.background_in` was added with its default written out, and the
+    /// R/Δx 50 checkpoints of the version before no longer matched their own scene.
+    #[test]
+    fn a_checkpoint_from_before_a_key_was_added_still_matches() {
+        let now = scene_text(&[]);
+        let key = "background_in = \"momentum\"\n";
+        assert!(now.contains(key), "{now}");
+        let before = checkpoint_of(now.replace(key, ""));
+        let path = Path::new("old.ck");
+        before.check_scene(&now, path).unwrap();
+        let other = scene_text(&["eos.background_in=transport_velocity"]);
+        let e = before.check_scene(&other, path).unwrap_err().to_string();
+        assert!(e.contains("transport_velocity"), "{e}");
     }
 }

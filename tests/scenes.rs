@@ -100,17 +100,18 @@ fn invalid_values_name_key_value_and_range() {
         e.contains("nowhere") && e.contains("repulsion_only") && e.contains("transport_velocity"),
         "{e}"
     );
-    let e = error(
-        "hysing1",
-        &[
-            "eos.background_in=repulsion_only",
-            "repulsion.enabled=false",
-        ],
-    );
-    assert!(
-        e.contains("eos.background_in") && e.contains("[repulsion]"),
-        "{e}"
-    );
+    // A placement of P_b that would leave it acting on nothing.
+    for (name, overrides, needle) in [
+        ("hysing1", "repulsion.enabled=false", "[repulsion]"),
+        (
+            "square_droplet",
+            "surface_tension.enabled=false",
+            "background pressure",
+        ),
+    ] {
+        let e = error(name, &["eos.background_in=repulsion_only", overrides]);
+        assert!(e.contains("eos.background_in") && e.contains(needle), "{e}");
+    }
 }
 
 #[test]

@@ -15,19 +15,25 @@ fn coarse_laplace_pressure_jump() {
     assert!(r.pass, "{r:?}");
 }
 
-/// The transport-velocity placement of the background pressure keeps the square droplet's
-/// jump (taking P_b out of the pressure gradient alone puts it 23 % off at R/Δx 12.5).
+/// Where the background pressure acts. Out of the pressure gradient alone (`repulsion_only`)
+/// nothing orders the interface particles and the square droplet's jump is off (−14.7 % at
+/// R/Δx 10, −23 % at 12.5); as a transport velocity it is back within the tolerance.
 #[test]
-fn coarse_laplace_with_transport_velocity() {
+fn coarse_laplace_needs_the_background_to_order_the_particles() {
     // R/Δx = 10. Stated tolerance: 10 %, as above.
-    let opts = CaseOptions {
-        resolution: Some(10.0),
-        tolerance_scale: 10.0 / 3.0,
-        overrides: vec!["eos.background_in=transport_velocity".into()],
-        ..Default::default()
+    let laplace = |background_in: &str| {
+        let opts = CaseOptions {
+            resolution: Some(10.0),
+            tolerance_scale: 10.0 / 3.0,
+            overrides: vec![format!("eos.background_in={background_in}")],
+            ..Default::default()
+        };
+        cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0].clone()
     };
-    let r = &cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0];
-    assert!(r.pass, "{r:?}");
+    let transport = laplace("transport_velocity");
+    assert!(transport.pass, "{transport:?}");
+    let repulsion_only = laplace("repulsion_only");
+    assert!(!repulsion_only.pass, "{repulsion_only:?}");
 }
 
 #[test]

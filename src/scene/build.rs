@@ -111,6 +111,21 @@ impl Scene {
             },
         };
 
+        if self.eos.background_in.out_of_gradient() && background == 0.0 {
+            return Err(SceneError::Invalid {
+                file: self.name.clone(),
+                key: "eos.background_in".into(),
+                value: match self.eos.background_in {
+                    BackgroundIn::RepulsionOnly => "\"repulsion_only\"",
+                    _ => "\"transport_velocity\"",
+                }
+                .into(),
+                allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
+                          or surface tension for Eq 9)"
+                    .into(),
+            });
+        }
+
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();
         for (name, spec) in self.phase.iter() {

@@ -2,7 +2,8 @@
 //!
 //! One step: reorder by cell (every few steps), make ghosts, build neighbour lists (reused by
 //! every pass of both stages), then two evaluations of the stage list:
-//! `density → EOS → ghost state → [normals → curvature] → momentum`.
+//! `density → EOS → ghost state → [normals → curvature] → momentum`; after the second,
+//! `[shifting] [transport-velocity displacement]`, and the corrector moves the particles.
 
 use crate::real::{PI, Real, Vec2};
 use crate::sph::boundary::{Boundaries, GhostMap};

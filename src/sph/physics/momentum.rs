@@ -15,8 +15,9 @@ pub struct MomentumTerms {
     pub repulsion: Option<Real>,
     /// Body acceleration; zero when gravity is off.
     pub gravity: Vec2,
-    /// The part of `P` the pressure gradient leaves out: `P_b` with
-    /// [`BackgroundIn::RepulsionOnly`](super::pressure_gradient::BackgroundIn), else 0.
+    /// The part of `P` the pressure gradient leaves out: `P_b` when
+    /// [`BackgroundIn`](super::pressure_gradient::BackgroundIn) takes it out of the
+    /// gradient, else 0. The repulsion always uses the whole `|P|`.
     pub gradient_offset: Real,
 }
 
@@ -233,6 +234,38 @@ mod tests {
         // Scale: P_b times a particle's edge, the force of P_b on one side of it.
         assert!(largest_force(0.0) > 0.01 * background * DX);
         assert_eq!(largest_force(background), 0.0);
+    }
+
+    /// The repulsion sees the whole `|P|` whether or not the gradient leaves `P_b` out.
+    #[test]
+    fn the_repulsion_keeps_the_background() {
+        let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |_| Vec2::ZERO);
+        let background = 50.0;
+        p.pressure = vec![background; p.n_fluid];
+        let mass = [DX * DX * 1000.0, DX * DX * 100.0];
+        let accel = |repulsion, gradient_offset| {
+            let terms = MomentumTerms {
+                viscosity: None,
+                repulsion,
+                gravity: Vec2::ZERO,
+                gradient_offset,
+            };
+            let mut acc = vec![Vec2::ZERO; p.n_fluid];
+            accelerations(&p, &nl, &kernel, &mass, &terms, None, &mut acc);
+            acc
+        };
+        let (with, without) = (accel(Some(0.05), 0.0), accel(None, 0.0));
+        let repulsion_alone = accel(Some(0.05), background);
+        let mut checked = 0;
+        for i in 0..p.n_fluid {
+            let expected = with[i] - without[i];
+            if p.pos[i].abs().max_element() < 1.0 && expected.length() > 0.0 {
+                let error = (repulsion_alone[i] - expected).length();
+                assert!(error < 1e-9 * expected.length(), "{}", p.pos[i]);
+                checked += 1;
+            }
+        }
+        assert!(checked >= 10);
     }
 
     /// A lattice with phase 0 on the left (x < 0) and phase 1 on the right: the extra

@@ -17,12 +17,15 @@ pub enum BackgroundIn {
     #[default]
     Momentum,
     /// Only the repulsion's `|P|`: the pressure gradient uses `P - P_b`. Nothing orders
-    /// the particles at an interface then; the square droplet's jump is off by 23 %.
+    /// the particles at an interface then; the square droplet's jump is off by 23 % at
+    /// R/Δx 12.5.
     RepulsionOnly,
     /// The repulsion's `|P|` and the advection, as a transport velocity (after Adami, Hu &
     /// Adams 2013, without their extra stress): the pressure gradient uses `P - P_b`, and
     /// each step moves particle `i` by `dt² a_b,i`, the acceleration `P_b` would have given
     /// it ([`background_displacement`]). It orders the particles without damping the flow.
+    /// Being `dt²` per step, its ordering per unit time scales with the step length (the CFL
+    /// number), as in Adami's scheme.
     TransportVelocity,
 }
 
@@ -74,7 +77,8 @@ mod tests {
     use crate::sph::physics::test_support::neighbours_and_density;
 
     /// On a square lattice the transport displacement of the centre particle is zero; pushed
-    /// off its site, the displacement moves it back towards the site.
+    /// off its site, the displacement moves it back towards the site, by `dt² P_b / m` times a
+    /// sum that depends on the positions only.
     #[test]
     fn the_transport_displacement_restores_order() {
         let dx = 0.1;
@@ -84,22 +88,28 @@ mod tests {
             .map(|(a, b)| Vec2::new(a as Real * dx, b as Real * dx))
             .collect();
         let centre = lattice.iter().position(|x| *x == Vec2::ZERO).unwrap();
-        let displacement_of_centre = |offset: Vec2| {
+        let displacement_of_centre = |offset: Vec2, background: Real, dt: Real| {
             let mut pos = lattice.clone();
             pos[centre] += offset;
             let mut p = Particles::new(pos, vec![0; lattice.len()]);
             let nl = neighbours_and_density(&mut p, &kernel);
             let mut dr = Vec::new();
-            background_displacement(&p, &nl, 100.0, &[dx * dx * 1000.0], 1e-3, &mut dr);
+            background_displacement(&p, &nl, background, &[dx * dx * 1000.0], dt, &mut dr);
             dr[centre]
         };
         let offset = Vec2::new(0.2, 0.1) * dx;
-        let back = displacement_of_centre(offset);
+        let back = displacement_of_centre(offset, 100.0, 1e-3);
         assert!(
             back.dot(offset) < -0.9 * back.length() * offset.length(),
             "{back}"
         );
-        let ordered = displacement_of_centre(Vec2::ZERO);
+        let ordered = displacement_of_centre(Vec2::ZERO, 100.0, 1e-3);
         assert!(ordered.length() < 1e-9 * back.length(), "{ordered}");
+        // δr = dt² P_b a / m: linear in P_b, quadratic in dt.
+        let scaled = displacement_of_centre(offset, 200.0, 2e-3);
+        assert!(
+            (scaled - 8.0 * back).length() < 1e-9 * back.length(),
+            "{scaled} {back}"
+        );
     }
 }
