@@ -303,9 +303,7 @@ mod tests {
     fn scene_text(overrides: &[&str]) -> String {
         let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
         let path = Path::new("config/scenes/square_droplet.toml");
-        let mut scene = Scene::load(path, &overrides).unwrap();
-        scene.numerics.end_time = 0.0;
-        toml::to_string(&scene).unwrap()
+        crate::simulation::scene_text(&Scene::load(path, &overrides).unwrap())
     }
 
     fn checkpoint_of(scene: String) -> Checkpoint {

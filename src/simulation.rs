@@ -188,7 +188,7 @@ impl Simulation {
 
 /// The scene as run, as TOML with its end time set to 0: what a checkpoint is matched against
 /// (a run may be continued to a later end).
-fn scene_text(scene: &Scene) -> String {
+pub(crate) fn scene_text(scene: &Scene) -> String {
     let mut scene = scene.clone();
     scene.numerics.end_time = 0.0;
     toml::to_string(&scene).expect("a scene serialises")

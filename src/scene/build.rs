@@ -115,11 +115,8 @@ impl Scene {
             return Err(SceneError::Invalid {
                 file: self.name.clone(),
                 key: "eos.background_in".into(),
-                value: match self.eos.background_in {
-                    BackgroundIn::RepulsionOnly => "\"repulsion_only\"",
-                    _ => "\"transport_velocity\"",
-                }
-                .into(),
+                value: toml::Value::try_from(self.eos.background_in)
+                    .map_or_else(|_| String::new(), |tag| tag.to_string()),
                 allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
                           or surface tension for Eq 9)"
                     .into(),
