@@ -8,8 +8,46 @@ use crate::{Scene, Simulation};
 use serde::Serialize;
 use std::time::Instant;
 
-/// PySPH 1.0b2 on its square droplet, 2 threads, this machine kind (shared/PEERS.md).
-pub const PYSPH_PARTICLE_STEPS_PER_S: f64 = 1.17e5;
+/// The peer's measured figure that the side-by-side compares with: an input with its
+/// source and date (`config/peers/pysph_square.toml`), not a measurement of this run.
+pub const PYSPH_SQUARE_TOML: &str = include_str!("../config/peers/pysph_square.toml");
+
+/// A peer's throughput as measured once, with where and how.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PeerFigure {
+    /// The code and its version.
+    pub peer: String,
+    /// Its example and scheme.
+    pub case: String,
+    /// The physical and numerical set-up.
+    pub setup: String,
+    /// How it was run.
+    pub command: String,
+    /// Particles.
+    pub particles: usize,
+    /// Steps to the end time.
+    pub steps: u64,
+    /// Threads.
+    pub threads: usize,
+    /// Its wall time.
+    pub wall_s: f64,
+    /// `particles × steps / wall_s`.
+    pub particle_steps_per_s: f64,
+    /// Where.
+    pub machine: String,
+    /// When (ISO date).
+    pub measured: String,
+    /// Caveats.
+    pub note: String,
+}
+
+impl PeerFigure {
+    /// The shipped PySPH square-droplet figure.
+    pub fn pysph_square() -> PeerFigure {
+        toml::from_str(PYSPH_SQUARE_TOML).expect("the shipped peer figure parses")
+    }
+}
 
 const SQUARE_DROPLET: &str = include_str!("../config/scenes/square_droplet.toml");
 
@@ -41,8 +79,8 @@ pub struct PeerComparison {
     pub bubbly: BenchRow,
     /// Relative pressure-jump error of that run.
     pub pressure_jump_error: f64,
-    /// PySPH's throughput on the same set-up.
-    pub pysph_particle_steps_per_s: f64,
+    /// PySPH's throughput on the same set-up, as measured once (with source and date).
+    pub pysph: PeerFigure,
     /// Ours over theirs.
     pub speedup: f64,
 }
@@ -58,6 +96,23 @@ pub struct BenchReport {
     pub node: Option<NodeOverhead>,
     /// iceoryx2 frames.
     pub frames: Option<FrameThroughput>,
+    /// One 10 000-point cloud on each output path.
+    pub output_paths: Vec<OutputPathCost>,
+}
+
+/// What one 10 000-point `PointCloud2` costs on one output path.
+#[derive(Clone, Debug, Serialize)]
+pub struct OutputPathCost {
+    /// The path: building the message, encoding it, a transport, the recorder.
+    pub path: String,
+    /// Bytes handled per message (the CDR message, or the frame).
+    pub bytes: usize,
+    /// Messages timed.
+    pub messages: usize,
+    /// Microseconds per message (median of the timed ones).
+    pub us_per_message: f64,
+    /// What the figure does not include.
+    pub note: String,
 }
 
 /// The node's cost at the default rates, against the same run with no outputs.
@@ -211,24 +266,29 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
             bytes_per_particle: f64::NAN,
             pass_shares: Vec::new(),
         };
+        let pysph = PeerFigure::pysph_square();
         let cmp = PeerComparison {
-            speedup: row.particle_steps_per_s / PYSPH_PARTICLE_STEPS_PER_S,
+            speedup: row.particle_steps_per_s / pysph.particle_steps_per_s,
             pressure_jump_error: (r.value - r.reference) / r.reference,
-            pysph_particle_steps_per_s: PYSPH_PARTICLE_STEPS_PER_S,
+            pysph,
             bubbly: row,
         };
         log(&format!(
-            "pysph_square {} particles, {} steps to t = 1, 2 threads: {:.3e} particle-steps/s ({:.1}x PySPH), pressure jump {:+.2} %",
+            "pysph_square {} particles, {} steps to t = 1, 2 threads: {:.3e} particle-steps/s ({:.1}x PySPH's {:.2e}, measured {} on {}), pressure jump {:+.2} %",
             cmp.bubbly.particles,
             cmp.bubbly.steps,
             cmp.bubbly.particle_steps_per_s,
             cmp.speedup,
+            cmp.pysph.particle_steps_per_s,
+            cmp.pysph.measured,
+            cmp.pysph.machine,
             100.0 * cmp.pressure_jump_error
         ));
         Some(cmp)
     } else {
         None
     };
+    let mut output_paths_report = Vec::new();
     let (node, frames) = if opts.node {
         let node = node_overhead()?;
         log(&format!(
@@ -239,6 +299,21 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
             node.published,
             100.0 * node.wall_overhead
         ));
+        let paths = output_paths()?;
+        for c in &paths {
+            log(&format!(
+                "10 000-point cloud, {:<28} {:>9} bytes: {:>9.1} us per message{}",
+                c.path,
+                c.bytes,
+                c.us_per_message,
+                if c.note.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", c.note)
+                }
+            ));
+        }
+        output_paths_report = paths;
         let frames = frame_throughput(1_000_000)?;
         if let Some(f) = &frames {
             log(&format!(
@@ -258,7 +333,110 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
         pysph_square: peer,
         node,
         frames,
+        output_paths: output_paths_report,
     })
+}
+
+/// Median wall microseconds of `f` over `n` calls (after one untimed call).
+fn median_us(n: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    let mut times: Vec<f64> = (0..n)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            1e6 * start.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[n / 2]
+}
+
+/// A 10 000-particle square droplet's cloud (every particle) through each output path: built
+/// from the state, encoded, sent by each transport the build has (loopback, nobody
+/// subscribed), written by the recorder; and its full frame into shared memory.
+fn output_paths() -> anyhow::Result<Vec<OutputPathCost>> {
+    use crate::contract::{NodeConfig, TopicKind, Topics};
+    use crate::cosim::convert::particle_cloud;
+    use crate::msgs::RosMessage;
+    let n = 200;
+    let sim = square_droplet(10_000);
+    let mut config = NodeConfig::default();
+    config.zenoh.listen = vec!["tcp/127.0.0.1:0".into()];
+    config.shm.service = format!("bubbly/bench_paths_{}", std::process::id());
+    config.foxglove.enabled = cfg!(feature = "foxglove");
+    config.foxglove.port = 0;
+    let topics = Topics::new(&config);
+    let topic = topics.get(TopicKind::Particles);
+    let cloud = particle_cloud(&sim, 0, "map");
+    let cdr = cloud.to_cdr();
+    let row = |path: &str, bytes: usize, us: f64, note: &str| OutputPathCost {
+        path: path.into(),
+        bytes,
+        messages: n,
+        us_per_message: us,
+        note: note.into(),
+    };
+    let mut out = vec![
+        row(
+            "build from the state",
+            cdr.len(),
+            median_us(n, || drop(particle_cloud(&sim, 0, "map"))),
+            "",
+        ),
+        row(
+            "encode CDR",
+            cdr.len(),
+            median_us(n, || drop(cloud.to_cdr())),
+            "",
+        ),
+    ];
+    let mut transports = crate::transport::open_enabled(&config, &topics)?;
+    let frame = sim.export_all();
+    for t in &mut transports {
+        let name = t.name();
+        if t.takes_frames() {
+            let bytes = crate::msgs::frame::FrameHeader::frame_size(
+                frame.columns.len(),
+                frame.particle_count(),
+            );
+            let us = median_us(n, || {
+                t.publish_frame(&frame).expect("frame sent");
+            });
+            out.push(row(
+                &format!("{name} frame"),
+                bytes,
+                us,
+                "export not included",
+            ));
+        } else {
+            let mut failed = 0;
+            let us = median_us(n, || {
+                failed += usize::from(t.publish(topic, 0.0, &cdr).is_err())
+            });
+            let note = match (name, failed) {
+                ("foxglove", 0) => "no client connected: nothing is sent".to_string(),
+                (_, 0) => String::new(),
+                (_, k) => format!("{k} sends failed"),
+            };
+            out.push(row(&format!("{name} publish"), cdr.len(), us, &note));
+        }
+    }
+    drop(transports);
+    let dir = std::env::temp_dir().join(format!("bubbly-bench-paths-{}", std::process::id()));
+    let mut recorder = crate::record::Recorder::create(
+        &dir.join("paths.mcap"),
+        &crate::record::RecordOptions::default(),
+        &[],
+        Default::default(),
+    )?;
+    let channel = recorder.channel(topic, crate::contract::Direction::Out)?;
+    let us = median_us(n, || {
+        recorder.record(channel, 0, &cdr).expect("recorded");
+    });
+    out.push(row("record (MCAP, LZ4 chunks)", cdr.len(), us, ""));
+    recorder.finish()?;
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(out)
 }
 
 const HYSING1: &str = include_str!("../config/scenes/hysing1.toml");
@@ -266,8 +444,9 @@ const HYSING1: &str = include_str!("../config/scenes/hysing1.toml");
 /// The Hysing bubble at R/Δx = 25 (20 000 particles) for 0.15 s of simulated time, once with
 /// no outputs and once as a node at the default rates with every transport and the recorder.
 fn node_overhead() -> anyhow::Result<NodeOverhead> {
+    use crate::contract::NodeConfig;
+    use crate::cosim::CoSim;
     use crate::cosim::runtime::Runtime;
-    use crate::cosim::{CoSim, NodeConfig};
     let sim_time = 0.15;
     let scene = || {
         Scene::parse(
@@ -326,17 +505,18 @@ fn node_overhead() -> anyhow::Result<NodeOverhead> {
 /// Publishes full-resolution frames of a square droplet of about `particles` particles.
 #[cfg(feature = "shm")]
 fn frame_throughput(particles: usize) -> anyhow::Result<Option<FrameThroughput>> {
-    use crate::cosim::NodeConfig;
-    use crate::transport::shm::ShmFrames;
+    use crate::contract::NodeConfig;
+    use crate::transport::shm::ShmTransport;
     let sim = square_droplet(particles);
     let mut config = NodeConfig::default();
     config.shm.service = format!("bubbly/bench_frames_{}", std::process::id());
-    let mut shm = ShmFrames::open(&config)?;
-    shm.publish_frame(&sim)?; // warm-up: the publisher's segment grows to the frame size
+    let mut shm = ShmTransport::open(&config)?;
+    shm.send_frame(&sim.export_all())?; // warm-up: the publisher's segment grows to fit
     let frames = 20;
     let start = Instant::now();
     for _ in 0..frames {
-        shm.publish_frame(&sim)?;
+        // Exported and written each time, as the node does at each particle output.
+        shm.send_frame(&sim.export_all())?;
     }
     let wall = start.elapsed().as_secs_f64();
     let frame = sim.export_all();

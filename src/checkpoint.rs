@@ -238,7 +238,7 @@ impl Checkpoint {
         }
         if header.real_bytes as usize != size_of::<Real>() {
             return Err(invalid(format!(
-                "written by a {}-bit build, this one is {}-bit (`--features f32` differs)",
+                "written with {}-bit floats, this build uses {}-bit ones",
                 8 * header.real_bytes,
                 8 * size_of::<Real>()
             )));

@@ -4,8 +4,10 @@
 //! flows, built to run as a co-simulation component.
 //!
 //! The library is the product; the `bubbly` binary is a thin CLI over it. Layers, top down:
-//! - [`cosim`]: the co-simulation node loop (pacing, command schedule, publishing), over
-//!   [`transport`] adapters (ROS 2, Zenoh, iceoryx2, Foxglove), [`msgs`] and [`record`] (MCAP).
+//! - [`cosim`]: the co-simulation node (command schedule, outputs, conversion to messages) and
+//!   its runtime loop (pacing, dispatch), over [`transport`] adapters (ROS 2, Zenoh, iceoryx2,
+//!   Foxglove) and [`record`] (MCAP); below them [`contract`] (the topic table, node settings)
+//!   and [`msgs`] (the wire layer: message types, CDR, hashes, frame layout).
 //! - [`Simulation`]: the embedding API — build from a scene, step, advance to a time, apply a
 //!   [`Command`], read state.
 //! - [`scene`]: TOML scene files, overrides, validation, building a solver.
@@ -21,7 +23,7 @@
 //! println!("{:?}", sim.diagnostics());
 //! ```
 
-// `x as f64` is a no-op in the default build but converts in the f32 build (src/real.rs).
+// `as f64` marks where the solver's float type (src/real.rs) meets f64 interfaces.
 #![allow(clippy::unnecessary_cast)]
 
 pub mod analysis;
@@ -29,6 +31,7 @@ pub mod bench;
 pub mod cases;
 pub mod checkpoint;
 pub mod command;
+pub mod contract;
 pub mod cosim;
 pub mod export;
 pub mod msgs;

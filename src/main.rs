@@ -18,8 +18,30 @@ use std::time::Instant;
     about = "Multiphase oil–water–gas SPH solver and co-simulation component"
 )]
 struct Cli {
+    /// More log output (-v: debug, -vv: trace); RUST_LOG (e.g. `bubbly=debug,zenoh=info`)
+    /// chooses per module and overrides it.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
     #[command(subcommand)]
     command: Command,
+}
+
+/// Logs of the library (and of the middleware crates) to stderr: warnings and bubbly's own
+/// notes by default.
+fn init_logging(verbose: u8) {
+    let level = match verbose {
+        0 => "warn,bubbly=info",
+        1 => "info,bubbly=debug",
+        _ => "debug,bubbly=trace",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .without_time()
+        .init();
 }
 
 #[derive(Subcommand)]
@@ -93,7 +115,9 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     // Errors are for users: the message chain, never a backtrace.
-    match dispatch(Cli::parse().command) {
+    let cli = Cli::parse();
+    init_logging(cli.verbose);
+    match dispatch(cli.command) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -1,33 +1,21 @@
-//! The float type of the solver, chosen at build time (`--features f32` for single precision).
+//! The float type of the solver: f64.
 //!
-//! Everything numeric in `sph/` and `analysis/` uses [`Real`] and [`Vec2`], so a speed/accuracy
-//! study can build the same solver in f32 and f64. Scene files are always parsed as f64.
+//! Everything numeric in `sph/` and `analysis/` uses [`Real`], [`Vec2`] and [`Mat2`] and
+//! converts at its edges with [`real`] / `as f64`, so that making the solver generic over its
+//! float type (for the speed/accuracy study) is a change of these aliases into a type
+//! parameter, not a hunt through the code. A build-time `f32` switch existed until
+//! 2026-12-16; it was removed because it changed public types, was never built in CI, and
+//! measured only 4 % faster on the PySPH square droplet (docs/validation.md).
 
-#[cfg(not(feature = "f32"))]
-mod precision {
-    /// Scalar float type of the solver state.
-    pub type Real = f64;
-    /// 2D vector of [`Real`].
-    pub type Vec2 = glam::DVec2;
-    /// 2x2 matrix of [`Real`].
-    pub type Mat2 = glam::DMat2;
-    pub use std::f64::consts::PI;
-}
+/// Scalar float type of the solver state.
+pub type Real = f64;
+/// 2D vector of [`Real`].
+pub type Vec2 = glam::DVec2;
+/// 2x2 matrix of [`Real`].
+pub type Mat2 = glam::DMat2;
+pub use std::f64::consts::PI;
 
-#[cfg(feature = "f32")]
-mod precision {
-    /// Scalar float type of the solver state.
-    pub type Real = f32;
-    /// 2D vector of [`Real`].
-    pub type Vec2 = glam::Vec2;
-    /// 2x2 matrix of [`Real`].
-    pub type Mat2 = glam::Mat2;
-    pub use std::f32::consts::PI;
-}
-
-pub use precision::*;
-
-/// Converts a scene value (always f64) to the solver's float type.
+/// Converts a scene value (f64) to the solver's float type.
 #[inline]
 pub fn real(x: f64) -> Real {
     x as Real

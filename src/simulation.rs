@@ -6,7 +6,7 @@ use crate::export::ExportFrame;
 use crate::scene::{Scene, SceneError};
 use crate::sph::health::SimError;
 use crate::sph::particles::NewParticle;
-use crate::sph::solver::{Diagnostics, Solver, StepReport};
+use crate::sph::solver::{Diagnostics, InsertError, Solver, StepReport};
 use thiserror::Error;
 
 /// Errors of building or running a simulation.
@@ -66,9 +66,9 @@ impl Simulation {
         let mut sim = Simulation::new(scene)?;
         sim.solver
             .restore(&checkpoint.state, checkpoint.clock())
-            .map_err(|reason| CheckpointError::Invalid {
+            .map_err(|e| CheckpointError::Invalid {
                 path: path.to_path_buf(),
-                reason,
+                reason: e.to_string(),
             })?;
         sim.controls = checkpoint.controls().clone();
         Ok(sim)
@@ -128,7 +128,7 @@ impl Simulation {
 
     /// Adds particles between steps, each with a fresh id (never one used before); fields,
     /// ghosts and lists are recomputed before anything reads them.
-    pub fn insert(&mut self, new: &[NewParticle]) -> Result<(), String> {
+    pub fn insert(&mut self, new: &[NewParticle]) -> Result<(), InsertError> {
         self.solver.insert(new)?;
         self.solver.refresh_if_stale();
         Ok(())

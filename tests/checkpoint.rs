@@ -1,7 +1,7 @@
 //! A run stopped at a checkpoint and resumed is bit-identical to one never stopped; a
 //! checkpoint of another scene or a damaged one is refused with a clear error.
 
-// Casts are no-ops in the f64 build but convert in the f32 one.
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
 use bubbly::cases::{self, CaseOptions};

@@ -1,7 +1,7 @@
 //! Momentum is conserved in a periodic box without walls or gravity: pressure, pairwise
 //! viscosity and repulsion forces are antisymmetric.
 
-// Casts are no-ops in the f64 build but convert in the f32 one.
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
 use bubbly::{Scene, Simulation};

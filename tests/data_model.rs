@@ -2,7 +2,7 @@
 //! ids; thread-independent; checkpointed), one consistent state after each step, targets in
 //! the past refused, and set points that say when they move nothing.
 
-// Casts are no-ops in the f64 build but convert in the f32 one.
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
 use bubbly::checkpoint::Checkpoint;

@@ -1,6 +1,6 @@
 //! The same scene gives bit-identical particle states after N steps with 1 and 2 threads.
 
-// Casts are no-ops in the f64 build but convert in the f32 one.
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
 use bubbly::{Scene, Simulation};

@@ -210,7 +210,7 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
             .iter()
             .map(|f| f.as_str().unwrap())
             .collect();
-        assert_eq!(fields, bubbly::msgs::convert::BASE_CLOUD_FIELDS);
+        assert_eq!(fields, bubbly::cosim::convert::BASE_CLOUD_FIELDS);
         // What went over Zenoh is byte for byte what the MCAP file holds at that time.
         let stamp = c["stamp_ns"].as_u64().unwrap();
         let copy = recorded
@@ -382,7 +382,7 @@ fn iceoryx2_peer_reads_frames_equal_to_their_mcap_copies() {
             .iter()
             .map(|c| c["name"].as_str().unwrap())
             .collect();
-        let mut base = bubbly::msgs::convert::BASE_CLOUD_FIELDS.to_vec();
+        let mut base = bubbly::cosim::convert::BASE_CLOUD_FIELDS.to_vec();
         base.retain(|&name| name != "z");
         assert_eq!(names, base, "the frame names its columns");
         let mcap_columns: Vec<serde_json::Value> = copy["columns"].as_array().unwrap().clone();

@@ -1,13 +1,12 @@
 //! The node without transports, as a control loop that links the solver in-process uses it:
 //! lockstep grants, commands stamped for exact times, rejections, output rates.
 
-// Casts are no-ops in the f64 build but convert in the f32 one.
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
-use bubbly::cosim::{CoSim, Message, NodeConfig, StepOutcome, TopicKind};
+use bubbly::cosim::{CoSim, Direction, Message, NodeConfig, StepOutcome, TopicKind};
 use bubbly::msgs::RosMessage;
 use bubbly::msgs::types::*;
-use bubbly::record::Direction;
 use bubbly::{Scene, Simulation};
 
 /// A coarse Hysing bubble (800 particles) under `node_toml`.
@@ -282,5 +281,38 @@ fn two_bubbles_give_two_contours_with_their_own_centroids() {
     for b in &bodies {
         let d = b.equivalent_diameter() as f64;
         assert!((d / 0.002 - 1.0).abs() < 0.05, "equivalent diameter {d}");
+    }
+}
+
+/// Two nodes on one host, each under its own namespace, both publish frames: the iceoryx2
+/// service follows the namespace. A third under a namespace already taken is refused at
+/// start with the setting to change.
+#[cfg(feature = "shm")]
+#[test]
+fn two_nodes_under_their_own_namespaces_both_publish_frames() {
+    use bubbly::cosim::runtime::Runtime;
+    let pid = std::process::id();
+    let only_shm = |namespace: &str| {
+        format!(
+            "[node]\nnamespace = \"{namespace}\"\n[ros2]\nenabled = false\n[zenoh]\nenabled = false\n[record]\nenabled = false\n[rates]\nparticles = 100\n"
+        )
+    };
+    let (first, second) = (format!("/two_a_{pid}"), format!("/two_b_{pid}"));
+    let a = Runtime::new(node(&only_shm(&first), 0.05), None, &[]).unwrap();
+    let b = Runtime::new(node(&only_shm(&second), 0.05), None, &[]).unwrap();
+    let taken = Runtime::new(node(&only_shm(&first), 0.05), None, &[])
+        .err()
+        .expect("a second publisher on the same service is refused")
+        .to_string();
+    assert!(
+        taken.contains(&format!("two_a_{pid}/particles"))
+            && taken.contains("node.namespace")
+            && taken.contains("shm.service"),
+        "{taken}"
+    );
+    for runtime in [a, b] {
+        let summary = runtime.run(&mut |_| {}).unwrap();
+        assert!(summary.frames >= 5, "{summary:?}");
+        assert_eq!(summary.transport_errors, 0, "{summary:?}");
     }
 }

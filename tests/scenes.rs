@@ -1,5 +1,8 @@
 //! Scene files: shipped scenes build; errors name the key, the value and what is allowed.
 
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
+#![allow(clippy::unnecessary_cast)]
+
 use bubbly::{Scene, Simulation};
 
 const SHIPPED: [&str; 6] = [
@@ -35,13 +38,58 @@ fn shipped_scenes_parse_and_build() {
     }
 }
 
+/// Each shipped scene, at twice its particle spacing for 300 steps: mass is conserved to
+/// round-off, the particle count holds, every particle stays inside the domain, the density
+/// error stays small and the Mach number below 0.1, where the weakly-compressible model
+/// holds. (Not the scene's `characteristic.velocity`: the start of a strongly curved bubble
+/// runs faster for a few steps, 0.92 m/s against 0.1 in two_bubbles_coaxial.)
 #[test]
-fn shipped_scenes_step_stably_at_their_own_resolution() {
+fn shipped_scenes_run_coarse_and_keep_their_physics() {
     for name in SHIPPED {
-        let mut sim = Simulation::new(load(name, &[]).unwrap()).unwrap();
-        for _ in 0..100 {
+        let scene = load(name, &[]).unwrap();
+        let coarse = scene.numerics.dx * 2.0;
+        let scene = load(name, &[&format!("numerics.dx={coarse}")]).unwrap();
+        let (lo, hi) = (scene.domain.min, scene.domain.max);
+        let mut sim = Simulation::new(scene).unwrap();
+        let sound_speed = sim
+            .solver()
+            .config()
+            .phases
+            .iter()
+            .map(|p| p.sound_speed as f64)
+            .fold(0.0, f64::max);
+        let start = sim.diagnostics();
+        let mut peak_speed: f64 = 0.0;
+        for _ in 0..300 {
             sim.step().unwrap_or_else(|e| panic!("{name}: {e}"));
+            peak_speed = peak_speed.max(sim.diagnostics().max_speed);
         }
+        let end = sim.diagnostics();
+        assert_eq!(end.particles, start.particles, "{name}");
+        assert!(
+            (end.total_mass - start.total_mass).abs() <= 1e-12 * start.total_mass,
+            "{name}: mass {} -> {}",
+            start.total_mass,
+            end.total_mass
+        );
+        let p = sim.solver().particles();
+        for i in 0..p.n_fluid {
+            let x = p.pos[i];
+            assert!(
+                (lo[0]..=hi[0]).contains(&(x.x as f64)) && (lo[1]..=hi[1]).contains(&(x.y as f64)),
+                "{name}: particle {} at {x} outside the domain",
+                p.id[i]
+            );
+        }
+        assert!(
+            end.max_density_error < 0.05,
+            "{name}: density error {}",
+            end.max_density_error
+        );
+        assert!(
+            peak_speed < 0.1 * sound_speed,
+            "{name}: peak speed {peak_speed} against the sound speed {sound_speed}"
+        );
     }
 }
 

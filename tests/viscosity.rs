@@ -1,7 +1,7 @@
 //! Viscous decay of a Taylor–Green vortex in a periodic box: each viscous form must damp it at
 //! the rate of the fluid's own viscosity, `KE(t) = KE(0) exp(-16 π² ν t)` (box side 1).
 
-// Casts are no-ops in the f64 build but convert in the f32 one.
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
 use bubbly::Scene;

@@ -2,7 +2,7 @@
 //! walls holds its hydrostatic pressure, the walls take the pressure the fluid extrapolates to
 //! them, and the column agrees with the same column on a mirror wall.
 
-// Casts are no-ops in the f64 build but convert in the f32 one.
+// `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
 use bubbly::{Scene, Simulation};
@@ -231,4 +231,104 @@ fn a_wall_with_two_shapes_or_an_unknown_phase_is_refused_by_name() {
     let phase =
         scene("\n[[wall]]\nphase = \"oil\"\nrectangle = { min = [0.0, 0.0], max = [1.0, 0.1] }\n");
     assert!(phase.contains("wall.0.phase"), "{phase}");
+}
+
+/// Couette flow started impulsively: fluid at rest between a fixed floor and a lid that
+/// moves at `U`, both of wall particles, periodic in x. The profile follows the analytic
+/// transient `u(y, t) = U y/H - (2U/π) Σ (-1)^(n+1)/n sin(nπy/H) exp(-n²π²νt/H²)` at an
+/// early time (the layer still growing) and near the steady line.
+#[test]
+fn couette_flow_between_a_fixed_and_a_moving_wall_follows_the_analytic_transient() {
+    const H: f64 = 1.0;
+    const U: f64 = 1.0;
+    const NU: f64 = 0.3;
+    const DX: f64 = 0.05;
+    let wall = 5.0 * DX;
+    let (top, width) = (2.0 * wall + H, 0.5);
+    let text = format!(
+        r#"
+name = "couette"
+[domain]
+min = [0.0, 0.0]
+max = [{width}, {top}]
+[boundary]
+left = "periodic"
+right = "periodic"
+bottom = "no_slip"
+top = "no_slip"
+[phase.fluid]
+density = 1.0
+viscosity = {NU}
+[[body]]
+phase = "fluid"
+rectangle = {{ min = [0.0, 0.0], max = [{width}, {top}] }}
+[[wall]]
+rectangle = {{ min = [0.0, 0.0], max = [{width}, {wall}] }}
+[[wall]]
+rectangle = {{ min = [0.0, {lid}], max = [{width}, {top}] }}
+velocity = [{U}, 0.0]
+[characteristic]
+velocity = {U}
+length = {H}
+[eos]
+sound_speed = 10.0
+background_pressure = 1.0
+[numerics]
+dx = {DX}
+h_over_dx = 1.4
+kernel = "gaussian"
+cfl = 0.25
+end_time = 2.0
+output_interval = 0.1
+"#,
+        lid = wall + H
+    );
+    let path = std::env::temp_dir().join(format!("bubbly-couette-{}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let mut sim = Simulation::new(Scene::load(&path, &[]).unwrap()).unwrap();
+    let analytic = |y: f64, t: f64| {
+        let series: f64 = (1..200)
+            .map(|n| {
+                let n = n as f64;
+                let k = n * std::f64::consts::PI / H;
+                (if n as i64 % 2 == 1 { 1.0 } else { -1.0 }) / n
+                    * (k * y).sin()
+                    * (-k * k * NU * t).exp()
+            })
+            .sum();
+        U * y / H - 2.0 * U / std::f64::consts::PI * series
+    };
+    // Worst deviation of the row-averaged velocity from the analytic profile, over U.
+    let deviation = |sim: &Simulation| {
+        let (t, p) = (sim.time(), sim.solver().particles());
+        let rows = (H / DX).round() as usize;
+        let mut sums = vec![(0.0, 0.0, 0usize); rows];
+        for i in 0..p.n_fluid {
+            let y = p.pos[i].y as f64 - wall;
+            let row = ((y / DX).floor().max(0.0) as usize).min(rows - 1);
+            sums[row].0 += y;
+            sums[row].1 += p.vel[i].x as f64;
+            sums[row].2 += 1;
+        }
+        sums.iter()
+            .filter(|s| s.2 > 0)
+            .map(|&(y, u, n)| (u / n as f64 - analytic(y / n as f64, t)).abs() / U)
+            .fold(0.0, f64::max)
+    };
+    // ν t / H² = 0.06: the lid's layer reaches a third of the gap.
+    sim.advance_to(0.2).unwrap();
+    let early = deviation(&sim);
+    sim.advance_to(2.0).unwrap();
+    let late = deviation(&sim);
+    // Measured 2026-12-16: 0.0020 U early, 0.0008 U late.
+    assert!(early < 0.01, "early profile off by {early} U");
+    assert!(late < 0.005, "late profile off by {late} U");
+    // The lid really drags the fluid: near the lid it moves at most U, near the floor hardly.
+    let p = sim.solver().particles();
+    let top_row: Vec<f64> = (0..p.n_fluid)
+        .filter(|&i| p.pos[i].y as f64 > wall + H - DX)
+        .map(|i| p.vel[i].x as f64)
+        .collect();
+    let mean_top = top_row.iter().sum::<f64>() / top_row.len() as f64;
+    assert!(mean_top > 0.9 * U && mean_top < U, "{mean_top}");
 }

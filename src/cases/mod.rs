@@ -156,7 +156,7 @@ where
                 ))
             })?;
             let sim = crate::Simulation::resume(scene, &checkpoint, path)?;
-            eprintln!(
+            tracing::info!(
                 "resuming from {} at t = {} (step {})",
                 path.display(),
                 checkpoint.time(),

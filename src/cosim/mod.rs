@@ -5,32 +5,45 @@
 //! `CoSim` has no transport: a control loop that links the solver in-process drives it
 //! directly with the same messages (or typed [`Command`]s) and reads the same outputs.
 
-pub mod config;
+pub mod convert;
 pub mod runtime;
-pub mod topics;
 
-pub use config::{NodeConfig, PacingMode};
-pub use topics::{TopicInfo, TopicKind, Topics};
+// The contract the node speaks, re-exported for its users.
+pub use crate::contract::{
+    Direction, Inbound, Input, Message, NodeConfig, PacingMode, TopicInfo, TopicKind, Topics,
+};
 
 use crate::analysis::bodies::{Body, bodies_of_phase, dispersed_phases};
 use crate::command::{Command, CommandError};
+use crate::export::ExportFrame;
 use crate::msgs::RosMessage;
-use crate::msgs::convert::{self, CommandOutcome};
 use crate::msgs::types::*;
-use crate::record::Direction;
 use crate::{SimError, Simulation};
+use convert::CommandOutcome;
 
-/// One message the node sent or received, in CDR, stamped with simulation time.
-#[derive(Clone, Debug)]
-pub struct Message {
-    /// Its topic.
-    pub topic: TopicKind,
-    /// Out, in (accepted) or rejected.
-    pub direction: Direction,
-    /// Simulation time it was sent or received at.
-    pub time: f64,
-    /// CDR bytes with encapsulation header.
-    pub cdr: Vec<u8>,
+/// Why the node refused a received message or an in-process command.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Rejection {
+    /// The command names something the scene lacks, or a value out of range.
+    #[error(transparent)]
+    Command(#[from] CommandError),
+    /// Stamped after the end of the run.
+    #[error("stamped for t = {at} s, after the run's end at t = {end} s")]
+    AfterEnd {
+        /// The stamp.
+        at: f64,
+        /// The run's end time.
+        end: f64,
+    },
+    /// A step request while the node is not in lockstep.
+    #[error("step requests need pacing.mode = \"lockstep\"")]
+    NotLockstep,
+    /// A step request to a time that is not finite.
+    #[error("until = {0} is invalid: must be finite")]
+    BadGrant(f64),
+    /// The bytes are not a message of the topic's type, or the topic is an output.
+    #[error(transparent)]
+    Decode(#[from] crate::contract::DecodeError),
 }
 
 /// What one call to [`CoSim::step`] did.
@@ -77,8 +90,10 @@ pub struct CoSim {
     last_dt: f64,
     real_time_factor: f64,
     rtf_mark: (f64, std::time::Instant),
-    /// Receives the state each time particles are published (full-resolution frames).
-    frame_sink: Option<FrameSink>,
+    /// Build a full-resolution frame at each particle output (for shared memory).
+    frames_wanted: bool,
+    /// The latest frame not yet taken.
+    frame: Option<ExportFrame>,
     /// Wall-clock seconds in solver steps and in building outputs.
     timing: Timing,
     /// The outputs at the start time have been emitted.
@@ -99,15 +114,12 @@ struct NodeState {
     recording: Option<String>,
 }
 
-/// Called with the simulation whenever the particles are published.
-pub type FrameSink = Box<dyn FnMut(&Simulation)>;
-
 /// Where the node's wall-clock time goes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Timing {
     /// In solver steps.
     pub step_s: f64,
-    /// Building output messages (clouds, contours, metrics) and frames.
+    /// Building output messages (clouds, contours, metrics) and frames (not sending them).
     pub output_s: f64,
 }
 
@@ -141,7 +153,8 @@ impl CoSim {
             last_dt: 0.0,
             real_time_factor: 0.0,
             rtf_mark: (sim.time(), std::time::Instant::now()),
-            frame_sink: None,
+            frames_wanted: false,
+            frame: None,
             timing: Timing::default(),
             started: false,
             sim,
@@ -248,9 +261,15 @@ impl CoSim {
         self.outbox.drain(..)
     }
 
-    /// Sets what receives the state at each particle output (the iceoryx2 frames).
-    pub fn set_frame_sink(&mut self, sink: FrameSink) {
-        self.frame_sink = Some(sink);
+    /// Whether to build a full-resolution frame of every particle at each particle output
+    /// (off by default; the runtime turns it on when a transport carries frames).
+    pub fn want_frames(&mut self, on: bool) {
+        self.frames_wanted = on;
+    }
+
+    /// The frame of the latest particle output, if one was built since the last call.
+    pub fn take_frame(&mut self) -> Option<ExportFrame> {
+        self.frame.take()
     }
 
     /// Wall-clock time spent stepping and building outputs so far.
@@ -268,34 +287,52 @@ impl CoSim {
         });
     }
 
-    /// Handles a message received on `topic` (CDR bytes): commands are checked and scheduled
-    /// or rejected, step requests extend the lockstep grant. The message itself (marked
-    /// accepted or rejected) and a status reply go to the outbox.
+    /// Handles CDR bytes received on `topic`, decoded with the project's codec: see
+    /// [`CoSim::receive_input`]. Bytes that do not decode are kept too, but apart (see
+    /// [`Direction::Undecodable`]).
     pub fn receive(&mut self, topic: TopicKind, cdr: &[u8]) {
-        let name = self.topics.get(topic).name.clone();
-        // A message that does not decode is kept too, but apart (see `Direction`).
-        let decoded: Result<Result<String, String>, String> = match topic {
-            TopicKind::Heater => HeaterCommand::from_cdr(cdr)
-                .map(|m| self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())),
-            TopicKind::Inflow => InflowCommand::from_cdr(cdr)
-                .map(|m| self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())),
-            TopicKind::StepRequest => {
-                StepRequest::from_cdr(cdr).map(|m| self.extend_grant(m.until))
+        match Input::decode(topic, cdr) {
+            Ok(input) => self.handle(input, cdr.to_vec()),
+            Err(e @ crate::contract::DecodeError::NotAnInput(_)) => {
+                self.answer(topic, Direction::Rejected, cdr.to_vec(), Err(e.into()))
             }
-            _ => Ok(Err(format!("{name} is not an input topic"))),
+            Err(e) => self.answer(topic, Direction::Undecodable, cdr.to_vec(), Err(e.into())),
         }
-        .map_err(|e| {
-            format!(
-                "does not decode as {}: {e}",
-                self.topics.get(topic).type_name
-            )
-        });
-        let (direction, result) = match decoded {
-            Ok(Ok(detail)) => (Direction::In, Ok(detail)),
-            Ok(Err(reason)) => (Direction::Rejected, Err(reason)),
-            Err(reason) => (Direction::Undecodable, Err(reason)),
+    }
+
+    /// Handles a received message: commands are checked and scheduled or rejected, step
+    /// requests extend the lockstep grant. The message itself (marked accepted or rejected)
+    /// and a status reply go to the outbox.
+    pub fn receive_input(&mut self, input: Input) {
+        let cdr = input.to_cdr();
+        self.handle(input, cdr);
+    }
+
+    /// What a transport handed over.
+    pub fn receive_inbound(&mut self, inbound: Inbound) {
+        match inbound {
+            Inbound::Cdr(topic, cdr) => self.receive(topic, &cdr),
+            Inbound::Decoded(input) => self.receive_input(input),
+        }
+    }
+
+    fn handle(&mut self, input: Input, cdr: Vec<u8>) {
+        let topic = input.kind();
+        let result = match input {
+            Input::Heater(m) => {
+                self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())
+            }
+            Input::Inflow(m) => {
+                self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())
+            }
+            Input::StepRequest(m) => self.extend_grant(m.until),
         };
-        self.answer(topic, direction, cdr.to_vec(), result);
+        let direction = if result.is_ok() {
+            Direction::In
+        } else {
+            Direction::Rejected
+        };
+        self.answer(topic, direction, cdr, result);
     }
 
     /// Puts a received command (as its message) in the outbox, marked as `direction`, records
@@ -305,7 +342,7 @@ impl CoSim {
         topic: TopicKind,
         direction: Direction,
         cdr: Vec<u8>,
-        result: Result<String, String>,
+        result: Result<String, Rejection>,
     ) {
         let time = self.sim.time();
         self.outbox.push(Message {
@@ -317,7 +354,7 @@ impl CoSim {
         self.last_outcome = CommandOutcome {
             topic: self.topics.get(topic).name.clone(),
             accepted: result.is_ok(),
-            detail: result.unwrap_or_else(|e| e),
+            detail: result.unwrap_or_else(|e| e.to_string()),
         };
         self.emit_status();
     }
@@ -326,8 +363,9 @@ impl CoSim {
     /// or, for `None`, before the next step. Like [`CoSim::receive`], the command goes to the
     /// outbox as its message (accepted or rejected) with a status reply. Returns when it
     /// applies, or why it was rejected.
-    pub fn schedule(&mut self, at: Option<f64>, command: Command) -> Result<String, String> {
-        let (topic, cdr) = convert::command_message(at, &command);
+    pub fn schedule(&mut self, at: Option<f64>, command: Command) -> Result<String, Rejection> {
+        let message = convert::command_message(at, &command);
+        let (topic, cdr) = (message.kind(), message.to_cdr());
         let result = self.schedule_command(topic, at, command);
         let direction = if result.is_ok() {
             Direction::In
@@ -343,15 +381,15 @@ impl CoSim {
         topic: TopicKind,
         at: Option<f64>,
         command: Command,
-    ) -> Result<String, String> {
+    ) -> Result<String, Rejection> {
         let now = self.sim.time();
-        self.sim.check(&command).map_err(|e| e.to_string())?;
+        self.sim.check(&command)?;
         match at {
-            Some(at) if at < now - eps(now) => Err(CommandError::InThePast { at, now }.to_string()),
-            Some(at) if at > self.end_time + eps(self.end_time) => Err(format!(
-                "stamped for t = {at} s, after the run's end at t = {} s",
-                self.end_time
-            )),
+            Some(at) if at < now - eps(now) => Err(CommandError::InThePast { at, now }.into()),
+            Some(at) if at > self.end_time + eps(self.end_time) => Err(Rejection::AfterEnd {
+                at,
+                end: self.end_time,
+            }),
             Some(at) if at > now + eps(now) => {
                 let note = self.no_effect_note(&command);
                 self.pending.push(Pending { at, topic, command });
@@ -361,7 +399,7 @@ impl CoSim {
             }
             _ => {
                 let note = self.no_effect_note(&command);
-                self.sim.apply(command).map_err(|e| e.to_string())?;
+                self.sim.apply(command)?;
                 Ok(format!("applied at t = {now} s{note}"))
             }
         }
@@ -377,12 +415,12 @@ impl CoSim {
             })
     }
 
-    fn extend_grant(&mut self, until: f64) -> Result<String, String> {
+    fn extend_grant(&mut self, until: f64) -> Result<String, Rejection> {
         if self.config.pacing.mode != PacingMode::Lockstep {
-            return Err("step requests need pacing.mode = \"lockstep\"".into());
+            return Err(Rejection::NotLockstep);
         }
         if !until.is_finite() {
-            return Err(format!("until = {until} is invalid: must be finite"));
+            return Err(Rejection::BadGrant(until));
         }
         let now = self.sim.time();
         if until <= self.grant {
@@ -511,8 +549,8 @@ impl CoSim {
                         &frame_id,
                     );
                     self.push(kind, Direction::Out, &m);
-                    if let Some(sink) = &mut self.frame_sink {
-                        sink(&self.sim);
+                    if self.frames_wanted {
+                        self.frame = Some(self.sim.export_all());
                     }
                 }
                 TopicKind::Contours => {

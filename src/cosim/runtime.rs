@@ -1,10 +1,12 @@
 //! The node's main loop: polls the transports, feeds [`CoSim`], paces it (asap, realtime,
-//! lockstep), publishes its outputs, sends iceoryx2 frames and records every message.
+//! lockstep), publishes its outputs and frames over the transports and records every
+//! message.
 
-use super::{CoSim, Message, PacingMode, StepOutcome, TopicKind};
+use super::{CoSim, StepOutcome};
 use crate::SimError;
-use crate::msgs::types::*;
-use crate::record::{ChannelId, Direction, RecordError, RecordOptions, Recorder};
+use crate::contract::{Direction, Message, PacingMode, TopicKind};
+use crate::msgs::types::Time;
+use crate::record::{ChannelId, RecordError, RecordOptions, Recorder};
 use crate::transport::{Transport, TransportError};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -52,7 +54,7 @@ pub struct RunSummary {
     /// Ended before the end time: by the stop flag, or a lockstep controller that went quiet
     /// for `pacing.lockstep_timeout_s`.
     pub stopped: bool,
-    /// Seconds spent publishing and recording (iceoryx2 frames are in `output_s`).
+    /// Seconds spent publishing (messages and frames) and recording.
     pub io_s: f64,
     /// Seconds in solver steps.
     pub step_s: f64,
@@ -60,18 +62,10 @@ pub struct RunSummary {
     pub output_s: f64,
 }
 
-/// iceoryx2 frames sent and failed.
-#[derive(Clone, Copy, Debug, Default)]
-struct FrameStats {
-    sent: u64,
-    errors: u64,
-}
-
 /// The running node.
 pub struct Runtime {
     cosim: CoSim,
     transports: Vec<Box<dyn Transport>>,
-    frame_stats: std::rc::Rc<std::cell::RefCell<FrameStats>>,
     recorder: Option<Recorder>,
     channels: BTreeMap<(TopicKind, u8), ChannelId>,
     last_flush: Instant,
@@ -126,24 +120,7 @@ impl Runtime {
     ) -> Result<Runtime, RuntimeError> {
         let config = cosim.config().clone();
         let transports = crate::transport::open_enabled(&config, cosim.topics())?;
-        let frame_stats = std::rc::Rc::new(std::cell::RefCell::new(FrameStats::default()));
-        #[cfg(feature = "shm")]
-        if config.shm.enabled {
-            let mut frames = crate::transport::shm::ShmFrames::open(&config)?;
-            let stats = frame_stats.clone();
-            cosim.set_frame_sink(Box::new(move |sim| {
-                let mut stats = stats.borrow_mut();
-                match frames.publish_frame(sim) {
-                    Ok(_) => stats.sent += 1,
-                    Err(e) => {
-                        if stats.errors == 0 {
-                            eprintln!("warning: {e} (further shm errors are counted)");
-                        }
-                        stats.errors += 1;
-                    }
-                }
-            }));
-        }
+        cosim.want_frames(transports.iter().any(|t| t.takes_frames()));
         let recorder = match record.filter(|_| config.record.enabled) {
             Some(path) => {
                 let options = RecordOptions {
@@ -160,7 +137,6 @@ impl Runtime {
         Ok(Runtime {
             cosim,
             transports,
-            frame_stats,
             recorder,
             channels: BTreeMap::new(),
             last_flush: Instant::now(),
@@ -219,9 +195,6 @@ impl Runtime {
         if let Some(recorder) = self.recorder.take() {
             recorder.finish()?;
         }
-        let frames = *self.frame_stats.borrow();
-        self.summary.frames = frames.sent;
-        self.summary.transport_errors += frames.errors;
         self.summary.step_s = self.cosim.timing().step_s;
         self.summary.output_s = self.cosim.timing().output_s;
         result.map(|()| self.summary)
@@ -239,8 +212,8 @@ impl Runtime {
             for t in &mut self.transports {
                 t.poll(&mut inbox);
             }
-            for (topic, cdr) in inbox.drain(..) {
-                self.cosim.receive(topic, &cdr);
+            for inbound in inbox.drain(..) {
+                self.cosim.receive_inbound(inbound);
             }
             self.dispatch();
             if pacing.mode == PacingMode::Realtime {
@@ -270,7 +243,7 @@ impl Runtime {
                     if limit > 0.0 && since.elapsed().as_secs_f64() > limit {
                         // The controller is gone: end cleanly, with a finished recording.
                         let now = self.cosim.simulation().time();
-                        eprintln!(
+                        tracing::warn!(
                             "lockstep: no step request for {limit} s at t = {now} s; stopping"
                         );
                         self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
@@ -291,17 +264,21 @@ impl Runtime {
     fn dispatch(&mut self) {
         let started = Instant::now();
         let messages: Vec<Message> = self.cosim.drain().collect();
+        if let Some(frame) = self.cosim.take_frame() {
+            for t in &mut self.transports {
+                match t.publish_frame(&frame) {
+                    Ok(sent) => self.summary.frames += u64::from(sent),
+                    Err(e) => warn_once(&mut self.summary, &mut self.warned, t.name(), &e),
+                }
+            }
+        }
         for m in &messages {
             if m.direction == Direction::Out {
                 let topic = self.cosim.topics().get(m.topic);
                 self.summary.published += 1;
                 for t in &mut self.transports {
                     if let Err(e) = t.publish(topic, m.time, &m.cdr) {
-                        self.summary.transport_errors += 1;
-                        if !self.warned.contains(&t.name()) {
-                            eprintln!("warning: {e} (further {} errors are counted)", t.name());
-                            self.warned.push(t.name());
-                        }
+                        warn_once(&mut self.summary, &mut self.warned, t.name(), &e);
                     }
                 }
             } else {
@@ -311,7 +288,7 @@ impl Runtime {
                 }
             }
             if let Err(e) = self.record(m) {
-                eprintln!("warning: recording stopped: {e}");
+                tracing::warn!("recording stopped: {e}");
                 self.recorder = None;
             }
         }
@@ -319,7 +296,7 @@ impl Runtime {
             let interval = self.cosim.config().record.flush_interval_s;
             if self.last_flush.elapsed().as_secs_f64() >= interval {
                 if let Err(e) = recorder.flush() {
-                    eprintln!("warning: recording stopped: {e}");
+                    tracing::warn!("recording stopped: {e}");
                     self.recorder = None;
                 }
                 self.last_flush = Instant::now();
@@ -340,23 +317,25 @@ impl Runtime {
         let channel = match self.channels.get(&key) {
             Some(&c) => c,
             None => {
-                let name = &self.cosim.topics().get(m.topic).name;
-                let d = m.direction;
-                let c = match m.topic {
-                    TopicKind::Particles => recorder.channel::<PointCloud2>(name, d)?,
-                    TopicKind::Contours => recorder.channel::<Contours>(name, d)?,
-                    TopicKind::Markers => recorder.channel::<MarkerArray>(name, d)?,
-                    TopicKind::Metrics => recorder.channel::<SeparatorMetrics>(name, d)?,
-                    TopicKind::Status => recorder.channel::<SolverStatus>(name, d)?,
-                    TopicKind::Clock => recorder.channel::<Clock>(name, d)?,
-                    TopicKind::Heater => recorder.channel::<HeaterCommand>(name, d)?,
-                    TopicKind::Inflow => recorder.channel::<InflowCommand>(name, d)?,
-                    TopicKind::StepRequest => recorder.channel::<StepRequest>(name, d)?,
-                };
+                let c = recorder.channel(self.cosim.topics().get(m.topic), m.direction)?;
                 self.channels.insert(key, c);
                 c
             }
         };
         recorder.record(channel, Time::nanos_of(m.time), &m.cdr)
+    }
+}
+
+/// Counts a transport error and reports the first of each transport.
+fn warn_once(
+    summary: &mut RunSummary,
+    warned: &mut Vec<&'static str>,
+    transport: &'static str,
+    e: &TransportError,
+) {
+    summary.transport_errors += 1;
+    if !warned.contains(&transport) {
+        tracing::warn!("{e} (further {transport} errors are counted)");
+        warned.push(transport);
     }
 }

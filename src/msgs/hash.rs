@@ -1,11 +1,11 @@
 //! REP-2011 type hashes (`RIHS01_…`): SHA-256 of the type description as JSON, the way
 //! rosidl computes it, so that rmw_zenoh peers accept our topics' key expressions.
 
-use super::{ArrayKind, FieldSpec, dependencies, fields_of, full_name};
+use super::{ArrayKind, DefinitionError, FieldSpec, dependencies, fields_of, full_name};
 use sha2::{Digest, Sha256};
 
 /// `type_id` of a field's element type (type_description_interfaces/FieldType).
-fn element_type_id(base: &str) -> Result<u8, String> {
+fn element_type_id(base: &str) -> Result<u8, DefinitionError> {
     if base.contains('/') {
         return Ok(1);
     }
@@ -13,7 +13,7 @@ fn element_type_id(base: &str) -> Result<u8, String> {
         return match kind {
             "string" => Ok(21),
             "wstring" => Ok(22),
-            _ => Err(format!("bounded type {base} is not a string")),
+            _ => Err(DefinitionError::UnknownFieldType(base.into())),
         };
     }
     Ok(match base {
@@ -31,12 +31,12 @@ fn element_type_id(base: &str) -> Result<u8, String> {
         "byte" => 16,
         "string" => 17,
         "wstring" => 18,
-        other => return Err(format!("unknown primitive type {other}")),
+        other => return Err(DefinitionError::UnknownFieldType(other.into())),
     })
 }
 
 /// The JSON of one field, in rosidl's key order.
-fn field_json(f: &FieldSpec) -> Result<String, String> {
+fn field_json(f: &FieldSpec) -> Result<String, DefinitionError> {
     let element = element_type_id(&f.base)?;
     let (offset, capacity) = match f.array {
         None => (0, 0),
@@ -45,7 +45,8 @@ fn field_json(f: &FieldSpec) -> Result<String, String> {
         Some(ArrayKind::Unbounded) => (144, 0),
     };
     let string_capacity = f.base.split_once("<=").map_or(Ok(0), |(_, n)| {
-        n.parse::<usize>().map_err(|e| e.to_string())
+        n.parse::<usize>()
+            .map_err(|_| DefinitionError::UnknownFieldType(f.base.clone()))
     })?;
     let nested = if f.is_nested() {
         full_name(&f.base)
@@ -61,7 +62,7 @@ fn field_json(f: &FieldSpec) -> Result<String, String> {
 }
 
 /// The JSON of one individual type description.
-fn description_json(name: &str) -> Result<String, String> {
+fn description_json(name: &str) -> Result<String, DefinitionError> {
     let fields = fields_of(name)?;
     let fields = if fields.is_empty() {
         // rosidl gives an empty message one placeholder member.
@@ -82,7 +83,7 @@ fn description_json(name: &str) -> Result<String, String> {
 }
 
 /// The hashed JSON text of `name`'s type description (exposed for tests).
-pub fn hashed_json(name: &str) -> Result<String, String> {
+pub fn hashed_json(name: &str) -> Result<String, DefinitionError> {
     let referenced: Vec<String> = dependencies(name)?
         .iter()
         .map(|d| description_json(d))
@@ -95,7 +96,7 @@ pub fn hashed_json(name: &str) -> Result<String, String> {
 }
 
 /// `RIHS01_<hex>` of a known message type.
-pub fn type_hash(name: &str) -> Result<String, String> {
+pub fn type_hash(name: &str) -> Result<String, DefinitionError> {
     let digest = Sha256::digest(hashed_json(name)?.as_bytes());
     let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
     Ok(format!("RIHS01_{hex}"))

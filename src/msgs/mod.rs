@@ -1,9 +1,9 @@
 //! ROS 2 messages: Rust mirrors of the `.msg` files, their CDR encoding, the `ros2msg` schema
-//! texts (dependencies inlined, for MCAP and Foxglove) and RIHS01 type hashes (for rmw_zenoh).
-//! Conversion between these and the domain types of the library lives in `convert.rs`.
+//! texts (dependencies inlined, for MCAP and Foxglove), RIHS01 type hashes (for rmw_zenoh) and
+//! the iceoryx2 frame layout. The wire layer only: it knows nothing of the solver or the node
+//! (conversion from domain types lives with the node, in `cosim::convert`).
 
 pub mod cdr;
-pub mod convert;
 pub mod field;
 pub mod frame;
 pub mod hash;
@@ -57,6 +57,33 @@ pub trait RosMessage: RosField {
     fn type_hash() -> String {
         hash::type_hash(Self::TYPE_NAME).expect("every message type's dependencies are known")
     }
+}
+
+/// Why a `.msg` definition could not be read or described.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DefinitionError {
+    /// No definition of that name is known.
+    #[error("unknown message type {0}")]
+    UnknownType(String),
+    /// A line of a `.msg` text is not `TYPE NAME` with a known array form.
+    #[error("line {line}: {problem}")]
+    Syntax {
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A field's element type has no REP-2011 type id.
+    #[error("field type {0} has no type id")]
+    UnknownFieldType(String),
+    /// The same, inside the definition of a named type.
+    #[error("{type_name}: {source}")]
+    In {
+        /// The definition.
+        type_name: String,
+        /// The problem.
+        source: Box<DefinitionError>,
+    },
 }
 
 /// `pkg/msg/Type` → (`pkg`, `msg`, `Type`).
@@ -155,16 +182,20 @@ const PRIMITIVES: [&str; 17] = [
 
 /// Parses the fields of a `.msg` text (constants and comments skipped); nested types are
 /// resolved to `pkg/Type`, same-package names getting `package`.
-pub fn parse_fields(text: &str, package: &str) -> Result<Vec<FieldSpec>, String> {
+pub fn parse_fields(text: &str, package: &str) -> Result<Vec<FieldSpec>, DefinitionError> {
     let mut fields = Vec::new();
     for (number, raw) in text.lines().enumerate() {
+        let syntax = |problem: String| DefinitionError::Syntax {
+            line: number + 1,
+            problem,
+        };
         let line = raw.split('#').next().unwrap_or_default().trim();
         if line.is_empty() {
             continue;
         }
         let mut tokens = line.split_whitespace();
         let (Some(ty), Some(name)) = (tokens.next(), tokens.next()) else {
-            return Err(format!("line {}: `{raw}` is not `TYPE NAME`", number + 1));
+            return Err(syntax(format!("`{raw}` is not `TYPE NAME`")));
         };
         if name.contains('=') || tokens.clone().next().is_some_and(|t| t.starts_with('=')) {
             continue; // a constant
@@ -176,9 +207,16 @@ pub fn parse_fields(text: &str, package: &str) -> Result<Vec<FieldSpec>, String>
                 let kind = if inner.is_empty() {
                     ArrayKind::Unbounded
                 } else if let Some(n) = inner.strip_prefix("<=") {
-                    ArrayKind::Bounded(n.parse().map_err(|_| format!("bad bound in `{ty}`"))?)
+                    ArrayKind::Bounded(
+                        n.parse()
+                            .map_err(|_| syntax(format!("bad bound in `{ty}`")))?,
+                    )
                 } else {
-                    ArrayKind::Fixed(inner.parse().map_err(|_| format!("bad size in `{ty}`"))?)
+                    ArrayKind::Fixed(
+                        inner
+                            .parse()
+                            .map_err(|_| syntax(format!("bad size in `{ty}`")))?,
+                    )
                 };
                 (&ty[..k], Some(kind))
             }
@@ -201,14 +239,17 @@ pub fn parse_fields(text: &str, package: &str) -> Result<Vec<FieldSpec>, String>
 }
 
 /// The fields of a known definition.
-pub fn fields_of(name: &str) -> Result<Vec<FieldSpec>, String> {
-    let def = definition(name).ok_or_else(|| format!("unknown message type {name}"))?;
+pub fn fields_of(name: &str) -> Result<Vec<FieldSpec>, DefinitionError> {
+    let def = definition(name).ok_or_else(|| DefinitionError::UnknownType(name.into()))?;
     let (package, _, _) = split_type_name(def.name);
-    parse_fields(def.text, package).map_err(|e| format!("{}: {e}", def.name))
+    parse_fields(def.text, package).map_err(|e| DefinitionError::In {
+        type_name: def.name.into(),
+        source: Box::new(e),
+    })
 }
 
 /// Every message type `name` depends on, directly or not, sorted by name.
-pub fn dependencies(name: &str) -> Result<Vec<String>, String> {
+pub fn dependencies(name: &str) -> Result<Vec<String>, DefinitionError> {
     let mut found = std::collections::BTreeSet::new();
     let mut todo = vec![full_name(name)];
     while let Some(current) = todo.pop() {
@@ -226,12 +267,12 @@ pub fn dependencies(name: &str) -> Result<Vec<String>, String> {
 
 /// The `ros2msg` schema text of `name`: its definition, then for each dependency a line of
 /// 80 `=`, `MSG: pkg/Type` and that definition (the layout rosbag2 and Foxglove read).
-pub fn schema_text(name: &str) -> Result<String, String> {
-    let def = definition(name).ok_or_else(|| format!("unknown message type {name}"))?;
+pub fn schema_text(name: &str) -> Result<String, DefinitionError> {
+    let def = definition(name).ok_or_else(|| DefinitionError::UnknownType(name.into()))?;
     let mut out = def.text.trim_end().to_string();
     out.push('\n');
     for dep in dependencies(name)? {
-        let d = definition(&dep).ok_or_else(|| format!("unknown message type {dep}"))?;
+        let d = definition(&dep).ok_or_else(|| DefinitionError::UnknownType(dep.clone()))?;
         out.push_str(&"=".repeat(80));
         out.push('\n');
         out.push_str(&format!("MSG: {}\n", dep.replacen("/msg/", "/", 1)));

@@ -7,7 +7,8 @@
 //! Chunks are written straight to the file as they fill, and [`Recorder::flush`] closes the
 //! open chunk, so a killed run loses at most the chunk in progress.
 
-use crate::msgs::RosMessage;
+use crate::contract::Direction;
+use crate::contract::TopicInfo;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -50,20 +51,6 @@ pub enum RecordError {
         /// Cause.
         source: std::io::Error,
     },
-}
-
-/// Whether a channel carries what the node sends or what it receives.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Direction {
-    /// Published by the node.
-    Out,
-    /// Received by the node and accepted.
-    In,
-    /// Received by the node and rejected.
-    Rejected,
-    /// Received, but not a valid message of the topic's type: kept as an attachment
-    /// `undecodable<topic>@<sim time ns>` so the channels stay decodable for every reader.
-    Undecodable,
 }
 
 /// A channel handle of one recorder.
@@ -159,28 +146,29 @@ impl Recorder {
         }
     }
 
-    /// The channel for messages of type `M` on `topic` in `direction` (added on first use).
-    pub fn channel<M: RosMessage>(
+    /// The channel of `topic`'s messages in `direction` (added on first use).
+    pub fn channel(
         &mut self,
-        topic: &str,
+        topic: &TopicInfo,
         direction: Direction,
     ) -> Result<ChannelId, RecordError> {
+        let type_name = topic.type_name;
         let topic = match direction {
-            Direction::Rejected => format!("{topic}/rejected"),
-            _ => topic.to_string(),
+            Direction::Rejected => format!("{}/rejected", topic.name),
+            _ => topic.name.clone(),
         };
-        if let Some(&id) = self.channels.get(&(topic.clone(), M::TYPE_NAME)) {
+        if let Some(&id) = self.channels.get(&(topic.clone(), type_name)) {
             return Ok(id);
         }
-        let schema = match self.schemas.get(M::TYPE_NAME) {
+        let schema = match self.schemas.get(type_name) {
             Some(&id) => id,
             None => {
-                let text = M::schema_text();
+                let text = crate::msgs::schema_text(type_name).expect("a known message type");
                 let id = self
                     .writer
-                    .add_schema(M::TYPE_NAME, "ros2msg", text.as_bytes())
+                    .add_schema(type_name, "ros2msg", text.as_bytes())
                     .map_err(|e| self.err(e))?;
-                self.schemas.insert(M::TYPE_NAME, id);
+                self.schemas.insert(type_name, id);
                 id
             }
         };
@@ -203,7 +191,7 @@ impl Recorder {
             .add_channel(schema, &topic, "cdr", &metadata)
             .map_err(|e| self.err(e))?;
         let id = ChannelId(id);
-        self.channels.insert((topic, M::TYPE_NAME), id);
+        self.channels.insert((topic, type_name), id);
         Ok(id)
     }
 

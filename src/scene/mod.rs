@@ -112,7 +112,7 @@ pub struct Scene {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ViscositySpec {
-    /// `harmonic` (default, PHYSICS.md Eq 18) or `arithmetic`.
+    /// `harmonic` (default, docs/method.md Eq 18) or `arithmetic`.
     #[serde(default)]
     pub interface_average: crate::sph::physics::viscosity::InterfaceAverage,
     /// `auto` (default: `laplacian_with_transpose` where the phases' viscosities differ, else

@@ -2,6 +2,7 @@
 //! periodic images, rebuilt every step for the fluid particles within reach of a side.
 
 use crate::real::{Real, Vec2};
+use crate::sph::fields::GhostMap;
 use crate::sph::particles::Particles;
 use serde::{Deserialize, Serialize};
 
@@ -26,35 +27,6 @@ pub struct Boundaries {
     pub hi: Vec2,
     /// `[left, right, bottom, top]`.
     pub sides: [SideKind; 4],
-}
-
-/// How a ghost derives from its source: `pos = sign * src + offset`, `vel = vel_sign * v`,
-/// and vectors such as normals transform with `sign`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GhostMap {
-    /// Index of the fluid particle this ghost images.
-    pub source: u32,
-    sign: Vec2,
-    offset: Vec2,
-    vel_sign: Vec2,
-}
-
-impl GhostMap {
-    /// Ghost position from the source position.
-    #[inline]
-    pub fn position(&self, src: Vec2) -> Vec2 {
-        self.sign * src + self.offset
-    }
-    /// Ghost velocity from the source velocity.
-    #[inline]
-    pub fn velocity(&self, v: Vec2) -> Vec2 {
-        self.vel_sign * v
-    }
-    /// A geometric vector (normal) of the source, seen at the ghost.
-    #[inline]
-    pub fn vector(&self, v: Vec2) -> Vec2 {
-        self.sign * v
-    }
 }
 
 /// One axis' image of a coordinate: `(sign, offset, slip)`.
@@ -142,12 +114,12 @@ impl Boundaries {
                     } else {
                         sign
                     };
-                    maps.push(GhostMap {
-                        source: i as u32,
+                    maps.push(GhostMap::new(
+                        i as u32,
                         sign,
-                        offset: Vec2::new(ax.offset, ay.offset),
+                        Vec2::new(ax.offset, ay.offset),
                         vel_sign,
-                    });
+                    ));
                 }
             }
         }

@@ -10,8 +10,46 @@
 //! recomputes it before each use.
 
 use crate::real::{Real, Vec2};
-use crate::sph::boundary::GhostMap;
 use std::marker::PhantomData;
+
+/// How a ghost derives from its source: `pos = sign * src + offset`, `vel = vel_sign * v`,
+/// and vectors such as normals transform with `sign`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GhostMap {
+    /// Index of the fluid particle this ghost images.
+    pub source: u32,
+    sign: Vec2,
+    offset: Vec2,
+    vel_sign: Vec2,
+}
+
+impl GhostMap {
+    /// The image of fluid particle `source`.
+    pub fn new(source: u32, sign: Vec2, offset: Vec2, vel_sign: Vec2) -> GhostMap {
+        GhostMap {
+            source,
+            sign,
+            offset,
+            vel_sign,
+        }
+    }
+
+    /// Ghost position from the source position.
+    #[inline]
+    pub fn position(&self, src: Vec2) -> Vec2 {
+        self.sign * src + self.offset
+    }
+    /// Ghost velocity from the source velocity.
+    #[inline]
+    pub fn velocity(&self, v: Vec2) -> Vec2 {
+        self.vel_sign * v
+    }
+    /// A geometric vector (normal) of the source, seen at the ghost.
+    #[inline]
+    pub fn vector(&self, v: Vec2) -> Vec2 {
+        self.sign * v
+    }
+}
 
 /// Element type of a column.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

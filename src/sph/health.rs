@@ -1,6 +1,5 @@
 //! Run-stopping checks: non-finite state, particles leaving the domain, density blow-up.
 
-use crate::real::Real;
 use thiserror::Error;
 
 /// A state the solver refuses to carry on from. Each names the step, the particle (by its
@@ -71,8 +70,8 @@ pub enum SimError {
         /// Phase name.
         phase: String,
         /// `|ρ/ρ0 - 1|`.
-        error: Real,
+        error: f64,
         /// The configured bound.
-        bound: Real,
+        bound: f64,
     },
 }

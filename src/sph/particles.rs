@@ -2,7 +2,7 @@
 
 use crate::export::{ExportColumn, ExportValues};
 use crate::real::{Real, Vec2};
-use crate::sph::boundary::GhostMap;
+use crate::sph::fields::GhostMap;
 use crate::sph::fields::{
     ColumnData, ColumnMut, ColumnRef, FieldSet, FieldSpec, FieldType, GhostRule, ParticleKind,
     Role, refresh_ghosts,
@@ -327,7 +327,7 @@ impl Particles {
     /// Takes the state columns from `saved` (by name; every state column of these particles
     /// must be there, with its type and `saved.n` values, and nothing else) and leaves the
     /// scratch ones at their defaults, without ghosts.
-    pub fn restore_state(&mut self, saved: &SavedState) -> Result<(), String> {
+    pub fn restore_state(&mut self, saved: &SavedState) -> Result<(), StateMismatch> {
         let n = saved.n;
         let state: Vec<&str> = self
             .columns()
@@ -340,9 +340,10 @@ impl Particles {
             .map(|(name, _)| name.as_str())
             .collect();
         if names != state {
-            return Err(format!(
-                "it holds the fields {names:?}, this scene has {state:?}"
-            ));
+            return Err(StateMismatch::Fields {
+                saved: names.iter().map(|s| s.to_string()).collect(),
+                scene: state.iter().map(|s| s.to_string()).collect(),
+            });
         }
         for (spec, mut column) in self.columns_mut() {
             if spec.role == Role::Scratch {
@@ -356,17 +357,20 @@ impl Particles {
                 .find(|(name, _)| name == spec.name)
                 .expect("names checked above");
             if data.len() != n || !column.assign(data) {
-                return Err(format!(
-                    "field {} has {} values of type {}, {n} of type {} expected",
-                    spec.name,
-                    data.len(),
-                    data.ty().name(),
-                    spec.ty.name()
-                ));
+                return Err(StateMismatch::Column {
+                    field: spec.name,
+                    len: data.len(),
+                    ty: data.ty().name(),
+                    expected_len: n,
+                    expected_ty: spec.ty.name(),
+                });
             }
         }
         if saved.walls > n {
-            return Err(format!("{} walls among {n} particles", saved.walls));
+            return Err(StateMismatch::Walls {
+                saved: saved.walls,
+                scene: n,
+            });
         }
         self.n_fluid = n - saved.walls;
         self.n_wall = saved.walls;
@@ -374,7 +378,10 @@ impl Particles {
         if let Some(&top) = self.id.iter().max()
             && top >= self.next_id
         {
-            return Err(format!("id {top} is not below next_id {}", self.next_id));
+            return Err(StateMismatch::Ids {
+                top,
+                next_id: self.next_id,
+            });
         }
         Ok(())
     }
@@ -480,4 +487,57 @@ mod tests {
             assert_eq!(p.mass[k], 1.0 + p.phase[k] as Real);
         }
     }
+}
+
+/// Why a saved state does not fit these particles.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StateMismatch {
+    /// Other state fields than the scene's modules have.
+    #[error("it holds the fields {saved:?}, this scene has {scene:?}")]
+    Fields {
+        /// The saved ones.
+        saved: Vec<String>,
+        /// The scene's.
+        scene: Vec<String>,
+    },
+    /// A column of the wrong length or type.
+    #[error(
+        "field {field} has {len} values of type {ty}, {expected_len} of type {expected_ty} expected"
+    )]
+    Column {
+        /// The field.
+        field: &'static str,
+        /// Saved values.
+        len: usize,
+        /// Saved type.
+        ty: &'static str,
+        /// Particles saved.
+        expected_len: usize,
+        /// The field's type.
+        expected_ty: &'static str,
+    },
+    /// More walls than particles, or another wall count than the scene's.
+    #[error("it has {saved} wall particles, where {scene} are possible")]
+    Walls {
+        /// Saved.
+        saved: usize,
+        /// Allowed.
+        scene: usize,
+    },
+    /// An id at or above the next one to give out (ids would be reused).
+    #[error("id {top} is not below next_id {next_id}")]
+    Ids {
+        /// The largest id.
+        top: u32,
+        /// The saved next id.
+        next_id: u32,
+    },
+    /// A phase index the scene does not have.
+    #[error("phase index {index}, but the scene has {phases} phases")]
+    Phase {
+        /// The index.
+        index: u8,
+        /// The scene's phase count.
+        phases: usize,
+    },
 }

@@ -10,12 +10,13 @@
 //! no extra cost: two evaluations per step as before.
 
 use crate::real::{PI, Real, Vec2};
-use crate::sph::boundary::{Boundaries, GhostMap};
+use crate::sph::boundary::Boundaries;
 use crate::sph::eos::Tait;
+use crate::sph::fields::GhostMap;
 use crate::sph::health::SimError;
 use crate::sph::kernel::Kernel;
 use crate::sph::neighbours::{Grid, NeighbourList, cell_order};
-use crate::sph::particles::{NewParticle, Particles, PhaseProps, SavedState};
+use crate::sph::particles::{NewParticle, Particles, PhaseProps, SavedState, StateMismatch};
 use crate::sph::physics::density;
 use crate::sph::physics::momentum::{self, MomentumTerms};
 use crate::sph::physics::pressure_gradient;
@@ -62,6 +63,22 @@ pub struct SolverConfig {
     pub max_density_error: Real,
     /// Reorder particles by cell every this many steps (0: never).
     pub reorder_interval: u64,
+}
+
+/// A particle that cannot be inserted: only fluid particles inside the domain and of a phase
+/// of the scene can.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "a {kind} particle of phase {phase} at {position:?}: only fluid particles inside the domain \
+     and of a phase of the scene can be inserted"
+)]
+pub struct InsertError {
+    /// Its kind's name.
+    pub kind: &'static str,
+    /// Its phase index.
+    pub phase: u8,
+    /// Its position in m.
+    pub position: [f64; 2],
 }
 
 /// What one step did.
@@ -565,24 +582,28 @@ impl Solver {
     /// (real particles, in the saved order) are taken, the scratch ones, ghosts and lists
     /// recomputed, bit-identically to the run that saved it. The particle count may differ
     /// from the scene's initial one.
-    pub fn restore(&mut self, saved: &SavedState, clock: (f64, u64, f64)) -> Result<(), String> {
+    pub fn restore(
+        &mut self,
+        saved: &SavedState,
+        clock: (f64, u64, f64),
+    ) -> Result<(), StateMismatch> {
         let mut particles = self.particles.clone();
         particles.restore_state(saved)?;
         if particles.n_wall != self.particles.n_wall {
-            return Err(format!(
-                "it has {} wall particles, the scene {}",
-                particles.n_wall, self.particles.n_wall
-            ));
+            return Err(StateMismatch::Walls {
+                saved: particles.n_wall,
+                scene: self.particles.n_wall,
+            });
         }
         if let Some(&bad) = particles
             .phase
             .iter()
             .find(|&&ph| ph as usize >= self.cfg.phases.len())
         {
-            return Err(format!(
-                "phase index {bad}, but the scene has {} phases",
-                self.cfg.phases.len()
-            ));
+            return Err(StateMismatch::Phase {
+                index: bad,
+                phases: self.cfg.phases.len(),
+            });
         }
         self.particles = particles;
         (self.time, self.step, self.last_dt) = clock;
@@ -594,19 +615,17 @@ impl Solver {
 
     /// Appends real particles between steps (each gets a fresh id). The fields, ghosts and
     /// lists are recomputed before the next step or on [`Solver::refresh`].
-    pub fn insert(&mut self, new: &[NewParticle]) -> Result<(), String> {
+    pub fn insert(&mut self, new: &[NewParticle]) -> Result<(), InsertError> {
         if let Some(bad) = new.iter().find(|p| {
             p.phase as usize >= self.cfg.phases.len()
                 || !self.cfg.boundaries.contains(p.pos)
                 || !p.kind.participation().accelerates
         }) {
-            return Err(format!(
-                "a {} particle of phase {} at {}: only fluid particles inside the domain and \
-                 of a phase of the scene can be inserted",
-                bad.kind.name(),
-                bad.phase,
-                bad.pos
-            ));
+            return Err(InsertError {
+                kind: bad.kind.name(),
+                phase: bad.phase,
+                position: [bad.pos.x as f64, bad.pos.y as f64],
+            });
         }
         self.particles.clear_ghosts();
         self.particles.insert(new);
@@ -850,8 +869,8 @@ impl Solver {
                 time,
                 id,
                 phase,
-                error: self.density_error(i),
-                bound,
+                error: self.density_error(i) as f64,
+                bound: bound as f64,
             }
         })
     }

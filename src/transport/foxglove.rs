@@ -2,7 +2,7 @@
 //! default) with one `cdr` channel per output topic and its `ros2msg` schema.
 
 use super::{Transport, TransportError};
-use crate::cosim::{NodeConfig, TopicInfo, TopicKind, Topics};
+use crate::contract::{NodeConfig, TopicInfo, TopicKind, Topics};
 use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -71,8 +71,6 @@ impl Transport for FoxgloveTransport {
         }
         Ok(())
     }
-
-    fn poll(&mut self, _inbox: &mut Vec<(TopicKind, Vec<u8>)>) {}
 }
 
 impl Drop for FoxgloveTransport {

@@ -1,5 +1,7 @@
-//! Transport adapters: each carries the node's CDR messages to and from one middleware and
-//! knows nothing of the solver. A transport error is reported and the run goes on.
+//! Transport adapters: each carries the node's CDR messages (and, for shared memory, its
+//! particle frames) to and from one middleware, and knows nothing of the solver or the node
+//! logic: it sees the topic table, the settings and plain data. A transport error is
+//! reported and the run goes on.
 
 #[cfg(feature = "foxglove")]
 pub mod foxglove;
@@ -10,7 +12,8 @@ pub mod shm;
 #[cfg(feature = "zenoh")]
 pub mod zenoh;
 
-use crate::cosim::{NodeConfig, TopicInfo, TopicKind, Topics};
+use crate::contract::{Inbound, NodeConfig, TopicInfo, Topics};
+use crate::export::ExportFrame;
 
 /// A transport failure.
 #[derive(Debug, thiserror::Error)]
@@ -38,8 +41,16 @@ pub trait Transport {
     fn name(&self) -> &'static str;
     /// Sends one output message.
     fn publish(&mut self, topic: &TopicInfo, time: f64, cdr: &[u8]) -> Result<(), TransportError>;
-    /// Appends every message received since the last call (topic, CDR bytes).
-    fn poll(&mut self, inbox: &mut Vec<(TopicKind, Vec<u8>)>);
+    /// Sends a full-resolution particle frame; `Ok(false)` from a transport that carries none.
+    fn publish_frame(&mut self, _frame: &ExportFrame) -> Result<bool, TransportError> {
+        Ok(false)
+    }
+    /// Whether this transport carries particle frames (the node builds them only then).
+    fn takes_frames(&self) -> bool {
+        false
+    }
+    /// Appends every message received since the last call.
+    fn poll(&mut self, _inbox: &mut Vec<Inbound>) {}
 }
 
 /// Opens every transport the configuration enables (and the build includes).
@@ -72,6 +83,10 @@ pub fn open_enabled(
     #[cfg(feature = "zenoh")]
     if config.zenoh.enabled {
         out.push(Box::new(zenoh::ZenohTransport::open(config, topics)?));
+    }
+    #[cfg(feature = "shm")]
+    if config.shm.enabled {
+        out.push(Box::new(shm::ShmTransport::open(config)?));
     }
     #[cfg(feature = "foxglove")]
     if config.foxglove.enabled {

@@ -2,12 +2,14 @@
 //! type names, on the configured networks only (loopback by default).
 //!
 //! Outputs are published as the node's own CDR bytes (so what goes out is what the MCAP file
-//! holds); inputs are decoded by serde into the message mirrors and re-encoded for the node.
+//! holds); inputs are decoded once, by RustDDS's serde CDR into the message mirrors, and
+//! handed over decoded (RustDDS gives no access to the bytes of a sample).
 
 use super::{Transport, TransportError};
-use crate::cosim::{NodeConfig, TopicInfo, TopicKind, Topics};
+use crate::contract::{
+    Inbound, InputMessage, NodeConfig, TopicInfo, TopicKind, TopicVisitor, Topics,
+};
 use crate::msgs::RosMessage;
-use crate::msgs::types::{HeaterCommand, InflowCommand, StepRequest};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
@@ -38,17 +40,53 @@ impl serde::Serialize for CdrBody {
     }
 }
 
-/// A subscription that hands over re-encoded CDR.
+/// A subscription that hands over decoded inputs.
 trait Input {
     /// The next message, `Ok(None)` when there is none, or why one could not be read.
-    fn take_cdr(&self) -> Result<Option<Vec<u8>>, String>;
+    fn take_input(&self) -> Result<Option<crate::contract::Input>, String>;
 }
 
-impl<M: RosMessage + serde::de::DeserializeOwned + 'static> Input for Subscription<M> {
-    fn take_cdr(&self) -> Result<Option<Vec<u8>>, String> {
+impl<M: InputMessage> Input for Subscription<M> {
+    fn take_input(&self) -> Result<Option<crate::contract::Input>, String> {
         match self.take() {
-            Ok(m) => Ok(m.map(|(m, _info)| m.to_cdr())),
+            Ok(m) => Ok(m.map(|(m, _info)| m.into())),
             Err(e) => Err(format!("{e:?}")),
+        }
+    }
+}
+
+/// Creates a typed subscription for each input topic of the table.
+struct Subscribe<'a> {
+    node: &'a mut Node,
+    topics: &'a Topics,
+    qos: QosProfile,
+    inputs: Vec<(TopicKind, Box<dyn Input>)>,
+    error: Option<TransportError>,
+}
+
+impl Subscribe<'_> {
+    fn subscribe<M: InputMessage>(&mut self, kind: TopicKind) -> Result<(), TransportError> {
+        let topic = self.topics.get(kind);
+        let (package, short) = topic.package_and_type();
+        let t = self
+            .node
+            .create_topic(
+                &name_of(&topic.name)?,
+                MessageTypeName::new(package, short),
+                &self.qos,
+            )
+            .map_err(err)?;
+        let subscription = self.node.create_subscription::<M>(&t, None).map_err(err)?;
+        self.inputs.push((kind, Box::new(subscription)));
+        Ok(())
+    }
+}
+
+impl TopicVisitor for Subscribe<'_> {
+    fn output<M: RosMessage>(&mut self, _: TopicKind, _: &str) {}
+    fn input<M: InputMessage>(&mut self, kind: TopicKind, _: &str) {
+        if self.error.is_none() {
+            self.error = self.subscribe::<M>(kind).err();
         }
     }
 }
@@ -110,32 +148,18 @@ impl Ros2Transport {
                 node.create_publisher::<CdrBody>(&t, None).map_err(err)?,
             );
         }
-        let mut inputs: Vec<(TopicKind, Box<dyn Input>)> = Vec::new();
-        for topic in topics.inputs() {
-            let (package, short) = topic.package_and_type();
-            let t = node
-                .create_topic(
-                    &name_of(&topic.name)?,
-                    MessageTypeName::new(package, short),
-                    &qos(10),
-                )
-                .map_err(err)?;
-            let input: Box<dyn Input> = match topic.kind {
-                TopicKind::Heater => Box::new(
-                    node.create_subscription::<HeaterCommand>(&t, None)
-                        .map_err(err)?,
-                ),
-                TopicKind::Inflow => Box::new(
-                    node.create_subscription::<InflowCommand>(&t, None)
-                        .map_err(err)?,
-                ),
-                _ => Box::new(
-                    node.create_subscription::<StepRequest>(&t, None)
-                        .map_err(err)?,
-                ),
-            };
-            inputs.push((topic.kind, input));
+        let mut subscribe = Subscribe {
+            node: &mut node,
+            topics,
+            qos: qos(10),
+            inputs: Vec::new(),
+            error: None,
+        };
+        crate::contract::topics::visit_topics(&mut subscribe);
+        if let Some(e) = subscribe.error {
+            return Err(e);
         }
+        let inputs = subscribe.inputs;
         Ok(Ros2Transport {
             _context: context,
             _node: node,
@@ -161,18 +185,18 @@ impl Transport for Ros2Transport {
             .map_err(|e| TransportError::new(NAME, format!("{}: {e:?}", topic.name)))
     }
 
-    fn poll(&mut self, inbox: &mut Vec<(TopicKind, Vec<u8>)>) {
+    fn poll(&mut self, inbox: &mut Vec<Inbound>) {
         for (kind, input) in &mut self.inputs {
             loop {
-                match input.take_cdr() {
-                    Ok(Some(cdr)) => inbox.push((*kind, cdr)),
+                match input.take_input() {
+                    Ok(Some(m)) => inbox.push(Inbound::Decoded(m)),
                     Ok(None) => break,
                     // RustDDS does not hand over the bytes of a sample it cannot decode, so
                     // it cannot be recorded; say so once per run.
                     Err(e) => {
                         if !self.warned_undecodable {
-                            eprintln!(
-                                "warning: ros2: a received {kind:?} message does not decode: {e}"
+                            tracing::warn!(
+                                "ros2: a received {kind:?} message does not decode: {e}"
                             );
                             self.warned_undecodable = true;
                         }

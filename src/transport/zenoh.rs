@@ -4,7 +4,7 @@
 //! publisher and subscriber.
 
 use super::{Transport, TransportError};
-use crate::cosim::{NodeConfig, TopicInfo, TopicKind, Topics};
+use crate::contract::{Inbound, NodeConfig, TopicInfo, TopicKind, Topics};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use zenoh::Wait;
@@ -116,7 +116,7 @@ fn err(e: impl std::fmt::Display) -> TransportError {
 
 /// The Zenoh configuration of the node config: mode, endpoints, multicast scouting.
 pub fn session_config(
-    c: &crate::cosim::config::ZenohConfig,
+    c: &crate::contract::config::ZenohConfig,
 ) -> Result<zenoh::Config, TransportError> {
     let mut z = zenoh::Config::default();
     z.insert_json5("mode", &json(&c.mode)).map_err(err)?;
@@ -146,7 +146,7 @@ impl ZenohTransport {
                 let mut joining = zc.clone();
                 joining.connect = zc.listen.clone();
                 joining.listen = zc.listen.iter().map(|l| free_port(l)).collect();
-                eprintln!(
+                tracing::warn!(
                     "zenoh: cannot listen on {:?} ({e}); connecting to it instead",
                     zc.listen
                 );
@@ -237,10 +237,13 @@ impl Transport for ZenohTransport {
             .map_err(err)
     }
 
-    fn poll(&mut self, inbox: &mut Vec<(TopicKind, Vec<u8>)>) {
+    fn poll(&mut self, inbox: &mut Vec<Inbound>) {
         for (kind, sub, _) in &self.inputs {
             while let Ok(Some(sample)) = sub.try_recv() {
-                inbox.push((*kind, sample.payload().to_bytes().into_owned()));
+                inbox.push(Inbound::Cdr(
+                    *kind,
+                    sample.payload().to_bytes().into_owned(),
+                ));
             }
         }
     }

@@ -205,21 +205,29 @@ mod tests {
         );
     }
 
-    /// A uniform pressure `P_b` on disordered particles: left in the gradient (the paper) its
-    /// Hu–Adams sum pushes them; left out (`background_in = "repulsion_only"`) it exerts
-    /// nothing, whatever the disorder.
+    /// A linear pressure field `P = P_b + G·x` on disordered particles: with `P_b` left out
+    /// of the gradient (`background_in = "repulsion_only"`) the pressure acceleration is
+    /// `-∇P/ρ` to the Hu–Adams sum's error on disorder, whatever `P_b`; left in, the
+    /// disorder turns `P_b` into a spurious force many times larger.
     #[test]
-    fn a_background_left_out_of_the_gradient_exerts_no_force() {
+    fn a_background_left_out_of_the_gradient_leaves_the_true_pressure_force() {
         let (mut p, _, kernel) = lattice(|_| false, |_| Vec2::ZERO);
         for (k, x) in p.pos.iter_mut().enumerate() {
             let k = k as Real;
             *x += Vec2::new((k * 0.618).fract() - 0.5, (k * 0.414).fract() - 0.5) * 0.2 * DX;
         }
         let nl = neighbours_and_density(&mut p, &kernel);
-        let background = 500.0;
-        p.pressure = vec![background; p.n_fluid];
-        let mass = MASS;
-        let largest_force = |gradient_offset| {
+        let gradient = Vec2::new(30.0, -20.0);
+        // Where |P - P_b| stays below a few times P_b / 50 (the sum's zeroth-order error
+        // scales with the local pressure it sees).
+        const RANGE: Real = 0.5;
+        // Worst relative error of the acceleration against -∇P/ρ inside the cloud.
+        let mut error = |background: Real, gradient_offset: Real| {
+            p.pressure = p
+                .pos
+                .iter()
+                .map(|x| background + gradient.dot(*x))
+                .collect();
             let terms = MomentumTerms {
                 viscosity: None,
                 repulsion: None,
@@ -229,13 +237,25 @@ mod tests {
             let mut acc = vec![Vec2::ZERO; p.n_fluid];
             accelerations(&p, &nl, &kernel, &terms, None, &mut acc);
             (0..p.n_fluid)
-                .filter(|&i| p.pos[i].abs().max_element() < 1.5)
-                .map(|i| acc[i].length() * mass[0])
+                .filter(|&i| p.pos[i].abs().max_element() < RANGE)
+                .map(|i| {
+                    let exact = -gradient / p.density(i);
+                    (acc[i] - exact).length() / exact.length()
+                })
                 .fold(0.0, Real::max)
         };
-        // Scale: P_b times a particle's edge, the force of P_b on one side of it.
-        assert!(largest_force(0.0) > 0.01 * background * DX);
-        assert_eq!(largest_force(background), 0.0);
+        let background = 500.0;
+        let left_out = error(background, background);
+        let left_in = error(background, 0.0);
+        // Measured 2026-12-16: 0.27 left out, 7.0 left in.
+        assert!(left_out < 0.35, "P_b left out: error {left_out}");
+        assert!(
+            left_in > 10.0 * left_out,
+            "P_b left in: error {left_in} vs {left_out}"
+        );
+        // Left out, the error does not grow with P_b.
+        let larger = error(10.0 * background, 10.0 * background);
+        assert!((larger - left_out).abs() < 1e-6, "{larger} vs {left_out}");
     }
 
     /// The repulsion sees the whole `|P|` whether or not the gradient leaves `P_b` out.

@@ -2,7 +2,7 @@
 //! corrected kernel gradient, reproducing-divergence curvature, force `-σ κ n |∇c|`.
 
 use crate::real::{Mat2, Real, Vec2};
-use crate::sph::boundary::GhostMap;
+use crate::sph::fields::GhostMap;
 use crate::sph::fields::{FieldId, FieldSpec, FieldType, GhostRule, Role};
 use crate::sph::physics::correction::{SINGULAR_DET, invert_or_identity, outer};
 use crate::sph::{neighbours::NeighbourList, particles::Particles};
@@ -322,34 +322,44 @@ mod tests {
         (p, nl)
     }
 
+    /// A static droplet, off the lattice's centre on jittered particles: the production
+    /// force pulls each half inwards by `2σ` per unit depth (`σ ∫ κ n ds` over a half
+    /// circle), and the net force on the whole droplet is zero, as `∮ κ n ds = 0`.
     #[test]
-    fn corrected_gradient_is_exact_for_a_linear_field() {
-        let dx = 0.1;
+    fn a_static_droplet_feels_no_net_surface_tension_force() {
+        let (dx, radius, sigma) = (0.02, 0.25, 1.0);
         let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * dx);
-        let pos = lattice(dx, 1.0, 0.3);
-        let n = pos.len();
-        let (p, nl) = setup(pos, vec![0; n], &kernel);
-        let f = |x: Vec2| 3.0 * x.x - 2.0 * x.y + 0.5;
-        for i in 0..n {
-            let mut m = Mat2::ZERO;
-            let mut g_plain = Vec2::ZERO;
-            for &j in nl.of(i) {
-                let j = j as usize;
-                let rij = p.pos[i] - p.pos[j];
-                let r = rij.length();
-                let grad = rij * (kernel.dw(r) / r);
-                let vol_j = 1.0 / p.number_density[j];
-                m += outer(grad * vol_j, -rij);
-                g_plain += vol_j * (f(p.pos[j]) - f(p.pos[i])) * grad;
+        let centre = Vec2::new(0.013, -0.021);
+        let pos = lattice(dx, 0.6, 0.3);
+        let phase: Vec<u8> = pos
+            .iter()
+            .map(|x| u8::from((*x - centre).length() < radius))
+            .collect();
+        let (mut p, nl) = setup(pos, phase, &kernel);
+        let mut st = SurfaceTension::new(
+            sigma,
+            kernel.h(),
+            CurvatureScheme::CorrectedDivergence,
+            &mut p,
+        );
+        st.compute_normals(&mut p, &nl, &[]);
+        st.compute_curvature(&mut p, &nl);
+        let force = st.force(&p);
+        let (mut net, mut upper) = (Vec2::ZERO, Vec2::ZERO);
+        for i in 0..p.n_fluid {
+            let rho = p.density(i);
+            // m a = ρ V a.
+            let f = force.acceleration(i, rho) * rho / p.number_density[i];
+            net += f;
+            if p.pos[i].y > centre.y {
+                upper += f;
             }
-            let l = invert_or_identity(m);
-            let g = l * g_plain;
-            // Exact everywhere, even at the edge of the cloud where the plain sum is not.
-            assert!(
-                (g - Vec2::new(3.0, -2.0)).length() < 1e-9,
-                "particle {i}: {g}"
-            );
         }
+        // Measured 2026-12-16: upper half -1.995 (against -2σ), net 1.6 % of 2σ (the CSF force is not
+        // pairwise antisymmetric, so it is zero only to the discretisation error).
+        let half = 2.0 * sigma;
+        assert!((upper.y + half).abs() < 0.02 * half, "upper half: {upper}");
+        assert!(net.length() < 0.025 * half, "net: {net} against {half}");
     }
 
     /// Mean curvature (times R) of the first rows inside and outside a circle of rings.

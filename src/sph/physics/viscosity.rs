@@ -8,10 +8,10 @@
 //! interface (the shear from the tangential variation of the normal velocity). Type 1's stress
 //! is `μ(∇v + ∇vᵀ + (∇·v)I)`: the right one plus a bulk term that vanishes as `∇·v → 0`.
 
-use crate::real::{Mat2, Real, Vec2};
+use crate::real::{Real, Vec2};
 use crate::sph::neighbours::NeighbourList;
 use crate::sph::particles::Particles;
-use crate::sph::physics::correction::{invert_or_identity, outer};
+use crate::sph::physics::correction::velocity_gradient;
 use rayon::prelude::*;
 
 /// Regularisation `ε` of `r² + (εh)²`.
@@ -21,7 +21,7 @@ pub const EPSILON: Real = 0.01;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum InterfaceAverage {
-    /// `2 μ_a μ_b / (μ_a + μ_b)` (PHYSICS.md Eq 18, Hu & Adams): shear-stress continuity.
+    /// `2 μ_a μ_b / (μ_a + μ_b)` (docs/method.md Eq 18, Hu & Adams): shear-stress continuity.
     #[default]
     Harmonic,
     /// `(μ_a + μ_b) / 2`.
@@ -172,21 +172,16 @@ impl TransposeShear {
                 *f = Vec2::ZERO;
                 return;
             }
-            let (pi, vi) = (p.pos[i], p.vel[i]);
-            let (mut grad_mu, mut g, mut m) = (Vec2::ZERO, Mat2::ZERO, Mat2::ZERO);
+            let pi = p.pos[i];
+            let mut grad_mu = Vec2::ZERO;
             for (&j, &factor) in nbrs.iter().zip(nl.factors(i)) {
-                if factor == 0.0 {
-                    continue;
-                }
                 let j = j as usize;
                 let rij = pi - p.pos[j];
                 let grad = rij * (factor / p.number_density[j]); // V_j ∇_i W_ij
                 grad_mu += (mu[p.phase[j] as usize] - mu_i) * grad;
-                g += outer(grad, p.vel[j] - vi);
-                m += outer(grad, -rij);
             }
             // Rows: derivative direction; columns: velocity component (D_ab = ∂_a v_b).
-            let d = invert_or_identity(m) * g;
+            let d = velocity_gradient(p, nl, i);
             // f_b = Σ_a ∂_a μ ∂_b v_a.
             *f = d * grad_mu;
         });

@@ -142,7 +142,8 @@ pub struct ZenohConfig {
 pub struct ShmConfig {
     /// On or off.
     pub enabled: bool,
-    /// iceoryx2 service name.
+    /// iceoryx2 service name; empty (the default) derives it from the namespace, see
+    /// [`NodeConfig::shm_service`].
     pub service: String,
     /// Frames a subscriber may hold.
     pub subscriber_buffer: usize,
@@ -260,6 +261,22 @@ impl NodeConfig {
             })?;
         }
         Ok(())
+    }
+
+    /// The iceoryx2 service of the frames: `shm.service` if set, else the namespace without its
+    /// leading `/` and `particles` (`/bubbly` → `bubbly/particles`). A service admits one
+    /// publisher, so two nodes on one host need different namespaces (or services).
+    pub fn shm_service(&self) -> String {
+        if self.shm.service.is_empty() {
+            let ns = self.node.namespace.trim_matches('/');
+            if ns.is_empty() {
+                "particles".into()
+            } else {
+                format!("{ns}/particles")
+            }
+        } else {
+            self.shm.service.clone()
+        }
     }
 
     /// The full name of a topic under the namespace (`particles` → `/bubbly/particles`).

@@ -1,14 +1,13 @@
 //! Domain state to messages (particles, contours, markers, metrics, status, clock) and
 //! received messages to domain commands.
 
-use super::field::Bytes;
-use super::types::*;
 use crate::Simulation;
 use crate::analysis::bodies::Body;
 use crate::command::{Command, PhaseFractions};
-use crate::cosim::TopicKind;
+use crate::contract::Input;
 use crate::export::{ExportColumn, ExportValues};
-use crate::msgs::RosMessage;
+use crate::msgs::field::Bytes;
+use crate::msgs::types::*;
 
 /// A header stamped with simulation time `time` in frame `frame_id`.
 pub fn header(time: f64, frame_id: &str) -> Header {
@@ -267,8 +266,8 @@ pub fn apply_time(header: &Header) -> Option<f64> {
     (!header.stamp.is_zero()).then(|| header.stamp.seconds())
 }
 
-/// A typed command as the message that would carry it: its topic and CDR bytes.
-pub fn command_message(at: Option<f64>, command: &Command) -> (TopicKind, Vec<u8>) {
+/// A typed command as the message that would carry it.
+pub fn command_message(at: Option<f64>, command: &Command) -> Input {
     let header = Header {
         stamp: at.map_or(Time::default(), Time::from_seconds),
         frame_id: String::new(),
@@ -278,32 +277,26 @@ pub fn command_message(at: Option<f64>, command: &Command) -> (TopicKind, Vec<u8
             zone,
             temperature,
             ramp_rate,
-        } => {
-            let m = HeaterCommand {
-                header,
-                zone: zone.clone(),
-                temperature: *temperature,
-                ramp_rate: *ramp_rate,
-            };
-            (TopicKind::Heater, m.to_cdr())
-        }
+        } => Input::Heater(HeaterCommand {
+            header,
+            zone: zone.clone(),
+            temperature: *temperature,
+            ramp_rate: *ramp_rate,
+        }),
         Command::Inflow {
             inlet,
             velocity,
             fractions,
             droplet_diameter,
-        } => {
-            let m = InflowCommand {
-                header,
-                inlet: inlet.clone(),
-                velocity: *velocity,
-                oil_fraction: fractions.oil,
-                water_fraction: fractions.water,
-                gas_fraction: fractions.gas,
-                droplet_diameter: *droplet_diameter,
-            };
-            (TopicKind::Inflow, m.to_cdr())
-        }
+        } => Input::Inflow(InflowCommand {
+            header,
+            inlet: inlet.clone(),
+            velocity: *velocity,
+            oil_fraction: fractions.oil,
+            water_fraction: fractions.water,
+            gas_fraction: fractions.gas,
+            droplet_diameter: *droplet_diameter,
+        }),
     }
 }
 
