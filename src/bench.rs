@@ -155,6 +155,8 @@ pub struct FrameThroughput {
     pub frames_per_s: f64,
     /// Bytes per second.
     pub bytes_per_s: f64,
+    /// Share of the time spent exporting the state (the rest: loan, write, send).
+    pub export_share: f64,
 }
 
 /// Bench settings.
@@ -299,6 +301,18 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
             node.published,
             100.0 * node.wall_overhead
         ));
+        let frames = frame_throughput(1_000_000)?;
+        if let Some(f) = &frames {
+            log(&format!(
+                "iceoryx2 frames of {} particles ({:.1} MB): {:.1} frames/s, {:.2} GB/s ({:.0} % exporting the state)",
+                f.particles,
+                f.frame_bytes as f64 / 1e6,
+                f.frames_per_s,
+                f.bytes_per_s / 1e9,
+                100.0 * f.export_share
+            ));
+        }
+        // After the frames: the DDS participant it opens keeps threads busy for a while.
         let paths = output_paths()?;
         for c in &paths {
             log(&format!(
@@ -314,16 +328,6 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
             ));
         }
         output_paths_report = paths;
-        let frames = frame_throughput(1_000_000)?;
-        if let Some(f) = &frames {
-            log(&format!(
-                "iceoryx2 frames of {} particles ({:.1} MB): {:.1} frames/s, {:.2} GB/s",
-                f.particles,
-                f.frame_bytes as f64 / 1e6,
-                f.frames_per_s,
-                f.bytes_per_s / 1e9
-            ));
-        }
         (Some(node), frames)
     } else {
         (None, None)
@@ -513,12 +517,17 @@ fn frame_throughput(particles: usize) -> anyhow::Result<Option<FrameThroughput>>
     let mut shm = ShmTransport::open(&config)?;
     shm.send_frame(&sim.export_all())?; // warm-up: the publisher's segment grows to fit
     let frames = 20;
-    let start = Instant::now();
+    let (mut export_s, mut send_s) = (0.0, 0.0);
     for _ in 0..frames {
         // Exported and written each time, as the node does at each particle output.
-        shm.send_frame(&sim.export_all())?;
+        let start = Instant::now();
+        let frame = sim.export_all();
+        export_s += start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        shm.send_frame(&frame)?;
+        send_s += start.elapsed().as_secs_f64();
     }
-    let wall = start.elapsed().as_secs_f64();
+    let wall = export_s + send_s;
     let frame = sim.export_all();
     let frame_bytes =
         crate::msgs::frame::FrameHeader::frame_size(frame.columns.len(), frame.particle_count());
@@ -528,6 +537,7 @@ fn frame_throughput(particles: usize) -> anyhow::Result<Option<FrameThroughput>>
         frames,
         frames_per_s: frames as f64 / wall,
         bytes_per_s: (frames * frame_bytes) as f64 / wall,
+        export_share: export_s / wall,
     }))
 }
 

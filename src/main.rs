@@ -29,9 +29,12 @@ struct Cli {
 /// Logs of the library (and of the middleware crates) to stderr: warnings and bubbly's own
 /// notes by default.
 fn init_logging(verbose: u8) {
+    // RustDDS logs its discovery chatter at warn level (a line per sample on a loopback-only
+    // domain) and its own teardown at error level ("Cannot remove Writer GUID"): noise to a
+    // user, shown from -v (errors) and -vv (all) on.
     let level = match verbose {
-        0 => "warn,bubbly=info",
-        1 => "info,bubbly=debug",
+        0 => "warn,bubbly=info,rustdds=off,ros2_client=error",
+        1 => "info,bubbly=debug,rustdds=error",
         _ => "debug,bubbly=trace",
     };
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()

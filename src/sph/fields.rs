@@ -405,30 +405,37 @@ impl ColumnRef<'_> {
         self.len() == 0
     }
 
-    /// Component `c` of value `i` as an f32 (what clouds and frames carry for floats).
-    pub fn component_f32(&self, i: usize, c: usize) -> f32 {
+    /// Component `c` of the values at `select` as f32 (one type match for the whole column:
+    /// frames export every particle at every particle output).
+    pub fn components_f32(&self, select: &[u32], c: usize) -> Vec<f32> {
+        fn pick<T: Copy>(v: &[T], select: &[u32], f: impl Fn(T) -> f32) -> Vec<f32> {
+            select.iter().map(|&i| f(v[i as usize])).collect()
+        }
         match self {
-            ColumnRef::Vec2(v) => v[i][c] as f32,
-            ColumnRef::Real(v) => v[i] as f32,
-            ColumnRef::U8(v) => v[i] as f32,
-            ColumnRef::U32(v) => v[i] as f32,
-            ColumnRef::Kind(v) => v[i] as u8 as f32,
+            ColumnRef::Vec2(v) => pick(v, select, |x| x[c] as f32),
+            ColumnRef::Real(v) => pick(v, select, |x| x as f32),
+            ColumnRef::U8(v) => pick(v, select, |x| x as f32),
+            ColumnRef::U32(v) => pick(v, select, |x| x as f32),
+            ColumnRef::Kind(v) => pick(v, select, |x| x as u8 as f32),
+        }
+    }
+
+    /// The values at `select` as u32, for integer columns (one type match per column).
+    pub fn values_u32(&self, select: &[u32]) -> Option<Vec<u32>> {
+        fn pick<T: Copy>(v: &[T], select: &[u32], f: impl Fn(T) -> u32) -> Vec<u32> {
+            select.iter().map(|&i| f(v[i as usize])).collect()
+        }
+        match self {
+            ColumnRef::U8(v) => Some(pick(v, select, u32::from)),
+            ColumnRef::U32(v) => Some(pick(v, select, |x| x)),
+            ColumnRef::Kind(v) => Some(pick(v, select, |x| x as u32)),
+            ColumnRef::Real(_) | ColumnRef::Vec2(_) => None,
         }
     }
 
     /// Bytes held (capacity, not length).
     pub fn heap_bytes(&self) -> usize {
         with_column!(self, ColumnRef, v => heap_bytes(v))
-    }
-
-    /// Value `i` as a u32, for integer columns.
-    pub fn value_u32(&self, i: usize) -> Option<u32> {
-        match self {
-            ColumnRef::U8(v) => Some(v[i] as u32),
-            ColumnRef::U32(v) => Some(v[i]),
-            ColumnRef::Kind(v) => Some(v[i] as u32),
-            ColumnRef::Real(_) | ColumnRef::Vec2(_) => None,
-        }
     }
 }
 

@@ -394,19 +394,9 @@ impl Particles {
         let mut add = |spec: &FieldSpec, column: ColumnRef<'_>| {
             for (c, &name) in spec.export.iter().enumerate() {
                 let values = if matches!(spec.ty, FieldType::Real | FieldType::Vec2) {
-                    ExportValues::F32(
-                        select
-                            .iter()
-                            .map(|&i| column.component_f32(i as usize, c))
-                            .collect(),
-                    )
+                    ExportValues::F32(column.components_f32(select, c))
                 } else {
-                    ExportValues::U32(
-                        select
-                            .iter()
-                            .map(|&i| column.value_u32(i as usize).expect("an integer column"))
-                            .collect(),
-                    )
+                    ExportValues::U32(column.values_u32(select).expect("an integer column"))
                 };
                 let out = if matches!(values, ExportValues::F32(_)) {
                     &mut floats

@@ -79,9 +79,10 @@ impl ShmTransport {
     pub fn send_frame(&mut self, frame: &ExportFrame) -> Result<usize, TransportError> {
         let size = FrameHeader::frame_size(frame.columns.len(), frame.particle_count());
         let mut sample = self.publisher.loan_slice_uninit(size).map_err(err)?;
-        for byte in sample.payload_mut() {
-            byte.write(0);
-        }
+        let payload = sample.payload_mut();
+        // SAFETY: `payload` is `payload.len()` writable bytes; zeroing them all (one memset,
+        // where a byte loop is left to the optimiser) initialises the sample.
+        unsafe { std::ptr::write_bytes(payload.as_mut_ptr(), 0, payload.len()) };
         // SAFETY: every byte was just initialised.
         let mut sample = unsafe { sample.assume_init() };
         write_frame(frame, sample.payload_mut());
