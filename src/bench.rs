@@ -365,8 +365,13 @@ fn output_paths() -> anyhow::Result<Vec<OutputPathCost>> {
     let n = 200;
     let sim = square_droplet(10_000);
     let mut config = NodeConfig::default();
+    // Topics of its own (no node or tool here sees the bench's clouds), every transport the
+    // build has, on loopback.
+    config.node.namespace = format!("/bubbly_bench_{}", std::process::id());
     config.zenoh.listen = vec!["tcp/127.0.0.1:0".into()];
-    config.shm.service = format!("bubbly/bench_paths_{}", std::process::id());
+    config.ros2.enabled = cfg!(feature = "ros2");
+    config.zenoh.enabled = cfg!(feature = "zenoh");
+    config.shm.enabled = cfg!(feature = "shm");
     config.foxglove.enabled = cfg!(feature = "foxglove");
     config.foxglove.port = 0;
     let topics = Topics::new(&config);
@@ -475,9 +480,13 @@ fn node_overhead() -> anyhow::Result<NodeOverhead> {
     bare.zenoh.enabled = false;
     bare.shm.enabled = false;
     let mut node = NodeConfig::default();
-    // Any free port: the bench must not collide with a node already running here.
+    // Any free port and topics of its own: the bench must not collide with a node already
+    // running here, nor feed its tools.
+    node.node.namespace = format!("/bubbly_bench_{}", std::process::id());
     node.zenoh.listen = vec!["tcp/127.0.0.1:0".into()];
-    node.shm.service = format!("bubbly/bench_{}", std::process::id());
+    node.ros2.enabled = cfg!(feature = "ros2");
+    node.zenoh.enabled = cfg!(feature = "zenoh");
+    node.shm.enabled = cfg!(feature = "shm");
     let dir = std::env::temp_dir().join(format!("bubbly-bench-{}", std::process::id()));
     let mcap = dir.join("node.mcap");
     let timed = |config: NodeConfig, record: Option<&std::path::Path>| {

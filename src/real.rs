@@ -4,8 +4,9 @@
 //! converts at its edges with [`real`] / `as f64`, so that making the solver generic over its
 //! float type (for the speed/accuracy study) is a change of these aliases into a type
 //! parameter, not a hunt through the code. A build-time `f32` switch existed until
-//! 2026-12-16; it was removed because it changed public types, was never built in CI, and
-//! measured only 4 % faster on the PySPH square droplet (docs/validation.md).
+//! 2026-12-16; it was removed because it changed public types and was never built in CI,
+//! though it measured up to 1.36× faster at 10⁵ particles (docs/validation.md): f32 should
+//! come back as a type parameter with both instantiations tested.
 
 /// Scalar float type of the solver state.
 pub type Real = f64;

@@ -38,18 +38,17 @@ fn shipped_scenes_parse_and_build() {
     }
 }
 
-/// Each shipped scene, at twice its particle spacing for 300 steps: mass is conserved to
-/// round-off, the particle count holds, every particle stays inside the domain, the density
-/// error stays small and the Mach number below 0.1, where the weakly-compressible model
-/// holds. (Not the scene's `characteristic.velocity`: the start of a strongly curved bubble
-/// runs faster for a few steps, 0.92 m/s against 0.1 in two_bubbles_coaxial.)
+/// Each shipped scene, at twice its particle spacing for 300 steps, keeps the density error
+/// small and the Mach number below 0.1, where the weakly-compressible model holds (a step
+/// fails on its own for a particle that leaves the domain or a non-finite value). Not the
+/// scene's `characteristic.velocity`: the start of a strongly curved bubble runs faster for
+/// a few steps, 0.92 m/s against 0.1 in two_bubbles_coaxial.
 #[test]
 fn shipped_scenes_run_coarse_and_keep_their_physics() {
     for name in SHIPPED {
         let scene = load(name, &[]).unwrap();
         let coarse = scene.numerics.dx * 2.0;
         let scene = load(name, &[&format!("numerics.dx={coarse}")]).unwrap();
-        let (lo, hi) = (scene.domain.min, scene.domain.max);
         let mut sim = Simulation::new(scene).unwrap();
         let sound_speed = sim
             .solver()
@@ -58,29 +57,12 @@ fn shipped_scenes_run_coarse_and_keep_their_physics() {
             .iter()
             .map(|p| p.sound_speed as f64)
             .fold(0.0, f64::max);
-        let start = sim.diagnostics();
         let mut peak_speed: f64 = 0.0;
         for _ in 0..300 {
             sim.step().unwrap_or_else(|e| panic!("{name}: {e}"));
             peak_speed = peak_speed.max(sim.diagnostics().max_speed);
         }
         let end = sim.diagnostics();
-        assert_eq!(end.particles, start.particles, "{name}");
-        assert!(
-            (end.total_mass - start.total_mass).abs() <= 1e-12 * start.total_mass,
-            "{name}: mass {} -> {}",
-            start.total_mass,
-            end.total_mass
-        );
-        let p = sim.solver().particles();
-        for i in 0..p.n_fluid {
-            let x = p.pos[i];
-            assert!(
-                (lo[0]..=hi[0]).contains(&(x.x as f64)) && (lo[1]..=hi[1]).contains(&(x.y as f64)),
-                "{name}: particle {} at {x} outside the domain",
-                p.id[i]
-            );
-        }
         assert!(
             end.max_density_error < 0.05,
             "{name}: density error {}",

@@ -286,6 +286,7 @@ output_interval = 0.1
     let path = std::env::temp_dir().join(format!("bubbly-couette-{}.toml", std::process::id()));
     std::fs::write(&path, text).unwrap();
     let mut sim = Simulation::new(Scene::load(&path, &[]).unwrap()).unwrap();
+    let _ = std::fs::remove_file(&path);
     let analytic = |y: f64, t: f64| {
         let series: f64 = (1..200)
             .map(|n| {

@@ -45,12 +45,18 @@ impl TopicKind {
         TopicKind::StepRequest,
     ];
 
-    /// True for topics the node receives.
+    /// True for topics the node receives (as the table says).
     pub fn is_input(self) -> bool {
-        matches!(
-            self,
-            TopicKind::Heater | TopicKind::Inflow | TopicKind::StepRequest
-        )
+        struct Find(TopicKind, bool);
+        impl TopicVisitor for Find {
+            fn output<M: RosMessage>(&mut self, _: TopicKind, _: &str) {}
+            fn input<M: InputMessage>(&mut self, kind: TopicKind, _: &str) {
+                self.1 |= kind == self.0;
+            }
+        }
+        let mut find = Find(self, false);
+        visit_topics(&mut find);
+        find.1
     }
 }
 
@@ -138,7 +144,12 @@ impl Topics {
         };
         visit_topics(&mut collect);
         let all = collect.all;
-        debug_assert!(all.iter().zip(TopicKind::ALL).all(|(t, k)| t.kind == k));
+        // `get` indexes by kind: the table must list every kind once, in `ALL` order.
+        assert!(
+            all.len() == TopicKind::ALL.len()
+                && all.iter().zip(TopicKind::ALL).all(|(t, k)| t.kind == k),
+            "the topic table is out of TopicKind order"
+        );
         Topics { all }
     }
 
@@ -198,7 +209,10 @@ pub enum Input {
 }
 
 /// The message type of an input topic.
-pub trait InputMessage: RosMessage + Into<Input> + serde::de::DeserializeOwned + 'static {}
+pub trait InputMessage:
+    RosMessage + Into<Input> + Default + serde::de::DeserializeOwned + 'static
+{
+}
 
 macro_rules! input_messages {
     ($($variant:ident($message:ident)),*) => {$(
@@ -278,5 +292,38 @@ impl Input {
             Input::Inflow(m) => m.to_cdr(),
             Input::StepRequest(m) => m.to_cdr(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table lists every kind once, in order, and each input type decodes to its own
+    /// topic's kind (a row pairing a kind with another input's type would fail here).
+    #[test]
+    fn the_table_and_the_inputs_agree() {
+        let topics = Topics::new(&NodeConfig::default());
+        for (t, k) in topics.all.iter().zip(TopicKind::ALL) {
+            assert_eq!(t.kind, k);
+        }
+        struct Check(Vec<TopicKind>);
+        impl TopicVisitor for Check {
+            fn output<M: RosMessage>(&mut self, kind: TopicKind, _: &str) {
+                assert!(!kind.is_input());
+            }
+            fn input<M: InputMessage>(&mut self, kind: TopicKind, _: &str) {
+                let bytes = M::default().to_cdr();
+                assert_eq!(Input::decode(kind, &bytes).unwrap().kind(), kind);
+                assert!(kind.is_input());
+                self.0.push(kind);
+            }
+        }
+        let mut check = Check(Vec::new());
+        visit_topics(&mut check);
+        assert_eq!(
+            check.0,
+            [TopicKind::Heater, TopicKind::Inflow, TopicKind::StepRequest]
+        );
     }
 }

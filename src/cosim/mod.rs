@@ -41,7 +41,10 @@ pub enum Rejection {
     /// A step request to a time that is not finite.
     #[error("until = {0} is invalid: must be finite")]
     BadGrant(f64),
-    /// The bytes are not a message of the topic's type, or the topic is an output.
+    /// Received on a topic the node publishes.
+    #[error("{0} is not an input topic")]
+    NotAnInput(String),
+    /// The bytes are not a message of the topic's type.
     #[error(transparent)]
     Decode(#[from] crate::contract::DecodeError),
 }
@@ -292,9 +295,14 @@ impl CoSim {
     /// [`Direction::Undecodable`]).
     pub fn receive(&mut self, topic: TopicKind, cdr: &[u8]) {
         match Input::decode(topic, cdr) {
-            Ok(input) => self.handle(input, cdr.to_vec()),
-            Err(e @ crate::contract::DecodeError::NotAnInput(_)) => {
-                self.answer(topic, Direction::Rejected, cdr.to_vec(), Err(e.into()))
+            Ok(input) => {
+                debug_assert_eq!(input.kind(), topic, "the table decodes to the topic's kind");
+                self.handle(input, cdr.to_vec())
+            }
+            Err(crate::contract::DecodeError::NotAnInput(_)) => {
+                let name = self.topics.get(topic).name.clone();
+                let reason = Rejection::NotAnInput(name);
+                self.answer(topic, Direction::Rejected, cdr.to_vec(), Err(reason))
             }
             Err(e) => self.answer(topic, Direction::Undecodable, cdr.to_vec(), Err(e.into())),
         }

@@ -152,7 +152,7 @@ impl Recorder {
         topic: &TopicInfo,
         direction: Direction,
     ) -> Result<ChannelId, RecordError> {
-        let type_name = topic.type_name;
+        let (topic_info, type_name) = (topic, topic.type_name);
         let topic = match direction {
             Direction::Rejected => format!("{}/rejected", topic.name),
             _ => topic.name.clone(),
@@ -163,7 +163,7 @@ impl Recorder {
         let schema = match self.schemas.get(type_name) {
             Some(&id) => id,
             None => {
-                let text = crate::msgs::schema_text(type_name).expect("a known message type");
+                let text = &topic_info.schema;
                 let id = self
                     .writer
                     .add_schema(type_name, "ros2msg", text.as_bytes())

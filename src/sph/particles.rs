@@ -367,9 +367,9 @@ impl Particles {
             }
         }
         if saved.walls > n {
-            return Err(StateMismatch::Walls {
-                saved: saved.walls,
-                scene: n,
+            return Err(StateMismatch::TooManyWalls {
+                walls: saved.walls,
+                particles: n,
             });
         }
         self.n_fluid = n - saved.walls;
@@ -506,8 +506,16 @@ pub enum StateMismatch {
         /// The field's type.
         expected_ty: &'static str,
     },
-    /// More walls than particles, or another wall count than the scene's.
-    #[error("it has {saved} wall particles, where {scene} are possible")]
+    /// More walls than particles.
+    #[error("it lists {walls} wall particles among {particles} particles")]
+    TooManyWalls {
+        /// Walls saved.
+        walls: usize,
+        /// Particles saved.
+        particles: usize,
+    },
+    /// Another wall count than the scene's.
+    #[error("it has {saved} wall particles, the scene {scene}")]
     Walls {
         /// Saved.
         saved: usize,
