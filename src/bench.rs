@@ -341,6 +341,19 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     })
 }
 
+/// The node settings of the node benchmarks: topics of their own and any free Zenoh port (a
+/// bench must not collide with a node already running here, nor feed its tools), every
+/// transport the build has but Foxglove, on loopback.
+fn bench_node_config() -> crate::contract::NodeConfig {
+    let mut config = crate::contract::NodeConfig::default();
+    config.node.namespace = format!("/bubbly_bench_{}", std::process::id());
+    config.zenoh.listen = vec!["tcp/127.0.0.1:0".into()];
+    config.ros2.enabled = cfg!(feature = "ros2");
+    config.zenoh.enabled = cfg!(feature = "zenoh");
+    config.shm.enabled = cfg!(feature = "shm");
+    config
+}
+
 /// Median wall microseconds of `f` over `n` calls (after one untimed call).
 fn median_us(n: usize, mut f: impl FnMut()) -> f64 {
     f();
@@ -359,19 +372,12 @@ fn median_us(n: usize, mut f: impl FnMut()) -> f64 {
 /// from the state, encoded, sent by each transport the build has (loopback, nobody
 /// subscribed), written by the recorder; and its full frame into shared memory.
 fn output_paths() -> anyhow::Result<Vec<OutputPathCost>> {
-    use crate::contract::{NodeConfig, TopicKind, Topics};
+    use crate::contract::{TopicKind, Topics};
     use crate::cosim::convert::particle_cloud;
     use crate::msgs::RosMessage;
     let n = 200;
     let sim = square_droplet(10_000);
-    let mut config = NodeConfig::default();
-    // Topics of its own (no node or tool here sees the bench's clouds), every transport the
-    // build has, on loopback.
-    config.node.namespace = format!("/bubbly_bench_{}", std::process::id());
-    config.zenoh.listen = vec!["tcp/127.0.0.1:0".into()];
-    config.ros2.enabled = cfg!(feature = "ros2");
-    config.zenoh.enabled = cfg!(feature = "zenoh");
-    config.shm.enabled = cfg!(feature = "shm");
+    let mut config = bench_node_config();
     config.foxglove.enabled = cfg!(feature = "foxglove");
     config.foxglove.port = 0;
     let topics = Topics::new(&config);
@@ -479,14 +485,7 @@ fn node_overhead() -> anyhow::Result<NodeOverhead> {
     bare.ros2.enabled = false;
     bare.zenoh.enabled = false;
     bare.shm.enabled = false;
-    let mut node = NodeConfig::default();
-    // Any free port and topics of its own: the bench must not collide with a node already
-    // running here, nor feed its tools.
-    node.node.namespace = format!("/bubbly_bench_{}", std::process::id());
-    node.zenoh.listen = vec!["tcp/127.0.0.1:0".into()];
-    node.ros2.enabled = cfg!(feature = "ros2");
-    node.zenoh.enabled = cfg!(feature = "zenoh");
-    node.shm.enabled = cfg!(feature = "shm");
+    let node = bench_node_config();
     let dir = std::env::temp_dir().join(format!("bubbly-bench-{}", std::process::id()));
     let mcap = dir.join("node.mcap");
     let timed = |config: NodeConfig, record: Option<&std::path::Path>| {

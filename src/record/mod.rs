@@ -152,10 +152,10 @@ impl Recorder {
         topic: &TopicInfo,
         direction: Direction,
     ) -> Result<ChannelId, RecordError> {
-        let (topic_info, type_name) = (topic, topic.type_name);
+        let (info, type_name) = (topic, topic.type_name);
         let topic = match direction {
-            Direction::Rejected => format!("{}/rejected", topic.name),
-            _ => topic.name.clone(),
+            Direction::Rejected => format!("{}/rejected", info.name),
+            _ => info.name.clone(),
         };
         if let Some(&id) = self.channels.get(&(topic.clone(), type_name)) {
             return Ok(id);
@@ -163,7 +163,7 @@ impl Recorder {
         let schema = match self.schemas.get(type_name) {
             Some(&id) => id,
             None => {
-                let text = &topic_info.schema;
+                let text = &info.schema;
                 let id = self
                     .writer
                     .add_schema(type_name, "ros2msg", text.as_bytes())
