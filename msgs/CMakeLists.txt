@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SeparatorMetrics.msg"
   "msg/SolverStatus.msg"
   "msg/HeaterCommand.msg"
+  "msg/HeaterZone.msg"
   "msg/InflowCommand.msg"
   "msg/StepRequest.msg"
   DEPENDENCIES std_msgs geometry_msgs

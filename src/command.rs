@@ -1,8 +1,9 @@
 //! Commands a controller sends to a running simulation (heater and inflow set points), their
 //! validation against the scene, and the control state they drive.
 //!
-//! Commands only change set points here; the thermal and inflow modules that turn them into
-//! physics read [`Controls`] (heater temperatures follow their ramps in simulation time).
+//! Commands only change set points here; the thermal module (and later the inflow one) turns
+//! them into physics through [`Controls::set_points`]: heater temperatures follow their ramps
+//! in simulation time.
 
 use crate::scene::Scene;
 use crate::sph::solver::{InletSetPoint, SetPoints};
@@ -67,6 +68,14 @@ pub enum CommandError {
         value: f64,
         /// What is allowed.
         allowed: String,
+    },
+    /// A heater command for a scene without heat.
+    #[error(
+        "this scene has no [heat]: no heater zone \"{zone}\" and no temperature for a heater to act on"
+    )]
+    NoHeat {
+        /// The zone asked for.
+        zone: String,
     },
     /// Stamped with a time that has already passed.
     #[error("stamped for t = {at} s, but the simulation is already at t = {now} s")]
@@ -177,6 +186,9 @@ impl Controls {
                 temperature,
                 ramp_rate,
             } => {
+                if scene.heat_on().is_none() {
+                    return Err(CommandError::NoHeat { zone: zone.clone() });
+                }
                 let spec = lookup(&scene.heater, zone, "heater zone")?;
                 check(
                     "temperature",

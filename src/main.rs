@@ -74,9 +74,11 @@ enum Command {
     },
     /// Run a reference case and compare with its reference values.
     Validate {
-        /// Case: laplace, hysing1 or pysph_square.
+        /// Case: laplace, hysing1, pysph_square (two-phase); conduction, stefan, cavity,
+        /// adiabatic_box, melting_box (heat).
         case: String,
-        /// Resolution R/Δx (bubble radius over particle spacing).
+        /// Resolution: R/Δx (bubble radius over particle spacing) for the two-phase cases,
+        /// L/Δx (particles across the domain) for the heat cases.
         #[arg(long)]
         resolution: Option<f64>,
         /// Print one JSON object (or an array for several metrics).

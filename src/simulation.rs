@@ -6,7 +6,7 @@ use crate::export::ExportFrame;
 use crate::scene::{Scene, SceneError};
 use crate::sph::health::SimError;
 use crate::sph::particles::NewParticle;
-use crate::sph::solver::{Diagnostics, InsertError, Solver, StepReport};
+use crate::sph::solver::{Diagnostics, HeatDiagnostics, InsertError, Solver, StepReport};
 use thiserror::Error;
 
 /// Errors of building or running a simulation.
@@ -155,9 +155,6 @@ impl Simulation {
     /// command, though valid, moves nothing here.
     pub fn no_effect_reason(&self, command: &Command) -> Option<String> {
         match command {
-            Command::Heater { zone, .. } if !self.solver.reads_heaters() => Some(format!(
-                "no thermal module in this scene acts on heater zone \"{zone}\""
-            )),
             Command::Inflow { inlet, .. } if !self.solver.reads_inlets() => Some(format!(
                 "no inflow module in this scene acts on inlet \"{inlet}\""
             )),
@@ -248,6 +245,11 @@ impl Simulation {
     /// Global diagnostics of the current state.
     pub fn diagnostics(&self) -> Diagnostics {
         self.solver.diagnostics()
+    }
+
+    /// The thermal diagnostics, when the scene has heat.
+    pub fn heat_diagnostics(&self) -> Option<HeatDiagnostics> {
+        self.solver.heat_diagnostics()
     }
 }
 

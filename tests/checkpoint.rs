@@ -15,8 +15,8 @@ fn scratch(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// Coarse Hysing bubble: walls, gravity, surface tension, repulsion, shifting, reordering
-/// every 10 steps, and a heater ramp in the controls.
+/// Coarse heated Hysing bubble: walls, gravity, surface tension, repulsion, shifting, heat,
+/// reordering every 10 steps, and a heater ramp in the controls.
 fn scene(extra: &[&str]) -> Scene {
     let mut overrides: Vec<String> = [
         "numerics.dx=0.04",
@@ -29,7 +29,7 @@ fn scene(extra: &[&str]) -> Scene {
     .map(|s| s.to_string())
     .collect();
     overrides.dedup();
-    Scene::load("config/scenes/hysing1.toml".as_ref(), &overrides).unwrap()
+    Scene::load("config/scenes/heated_bubble.toml".as_ref(), &overrides).unwrap()
 }
 
 /// Every particle column of the registry (state and scratch, module fields too), ghosts
@@ -240,7 +240,7 @@ fn bubbly_run_resumes_from_its_checkpoint_into_a_new_recording() {
     let (out, ck) = (dir.join("run.mcap"), dir.join("run.ck"));
     let run = |end: f64| {
         let status = std::process::Command::new(env!("CARGO_BIN_EXE_bubbly"))
-            .args(["run", "config/scenes/hysing1.toml", "--offline"])
+            .args(["run", "config/scenes/heated_bubble.toml", "--offline"])
             .args(["--set", "numerics.dx=0.05", "--set"])
             .arg(format!("numerics.end_time={end}"))
             .arg("--out")

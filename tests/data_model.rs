@@ -216,9 +216,26 @@ fn a_command_for_a_zone_no_module_acts_on_says_so() {
         temperature: 320.0,
         ramp_rate: 0.0,
     };
-    sim.check(&heat).unwrap();
+    let e = sim.check(&heat).unwrap_err();
+    assert_eq!(
+        e,
+        bubbly::CommandError::NoHeat {
+            zone: "bottom_wall".into()
+        }
+    );
+    let inflow = Command::Inflow {
+        inlet: "bottom".into(),
+        velocity: 0.1,
+        fractions: bubbly::command::PhaseFractions {
+            oil: 0.0,
+            water: 1.0,
+            gas: 0.0,
+        },
+        droplet_diameter: 0.001,
+    };
+    sim.check(&inflow).unwrap();
     let reason = sim
-        .no_effect_reason(&heat)
-        .expect("no thermal module in hysing1");
-    assert!(reason.contains("bottom_wall"), "{reason}");
+        .no_effect_reason(&inflow)
+        .expect("no inflow module in hysing1");
+    assert!(reason.contains("bottom"), "{reason}");
 }

@@ -114,10 +114,10 @@ fn node_config(dir: &Path, extra: &str) -> PathBuf {
     path
 }
 
-/// The bubbly command for a coarse Hysing bubble (800 particles) to `end_time`.
+/// The bubbly command for a coarse heated Hysing bubble (800 particles) to `end_time`.
 fn bubbly_run(node: &Path, mcap: &Path, end_time: f64) -> String {
     format!(
-        "{} run config/scenes/hysing1.toml --set numerics.dx=0.05 --set numerics.end_time={end_time} --node {} --out {}",
+        "{} run config/scenes/heated_bubble.toml --set numerics.dx=0.05 --set numerics.end_time={end_time} --node {} --out {}",
         env!("CARGO_BIN_EXE_bubbly"),
         node.display(),
         mcap.display()
@@ -283,7 +283,7 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
     let run = Command::new(env!("CARGO_BIN_EXE_bubbly"))
         .args([
             "run",
-            "config/scenes/hysing1.toml",
+            "config/scenes/heated_bubble.toml",
             "--offline",
             "--set",
             "numerics.dx=0.05",
@@ -410,6 +410,10 @@ fn cyclone_dds_peer_gets_metrics_and_its_heater_commands_are_applied() {
     let peer: serde_json::Value = serde_json::from_slice(&std::fs::read(&result).unwrap()).unwrap();
     assert!(peer["metrics_received"].as_u64().unwrap() >= 3, "{peer}");
     assert_eq!(peer["first_metrics"]["body_count"], 1, "{peer}");
+    assert_eq!(
+        peer["first_metrics"]["heaters"][0]["name"], "bottom_wall",
+        "the heater zone sub-message decodes in Cyclone DDS: {peer}"
+    );
     let recorded = read_mcap(&mcap);
     let heater: Vec<&Recorded> = recorded
         .iter()

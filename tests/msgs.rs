@@ -45,6 +45,7 @@ fn bubbly_msgs_match_their_msg_files() {
         (Contour::TYPE_NAME, Contour::DEFINITION.text),
         (Contours::TYPE_NAME, Contours::DEFINITION.text),
         (HeaterCommand::TYPE_NAME, HeaterCommand::DEFINITION.text),
+        (HeaterZone::TYPE_NAME, HeaterZone::DEFINITION.text),
         (InflowCommand::TYPE_NAME, InflowCommand::DEFINITION.text),
         (
             SeparatorMetrics::TYPE_NAME,
@@ -73,6 +74,7 @@ fn bubbly_msgs_match_their_msg_files() {
     check_fields::<Contour>();
     check_fields::<Contours>();
     check_fields::<HeaterCommand>();
+    check_fields::<HeaterZone>();
     check_fields::<InflowCommand>();
     check_fields::<SeparatorMetrics>();
     check_fields::<SolverStatus>();
@@ -182,6 +184,7 @@ fn type_hashes_match_published_jazzy_hashes() {
         SeparatorMetrics::type_hash(),
         SolverStatus::type_hash(),
         HeaterCommand::type_hash(),
+        HeaterZone::type_hash(),
         InflowCommand::type_hash(),
         StepRequest::type_hash(),
     ];

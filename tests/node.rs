@@ -9,13 +9,19 @@ use bubbly::msgs::RosMessage;
 use bubbly::msgs::types::*;
 use bubbly::{Scene, Simulation};
 
-/// A coarse Hysing bubble (800 particles) under `node_toml`.
+/// A coarse Hysing bubble over a heated bottom (800 particles) under `node_toml`.
 fn node(node_toml: &str, end_time: f64) -> CoSim {
+    node_of("heated_bubble", node_toml, end_time)
+}
+
+/// Scene `config/scenes/NAME.toml` at Δx 0.05 under `node_toml`.
+fn node_of(name: &str, node_toml: &str, end_time: f64) -> CoSim {
     let overrides = [
         "numerics.dx=0.05".to_string(),
         format!("numerics.end_time={end_time}"),
     ];
-    let scene = Scene::load("config/scenes/hysing1.toml".as_ref(), &overrides).unwrap();
+    let file = format!("config/scenes/{name}.toml");
+    let scene = Scene::load(file.as_ref(), &overrides).unwrap();
     let config = NodeConfig::parse(node_toml, "test").unwrap();
     CoSim::new(Simulation::new(scene).unwrap(), config)
 }
@@ -28,11 +34,15 @@ fn stamped(t: f64) -> Header {
 }
 
 fn heater(t: f64, zone: &str, temperature: f64) -> Vec<u8> {
+    heater_ramp(t, zone, temperature, 0.0)
+}
+
+fn heater_ramp(t: f64, zone: &str, temperature: f64, ramp_rate: f64) -> Vec<u8> {
     HeaterCommand {
         header: stamped(t),
         zone: zone.into(),
         temperature,
-        ramp_rate: 0.0,
+        ramp_rate,
     }
     .to_cdr()
 }
@@ -133,11 +143,21 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
         }
         .to_cdr()
     };
-    let cases: [(TopicKind, Vec<u8>, &str); 8] = [
+    let cases: [(TopicKind, Vec<u8>, &str); 10] = [
         (
             TopicKind::Heater,
             heater(0.0, "roof", 300.0),
             "unknown heater zone \"roof\"",
+        ),
+        (
+            TopicKind::Heater,
+            heater_ramp(0.0, "bottom_wall", 300.0, -1.0),
+            "ramp_rate = -1",
+        ),
+        (
+            TopicKind::Heater,
+            heater_ramp(0.0, "bottom_wall", 300.0, 20.0),
+            "ramp_rate = 20 is invalid: must lie in [0, 10]",
         ),
         (
             TopicKind::Heater,
@@ -202,6 +222,61 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
     );
     while n.step().unwrap() == StepOutcome::Stepped {}
     assert_eq!(n.simulation().time(), 0.02);
+}
+
+#[test]
+fn a_heater_command_for_a_scene_without_heat_is_rejected_and_recorded_so() {
+    let mut n = node_of("hysing1", "", 0.02);
+    n.start();
+    n.drain().for_each(drop);
+    let cdr = heater(0.0, "bottom_wall", 300.0);
+    n.receive(TopicKind::Heater, &cdr);
+    let out: Vec<Message> = n.drain().collect();
+    assert_eq!(out[0].direction, Direction::Rejected);
+    assert_eq!(out[0].cdr, cdr);
+    let status = statuses(&out).pop().unwrap();
+    assert!(!status.last_command_accepted);
+    assert!(
+        status
+            .last_command_detail
+            .contains("this scene has no [heat]"),
+        "{}",
+        status.last_command_detail
+    );
+}
+
+#[test]
+fn a_heater_command_heats_the_water_and_the_metrics_report_its_zone() {
+    // The bottom zone jumps from 293.15 K to 360 K at t = 0: heat flows into the water and
+    // the bottom row warms; the metrics carry the zone by name.
+    let rates = "[rates]\nparticles = 0.0\ncontours = 0.0\nmetrics = 100.0\n";
+    let mut n = node(rates, 0.05);
+    n.start();
+    n.receive(TopicKind::Heater, &heater(0.0, "bottom_wall", 360.0));
+    let mut metrics = Vec::new();
+    while n.step().unwrap() == StepOutcome::Stepped {
+        for m in n.drain().filter(|m| m.topic == TopicKind::Metrics) {
+            metrics.push(SeparatorMetrics::from_cdr(&m.cdr).unwrap());
+        }
+    }
+    let last = metrics.last().expect("metrics were published");
+    assert_eq!(last.heaters.len(), 1);
+    let zone = &last.heaters[0];
+    assert_eq!(zone.name, "bottom_wall");
+    assert_eq!((zone.set_point, zone.temperature), (360.0, 360.0));
+    assert!(
+        zone.heat_flow > 0.0,
+        "heat flows into the water: {}",
+        zone.heat_flow
+    );
+    assert!(last.thermal_energy > metrics[0].thermal_energy);
+    assert!(last.solid_fraction.is_nan(), "no solids in this scene");
+    let sim = n.simulation();
+    let p = sim.solver().particles();
+    let t = sim.solver().thermal().unwrap().temperatures(p);
+    let warmest = (0..p.n_fluid).map(|i| t[i]).fold(0.0, f64::max);
+    // Water conducts slowly: in 0.05 s the bottom row gains about 2e-4 K.
+    assert!(warmest > 293.15 + 1e-4, "the bottom row warmed: {warmest}");
 }
 
 #[test]

@@ -1,5 +1,8 @@
-# Scalar metrics of the simulated vessel at one simulation time (header.stamp), one numeric
-# field each so that plot tools can show them. NaN where a metric has nothing to measure.
+# Metrics of the simulated vessel at one simulation time (header.stamp): one numeric field
+# each, so that plot tools can show them, and one named sub-message per heater zone (later:
+# per inlet and outlet), so that a plot picks a zone by name, e.g. in Foxglove
+# /bubbly/metrics.heaters[:]{name=="bottom"}.heat_flow. NaN where a metric has nothing to
+# measure.
 std_msgs/Header header
 
 # Dispersed bodies (bubbles and droplets) found by the contour analysis.
@@ -22,3 +25,14 @@ float64 kinetic_energy
 float64 max_speed
 float64 max_density_error
 float64 total_mass
+
+# Heat (NaN without [heat] in the scene).
+# Sum of mass times specific enthalpy over the fluid and solid particles in J per metre of
+# depth (latent heat included).
+float64 thermal_energy
+# Mass of the solid (not yet melted) particles in kg per metre of depth.
+float64 solid_mass
+# Solid mass over the solid mass at the start (NaN when the scene starts without solids).
+float64 solid_fraction
+# Heater zones, in name order.
+HeaterZone[] heaters

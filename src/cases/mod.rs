@@ -1,6 +1,7 @@
 //! Reference cases for `bubbly validate`: each drives a [`Simulation`] of a shipped scene
 //! and compares what it measures with an analytic or published number.
 
+pub mod heat;
 mod hysing;
 mod laplace;
 
@@ -35,7 +36,7 @@ pub struct CaseResult {
 /// A case's knobs: resolution and how strict to be.
 #[derive(Clone, Debug)]
 pub struct CaseOptions {
-    /// R/Δx; `None` keeps the scene's.
+    /// R/Δx (droplet and bubble cases) or L/Δx (heat cases); `None` keeps the scene's.
     pub resolution: Option<f64>,
     /// Stop at this time instead of the case's end (for short test runs).
     pub end_time: Option<f64>,
@@ -66,7 +67,16 @@ impl Default for CaseOptions {
 pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
 
 /// The case names `bubbly validate` accepts.
-pub const CASES: [&str; 3] = ["laplace", "hysing1", "pysph_square"];
+pub const CASES: [&str; 8] = [
+    "laplace",
+    "hysing1",
+    "pysph_square",
+    "conduction",
+    "stefan",
+    "cavity",
+    "adiabatic_box",
+    "melting_box",
+];
 
 /// Runs case `name`.
 pub fn run(
@@ -78,6 +88,10 @@ pub fn run(
         "laplace" => laplace::run(laplace::SQUARE_DROPLET, "laplace", opts, progress),
         "pysph_square" => laplace::run(laplace::PYSPH_SQUARE, "pysph_square", opts, progress),
         "hysing1" => hysing::run(opts, progress),
+        "conduction" => heat::conduction(opts, progress),
+        "stefan" => heat::stefan(opts, progress),
+        "cavity" => heat::cavity(opts, progress),
+        "adiabatic_box" | "melting_box" => heat::energy_box(name, opts, progress),
         other => Err(CaseError::Unknown(other.to_string())),
     }
 }

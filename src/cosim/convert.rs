@@ -177,6 +177,8 @@ pub fn contour_markers(sim: &Simulation, contours: &Contours, line_width: f64) -
 /// Separator metrics from the bodies and the global diagnostics.
 pub fn separator_metrics(sim: &Simulation, bodies: &[Body], frame_id: &str) -> SeparatorMetrics {
     let d = sim.diagnostics();
+    let heat = sim.heat_diagnostics();
+    let heat = heat.as_ref();
     let total_area: f64 = bodies.iter().map(|b| b.area as f64).sum();
     let weighted = |f: &dyn Fn(&Body) -> f64| {
         if total_area > 0.0 {
@@ -205,7 +207,28 @@ pub fn separator_metrics(sim: &Simulation, bodies: &[Body], frame_id: &str) -> S
         max_speed: d.max_speed,
         max_density_error: d.max_density_error,
         total_mass: d.total_mass,
+        thermal_energy: heat.map_or(f64::NAN, |h| h.thermal_energy),
+        solid_mass: heat.map_or(f64::NAN, |h| h.solid_mass),
+        solid_fraction: heat.map_or(f64::NAN, |h| h.solid_fraction),
+        heaters: heaters(sim),
     }
+}
+
+/// Each heater zone's set point and temperature (from the controls) and heat flow (from the
+/// solver), in name order.
+fn heaters(sim: &Simulation) -> Vec<HeaterZone> {
+    let flows = sim.solver().zone_heat_flows();
+    sim.controls()
+        .heaters
+        .iter()
+        .zip(flows.iter().copied().chain(std::iter::repeat(f64::NAN)))
+        .map(|((name, h), heat_flow)| HeaterZone {
+            name: name.clone(),
+            set_point: h.target,
+            temperature: h.temperature,
+            heat_flow,
+        })
+        .collect()
 }
 
 /// The height the heaviest phase would fill if it lay flat: its area over the domain width.

@@ -120,6 +120,7 @@ pub fn definition(name: &str) -> Option<MessageDef> {
         SeparatorMetrics::DEFINITION,
         SolverStatus::DEFINITION,
         HeaterCommand::DEFINITION,
+        HeaterZone::DEFINITION,
         InflowCommand::DEFINITION,
         StepRequest::DEFINITION,
         RosString::DEFINITION,

@@ -227,13 +227,21 @@ ros_message!(
 );
 
 ros_message!(
-    /// `bubbly_msgs/msg/SeparatorMetrics`: scalar metrics, one numeric field each.
+    /// `bubbly_msgs/msg/HeaterZone`: one heater zone's set point, temperature and heat flow.
+    HeaterZone = "bubbly_msgs/msg/HeaterZone", bubbly!("HeaterZone"),
+    { name: String, set_point: f64, temperature: f64, heat_flow: f64 }
+);
+
+ros_message!(
+    /// `bubbly_msgs/msg/SeparatorMetrics`: scalar metrics, one numeric field each, and one
+    /// named sub-message per heater zone.
     SeparatorMetrics = "bubbly_msgs/msg/SeparatorMetrics", bubbly!("SeparatorMetrics"),
     {
         header: Header, body_count: u32, largest_body_diameter: f64, mean_rise_velocity: f64,
         max_rise_velocity: f64, dispersed_centroid_height: f64, min_circularity: f64,
         heavy_phase_level: f64, kinetic_energy: f64, max_speed: f64, max_density_error: f64,
-        total_mass: f64,
+        total_mass: f64, thermal_energy: f64, solid_mass: f64, solid_fraction: f64,
+        heaters: Vec<HeaterZone>,
     }
 );
 

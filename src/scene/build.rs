@@ -4,8 +4,11 @@ use super::{Body, Scene, SceneError, WallSlip};
 use crate::real::{Real, Vec2, real, vec2};
 use crate::sph::boundary::{Boundaries, SideKind};
 use crate::sph::eos::{self, SoundSpeedInputs, Tait};
+use crate::sph::fields::ParticleKind;
 use crate::sph::kernel::Kernel;
 use crate::sph::particles::{Particles, PhaseProps};
+use crate::sph::physics::enthalpy::{Melting, ThermalLaw};
+use crate::sph::physics::heat::{HeaterZone, ThermalConfig, WallHeat, ZoneRegion};
 use crate::sph::physics::momentum::MomentumTerms;
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::shifting::Shifting;
@@ -201,10 +204,16 @@ impl Scene {
             max_density_error: real(n.max_density_error),
             reorder_interval: n.reorder_interval,
             walls: Walls::default(),
+            heat: None,
         };
         let mut config = config;
         let phase_mass: Vec<Real> = config.phases.iter().map(|p| p.mass).collect();
-        let (mut particles, wall_points) = self.fill(dx, &phase_mass)?;
+        let Filled {
+            mut particles,
+            walls: wall_points,
+            solids,
+            temperature: mut initial_temperature,
+        } = self.fill(dx, &phase_mass)?;
         if let Some(g) = self
             .gravity
             .as_ref()
@@ -212,7 +221,11 @@ impl Scene {
         {
             // The compression assumes columns of fluid from wall side to wall side.
             let walls = b.bottom != SideKind::Periodic && b.top != SideKind::Periodic;
-            if g.acceleration[0] == 0.0 && g.acceleration[1] < 0.0 && walls && self.wall.is_empty()
+            if g.acceleration[0] == 0.0
+                && g.acceleration[1] < 0.0
+                && walls
+                && self.wall.is_empty()
+                && solids.is_empty()
             {
                 compress_hydrostatically(
                     &mut particles,
@@ -224,7 +237,7 @@ impl Scene {
             }
         }
         self.apply_jitter(&mut particles, dx);
-        for (pos, k) in wall_points {
+        for &(pos, k) in &wall_points {
             let spec = &self.wall[k];
             let phase = match &spec.phase {
                 Some(name) => phase_names
@@ -236,6 +249,27 @@ impl Scene {
             particles.add_walls(&[vec2(pos)], phase as u8, phase_mass[phase]);
             config.walls.velocity.push(vec2(spec.velocity));
             config.walls.no_slip.push(spec.slip == WallSlip::NoSlip);
+        }
+        if let Some(heat) = self.heat_on() {
+            let mut thermal = self.thermal_config(heat, &phase_names)?;
+            let wall_heat: Vec<WallHeat> = self.wall_heat(&thermal, &wall_points)?;
+            initial_temperature.extend(wall_heat.iter().map(|w| match w {
+                WallHeat::Fixed(t) => *t,
+                WallHeat::Zone(z) => thermal.zones[*z as usize].initial_temperature,
+                WallHeat::Adiabatic => real(heat.initial_temperature),
+            }));
+            thermal.walls = wall_heat;
+            for &(pos, phase, t) in &solids {
+                particles.add_fixed(
+                    ParticleKind::Solid,
+                    &[vec2(pos)],
+                    phase,
+                    phase_mass[phase as usize],
+                );
+                initial_temperature.push(t);
+            }
+            thermal.initial_temperature = initial_temperature;
+            config.heat = Some(thermal);
         }
         Ok(BuiltScene {
             config,
@@ -259,14 +293,108 @@ impl Scene {
         }
     }
 
-    /// Lattice points at cell centres, each taking the phase of the last body containing it,
-    /// or, inside a wall's shape, a wall point (returned apart, with the wall's index).
-    #[allow(clippy::type_complexity)]
-    fn fill(
+    /// The thermal module's settings: one law per phase, the zones in name order.
+    fn thermal_config(
         &self,
-        dx: f64,
-        phase_mass: &[Real],
-    ) -> Result<(Particles, Vec<([f64; 2], usize)>), SceneError> {
+        heat: &super::HeatSpec,
+        phase_names: &[String],
+    ) -> Result<ThermalConfig, SceneError> {
+        let laws = self
+            .phase
+            .values()
+            .map(|p| {
+                let (k, c) = (
+                    real(p.conductivity.expect("validated")),
+                    real(p.heat_capacity.expect("validated")),
+                );
+                ThermalLaw {
+                    conductivity: k,
+                    heat_capacity: c,
+                    expansion: real(p.thermal_expansion),
+                    melting: p.melting.as_ref().map(|m| Melting {
+                        solidus: real(m.solidus),
+                        liquidus: real(m.liquidus.unwrap_or(m.solidus)),
+                        latent_heat: real(m.latent_heat),
+                        solid_conductivity: m.solid_conductivity.map_or(k, real),
+                        solid_heat_capacity: m.solid_heat_capacity.map_or(c, real),
+                    }),
+                }
+            })
+            .collect();
+        debug_assert_eq!(phase_names.len(), self.phase.len());
+        let zones = self
+            .heater
+            .iter()
+            .map(|(name, h)| HeaterZone {
+                name: name.clone(),
+                region: match h.side {
+                    Some(side) => ZoneRegion::Side {
+                        side: side.index(),
+                        range: h.range.map(|r| (real(r[0]), real(r[1]))),
+                    },
+                    None => ZoneRegion::Walls,
+                },
+                initial_temperature: real(h.temperature),
+            })
+            .collect();
+        Ok(ThermalConfig {
+            laws,
+            zones,
+            side_temperature: heat.side_temperature.as_array().map(|t| t.map(real)),
+            walls: Vec::new(),
+            reference_temperature: real(
+                heat.reference_temperature
+                    .unwrap_or(heat.initial_temperature),
+            ),
+            initial_temperature: Vec::new(),
+        })
+    }
+
+    /// What holds each wall particle: the first zone (in name order) whose `walls`
+    /// rectangle contains it, else its `[[wall]]`'s temperature, else nothing (adiabatic).
+    /// A zone that covers no wall particle is an error.
+    fn wall_heat(
+        &self,
+        thermal: &ThermalConfig,
+        wall_points: &[([f64; 2], usize)],
+    ) -> Result<Vec<WallHeat>, SceneError> {
+        let zone_walls: Vec<Option<&super::Rectangle>> =
+            self.heater.values().map(|h| h.walls.as_ref()).collect();
+        let inside = |r: &super::Rectangle, p: [f64; 2]| {
+            p[0] >= r.min[0] && p[0] <= r.max[0] && p[1] >= r.min[1] && p[1] <= r.max[1]
+        };
+        for ((name, _), r) in self.heater.iter().zip(&zone_walls) {
+            if let Some(r) = r
+                && !wall_points.iter().any(|(p, _)| inside(r, *p))
+            {
+                return Err(SceneError::Invalid {
+                    file: self.name.clone(),
+                    key: format!("heater.{name}.walls"),
+                    value: format!("[{:?}, {:?}]", r.min, r.max),
+                    allowed: "must contain at least one [[wall]] particle".into(),
+                });
+            }
+        }
+        debug_assert_eq!(zone_walls.len(), thermal.zones.len());
+        Ok(wall_points
+            .iter()
+            .map(|&(p, k)| {
+                let zone = zone_walls
+                    .iter()
+                    .position(|r| r.is_some_and(|r| inside(r, p)));
+                match (zone, self.wall[k].temperature) {
+                    (Some(z), _) => WallHeat::Zone(z as u16),
+                    (None, Some(t)) => WallHeat::Fixed(real(t)),
+                    (None, None) => WallHeat::Adiabatic,
+                }
+            })
+            .collect())
+    }
+
+    /// Lattice points at cell centres, each taking the phase of the last body containing it,
+    /// or, inside a wall's shape, a wall point (returned apart, with the wall's index). With
+    /// heat, a point of a phase that melts, below its liquidus, is a solid point.
+    fn fill(&self, dx: f64, phase_mass: &[Real]) -> Result<Filled, SceneError> {
         let lo = self.domain.min;
         let nx = ((self.domain.max[0] - lo[0]) / dx).round() as usize;
         let ny = ((self.domain.max[1] - lo[1]) / dx).round() as usize;
@@ -277,6 +405,9 @@ impl Scene {
             .map(|(k, name)| (name.as_str(), k as u8))
             .collect();
         let (mut pos, mut phase, mut walls) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut temperature, mut solids) = (Vec::new(), Vec::new());
+        let heat = self.heat_on();
+        let specs: Vec<&super::PhaseSpec> = self.phase.values().collect();
         for iy in 0..ny {
             for ix in 0..nx {
                 let p = [
@@ -290,11 +421,26 @@ impl Scene {
                 let Some(body) = self.body.iter().rev().find(|b| b.contains(p)) else {
                     continue;
                 };
+                let ph = index[body.phase.as_str()];
+                if let Some(heat) = heat {
+                    let t = body.temperature.unwrap_or(heat.initial_temperature);
+                    let melting = specs[ph as usize].melting.as_ref();
+                    // Solid below the liquidus; at a sharp melting point, solid at it.
+                    let solid = melting.is_some_and(|m| {
+                        let liquidus = m.liquidus.unwrap_or(m.solidus);
+                        t < liquidus || (liquidus == m.solidus && t <= m.solidus)
+                    });
+                    if solid {
+                        solids.push((p, ph, real(t)));
+                        continue;
+                    }
+                    temperature.push(real(t));
+                }
                 pos.push(vec2(p));
-                phase.push(index[body.phase.as_str()]);
+                phase.push(ph);
             }
         }
-        if pos.is_empty() {
+        if pos.is_empty() && solids.is_empty() {
             return Err(SceneError::Invalid {
                 file: self.name.clone(),
                 key: "body".into(),
@@ -302,8 +448,24 @@ impl Scene {
                 allowed: "the bodies must cover at least one lattice point of the domain".into(),
             });
         }
-        Ok((Particles::new(pos, phase, phase_mass), walls))
+        Ok(Filled {
+            particles: Particles::new(pos, phase, phase_mass),
+            walls,
+            solids,
+            temperature,
+        })
     }
+}
+
+/// The lattice, sorted: fluid particles, then what becomes walls and solids.
+struct Filled {
+    particles: Particles,
+    /// Wall points with their `[[wall]]` index.
+    walls: Vec<([f64; 2], usize)>,
+    /// Solid points with their phase and temperature.
+    solids: Vec<([f64; 2], u8, Real)>,
+    /// Initial temperature of each fluid particle (empty without heat).
+    temperature: Vec<Real>,
 }
 
 /// Moves each lattice column's particles vertically so that their spacing `Δx ρ0/ρ(y)` gives

@@ -100,7 +100,11 @@ pub struct Scene {
     pub viscosity: ViscositySpec,
     /// Resolution, kernel, time stepping and output.
     pub numerics: Numerics,
-    /// Heater zones by name (`[heater.bottom]`): the targets of heater commands.
+    /// Heat module: temperatures, conduction, melting, buoyancy (`[heat]`). Absent: no
+    /// temperature field and no thermal pass.
+    pub heat: Option<HeatSpec>,
+    /// Heater zones by name (`[heater.bottom]`): the targets of heater commands. Needs
+    /// `[heat]`.
     #[serde(default)]
     pub heater: BTreeMap<String, HeaterSpec>,
     /// Inlets by name (`[inlet.left]`): the targets of inflow commands.
@@ -122,12 +126,72 @@ pub struct ViscositySpec {
     pub form: crate::sph::physics::viscosity::ViscousForm,
 }
 
-/// `[heater.NAME]`: a heated wall zone and the temperatures a command may ask of it.
+/// `[heat]`: the thermal module's scene-wide settings (properties are per phase).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeatSpec {
+    /// Module switch.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Temperature in K of every particle whose body or wall sets none.
+    pub initial_temperature: f64,
+    /// Reference temperature in K of the Boussinesq buoyancy (default: the initial one).
+    pub reference_temperature: Option<f64>,
+    /// Box sides held at a fixed temperature in K (`{ top = 290.0 }`); a side neither
+    /// listed here nor covered by a heater zone is adiabatic.
+    #[serde(default)]
+    pub side_temperature: SideTemperatures,
+}
+
+/// A fixed temperature per box side, in K.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SideTemperatures {
+    /// x = min.
+    pub left: Option<f64>,
+    /// x = max.
+    pub right: Option<f64>,
+    /// y = min.
+    pub bottom: Option<f64>,
+    /// y = max.
+    pub top: Option<f64>,
+}
+
+impl SideTemperatures {
+    /// `[left, right, bottom, top]`.
+    pub fn as_array(&self) -> [Option<f64>; 4] {
+        [self.left, self.right, self.bottom, self.top]
+    }
+}
+
+/// `[phase.NAME.melting]`: a phase that can be solid, melting over `[solidus, liquidus]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeltingSpec {
+    /// Temperature in K where melting starts.
+    pub solidus: f64,
+    /// Temperature in K where it is complete (default: the solidus, a sharp melting point).
+    pub liquidus: Option<f64>,
+    /// Latent heat in J/kg.
+    pub latent_heat: f64,
+    /// Conductivity of the solid in W/m/K (default: the phase's).
+    pub solid_conductivity: Option<f64>,
+    /// Heat capacity of the solid in J/kg/K (default: the phase's).
+    pub solid_heat_capacity: Option<f64>,
+}
+
+/// `[heater.NAME]`: a heated zone (a box side, part of one, or the wall particles inside a
+/// rectangle) and the temperatures a command may ask of it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HeaterSpec {
-    /// The wall side it heats.
-    pub side: Side,
+    /// The box side it holds (its mirror wall).
+    pub side: Option<Side>,
+    /// Only this part of the side, `[from, to]` along it (x for bottom and top, y for left
+    /// and right).
+    pub range: Option<[f64; 2]>,
+    /// Or: the `[[wall]]` particles inside this rectangle.
+    pub walls: Option<Rectangle>,
     /// Temperature at the start in K.
     pub temperature: f64,
     /// Lowest temperature a command may set in K.
@@ -165,6 +229,18 @@ pub enum Side {
     Bottom,
     /// y = max.
     Top,
+}
+
+impl Side {
+    /// Index in `[left, right, bottom, top]`.
+    pub fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
+            Side::Bottom => 2,
+            Side::Top => 3,
+        }
+    }
 }
 
 /// `[domain]`: lower-left and upper-right corners.
@@ -205,6 +281,15 @@ pub struct PhaseSpec {
     pub eos_exponent: f64,
     /// Explicit sound speed; default: the heavy phase by Eq 7, the others by Eq 8.
     pub sound_speed: Option<f64>,
+    /// Thermal conductivity k in W/m/K (needed with `[heat]`).
+    pub conductivity: Option<f64>,
+    /// Specific heat capacity c in J/kg/K (needed with `[heat]`).
+    pub heat_capacity: Option<f64>,
+    /// Boussinesq expansion coefficient β in 1/K: buoyancy `-β (T - T_ref) g` (0: none).
+    #[serde(default)]
+    pub thermal_expansion: f64,
+    /// Melting: the phase starts solid where its body is below the liquidus.
+    pub melting: Option<MeltingSpec>,
 }
 
 /// `[[body]]`: a phase and exactly one shape.
@@ -219,6 +304,9 @@ pub struct Body {
     pub square: Option<Square>,
     /// Circle.
     pub circle: Option<Circle>,
+    /// Initial temperature in K (default: `heat.initial_temperature`). A body of a phase
+    /// that melts is solid where this is below the liquidus.
+    pub temperature: Option<f64>,
 }
 
 /// `[[wall]]`: a shape filled with fixed wall particles (generalised wall boundary condition
@@ -239,6 +327,9 @@ pub struct WallSpec {
     /// `no_slip` (default) or `free_slip`.
     #[serde(default)]
     pub slip: WallSlip,
+    /// Held at this temperature in K (with `[heat]`; default: adiabatic, unless a heater
+    /// zone covers it).
+    pub temperature: Option<f64>,
 }
 
 /// What a wall does to the tangential flow.
@@ -533,6 +624,11 @@ impl Scene {
             .as_ref()
             .filter(|s| s.enabled)
             .map(|s| s.coefficient)
+    }
+
+    /// The heat module's settings when it is on.
+    pub fn heat_on(&self) -> Option<&HeatSpec> {
+        self.heat.as_ref().filter(|h| h.enabled)
     }
 
     /// Gravity vector when the module is on.

@@ -72,6 +72,69 @@ impl Checker<'_> {
     }
 }
 
+impl Scene {
+    /// The heat module's keys: every phase's properties when it is on, melting ranges.
+    fn validate_heat(&self, c: &Checker) -> Result<(), SceneError> {
+        let Some(heat) = self.heat_on() else {
+            return Ok(());
+        };
+        c.positive("heat.initial_temperature", heat.initial_temperature)?;
+        if let Some(t) = heat.reference_temperature {
+            c.positive("heat.reference_temperature", t)?;
+        }
+        for (side, t) in ["left", "right", "bottom", "top"]
+            .iter()
+            .zip(heat.side_temperature.as_array())
+        {
+            if let Some(t) = t {
+                c.positive(&format!("heat.side_temperature.{side}"), t)?;
+            }
+        }
+        for (name, p) in &self.phase {
+            let key = |k: &str| format!("phase.{name}.{k}");
+            for (k, v) in [
+                ("conductivity", p.conductivity),
+                ("heat_capacity", p.heat_capacity),
+            ] {
+                c.require(v.is_some(), key(k), "missing", "needed by [heat]")?;
+                c.positive(&key(k), v.unwrap_or(0.0))?;
+            }
+            c.within(&key("thermal_expansion"), p.thermal_expansion, -1.0, 1.0)?;
+            if let Some(m) = &p.melting {
+                let key = |k: &str| format!("phase.{name}.melting.{k}");
+                c.positive(&key("solidus"), m.solidus)?;
+                let liquidus = m.liquidus.unwrap_or(m.solidus);
+                c.require(
+                    liquidus.is_finite() && liquidus >= m.solidus,
+                    key("liquidus"),
+                    liquidus,
+                    "must be >= the solidus",
+                )?;
+                c.non_negative(&key("latent_heat"), m.latent_heat)?;
+                for (k, v) in [
+                    ("solid_conductivity", m.solid_conductivity),
+                    ("solid_heat_capacity", m.solid_heat_capacity),
+                ] {
+                    if let Some(v) = v {
+                        c.positive(&key(k), v)?;
+                    }
+                }
+            }
+        }
+        for (k, body) in self.body.iter().enumerate() {
+            if let Some(t) = body.temperature {
+                c.positive(&format!("body[{k}].temperature"), t)?;
+            }
+        }
+        for (k, wall) in self.wall.iter().enumerate() {
+            if let Some(t) = wall.temperature {
+                c.positive(&format!("wall[{k}].temperature"), t)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 fn fmt2(v: [f64; 2]) -> String {
     format!("[{}, {}]", v[0], v[1])
 }
@@ -290,8 +353,42 @@ impl Scene {
             n.dx,
             "the domain must be 4 to 100000 particles across",
         )?;
+        self.validate_heat(&c)?;
         for (name, h) in &self.heater {
             let key = |k: &str| format!("heater.{name}.{k}");
+            c.require(
+                self.heat_on().is_some(),
+                format!("heater.{name}"),
+                "a zone",
+                "needs [heat]: without the thermal module no heater acts on anything",
+            )?;
+            c.require(
+                h.side.is_some() != h.walls.is_some(),
+                format!("heater.{name}"),
+                "side and walls",
+                "exactly one of side = \"bottom\" (a box side) or walls = { min, max } \
+                 (the [[wall]] particles inside)",
+            )?;
+            if let Some(side) = h.side {
+                let kind = [b.left, b.right, b.bottom, b.top][side.index()];
+                c.require(
+                    kind != SideKind::Periodic,
+                    key("side"),
+                    format!("{side:?}"),
+                    "must be a wall side, not a periodic one",
+                )?;
+            }
+            if let Some(r) = h.range {
+                c.require(
+                    h.side.is_some() && r[1] > r[0],
+                    key("range"),
+                    fmt2(r),
+                    "[from, to] with to > from, on a zone with a side",
+                )?;
+            }
+            if let Some(r) = &h.walls {
+                c.rectangle(&key("walls"), r)?;
+            }
             c.positive(&key("max_temperature"), h.max_temperature)?;
             c.within(
                 &key("min_temperature"),

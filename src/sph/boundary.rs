@@ -142,6 +142,21 @@ impl Boundaries {
         }
     }
 
+    /// The sides (`0..4` as `[left, right, bottom, top]`) that ghost `map` is mirrored
+    /// across: at most one per axis (two at a corner).
+    pub fn mirror_sides(&self, map: &GhostMap) -> [Option<usize>; 2] {
+        let mut sides = [None; 2];
+        for (axis, (mirrored, offset)) in map.mirrored().into_iter().enumerate() {
+            if mirrored {
+                // A mirror across x = w has offset 2w.
+                let high =
+                    (offset - 2.0 * self.hi[axis]).abs() < (offset - 2.0 * self.lo[axis]).abs();
+                sides[axis] = Some(2 * axis + high as usize);
+            }
+        }
+        sides
+    }
+
     /// True when `p` lies inside the domain (walls exclusive of nothing: on the wall counts).
     pub fn contains(&self, p: Vec2) -> bool {
         p.x >= self.lo.x && p.x <= self.hi.x && p.y >= self.lo.y && p.y <= self.hi.y

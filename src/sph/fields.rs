@@ -49,6 +49,15 @@ impl GhostMap {
     pub fn vector(&self, v: Vec2) -> Vec2 {
         self.sign * v
     }
+    /// Per axis, true when the ghost is a mirror image (not a periodic one) along it, and
+    /// the offset of its position.
+    #[inline]
+    pub fn mirrored(&self) -> [(bool, Real); 2] {
+        [
+            (self.sign.x < 0.0, self.offset.x),
+            (self.sign.y < 0.0, self.offset.y),
+        ]
+    }
 }
 
 /// Element type of a column.

@@ -168,11 +168,26 @@ impl Particles {
     /// Appends fixed wall particles after the fluid ones (before any ghost exists), at rest,
     /// each with a fresh id.
     pub fn add_walls(&mut self, pos: &[Vec2], phase: u8, mass: Real) {
-        assert_eq!(self.len(), self.n_real(), "walls added with ghosts present");
+        self.add_fixed(ParticleKind::Wall, pos, phase, mass);
+    }
+
+    /// Appends fixed particles of `kind` (walls, or solids after every wall) at the end of
+    /// the real ones, at rest, each with a fresh id.
+    pub fn add_fixed(&mut self, kind: ParticleKind, pos: &[Vec2], phase: u8, mass: Real) {
+        assert_eq!(
+            self.len(),
+            self.n_real(),
+            "fixed particles added with ghosts present"
+        );
+        assert!(
+            !kind.participation().moves,
+            "a {} particle moves",
+            kind.name()
+        );
         let new: Vec<NewParticle> = pos
             .iter()
             .map(|&pos| NewParticle {
-                kind: ParticleKind::Wall,
+                kind,
                 phase,
                 mass,
                 pos,
@@ -182,6 +197,36 @@ impl Particles {
         let at = self.n_real();
         self.insert_at(at, &new);
         self.n_wall += new.len();
+    }
+
+    /// Turns the fixed particles at the ascending indices `melted` (all solids) into fluid
+    /// particles at rest, after the last fluid one; ids, mass and every module column go with
+    /// them, and the other fixed particles keep their order. Ghosts must have been cleared.
+    pub fn melt(&mut self, melted: &[usize]) {
+        assert_eq!(self.len(), self.n_real(), "melt with ghosts present");
+        debug_assert!(melted.windows(2).all(|w| w[0] < w[1]));
+        assert!(
+            melted
+                .iter()
+                .all(|&i| i >= self.n_fluid && self.kind[i] == ParticleKind::Solid),
+            "only solid particles melt"
+        );
+        let is_melted: std::collections::HashSet<usize> = melted.iter().copied().collect();
+        let fixed = self.n_fluid..self.n_real();
+        let order: Vec<u32> = (0..self.n_fluid)
+            .chain(melted.iter().copied())
+            .chain(fixed.filter(|i| !is_melted.contains(i)))
+            .map(|i| i as u32)
+            .collect();
+        for (_, mut column) in self.columns_mut() {
+            column.permute(&order);
+        }
+        for i in self.n_fluid..self.n_fluid + melted.len() {
+            self.kind[i] = ParticleKind::Fluid;
+            self.vel[i] = Vec2::ZERO; // a wall's velocity is the one the fluid sees
+        }
+        self.n_fluid += melted.len();
+        self.n_wall -= melted.len();
     }
 
     /// Total count, ghosts included.

@@ -13,11 +13,13 @@ use crate::real::{PI, Real, Vec2};
 use crate::sph::boundary::Boundaries;
 use crate::sph::eos::Tait;
 use crate::sph::fields::GhostMap;
+use crate::sph::fields::ParticleKind;
 use crate::sph::health::SimError;
 use crate::sph::kernel::Kernel;
 use crate::sph::neighbours::{Grid, NeighbourList, cell_order};
 use crate::sph::particles::{NewParticle, Particles, PhaseProps, SavedState, StateMismatch};
 use crate::sph::physics::density;
+use crate::sph::physics::heat::{Thermal, ThermalConfig};
 use crate::sph::physics::momentum::{self, MomentumTerms};
 use crate::sph::physics::pressure_gradient;
 use crate::sph::physics::shifting::Shifting;
@@ -59,6 +61,9 @@ pub struct SolverConfig {
     pub characteristic_velocity: Real,
     /// Wall particles' settings (empty without `[[wall]]`).
     pub walls: Walls,
+    /// The thermal module (conduction, heater zones, melting, buoyancy); `None` when off:
+    /// then there is no temperature column and no thermal pass.
+    pub heat: Option<ThermalConfig>,
     /// Stop when `|ρ/ρ0 - 1|` exceeds this.
     pub max_density_error: Real,
     /// Reorder particles by cell every this many steps (0: never).
@@ -148,6 +153,15 @@ pub enum Pass {
     Momentum,
     /// The `∇μ·(∇v)ᵀ` viscous interface term.
     TransposeShear,
+    /// Heat: temperature, liquid fraction and conductivity from the enthalpy; walls, sides
+    /// and heater zones' ghosts from what holds them.
+    Temperature,
+    /// Heat: Boussinesq buoyancy `-β (T - T_ref) g`.
+    Buoyancy,
+    /// Heat: the enthalpy rate by conduction.
+    Conduction,
+    /// Heat: solid particles that have fully melted become fluid.
+    Melting,
     /// Particle shifting.
     Shifting,
     /// The background pressure's transport-velocity displacement.
@@ -159,10 +173,9 @@ pub enum Pass {
 }
 
 impl Pass {
-    /// True when the pass reads the heater set points. None does yet: the thermal module
-    /// adds the first.
+    /// True when the pass reads the heater set points.
     pub fn reads_heaters(self) -> bool {
-        false
+        self == Pass::Temperature
     }
 
     /// True when the pass reads the inlet set points. None does yet: the inflow module adds
@@ -172,7 +185,7 @@ impl Pass {
     }
 
     /// Every stage, in counter order.
-    pub const ALL: [Pass; 13] = [
+    pub const ALL: [Pass; 17] = [
         Pass::Neighbours,
         Pass::NumberDensity,
         Pass::Eos,
@@ -182,6 +195,10 @@ impl Pass {
         Pass::Curvature,
         Pass::Momentum,
         Pass::TransposeShear,
+        Pass::Temperature,
+        Pass::Buoyancy,
+        Pass::Conduction,
+        Pass::Melting,
         Pass::Shifting,
         Pass::TransportVelocity,
         Pass::Integrate,
@@ -200,6 +217,10 @@ impl Pass {
             Pass::Curvature => "curvature",
             Pass::Momentum => "momentum",
             Pass::TransposeShear => "transpose_shear",
+            Pass::Temperature => "temperature",
+            Pass::Buoyancy => "buoyancy",
+            Pass::Conduction => "conduction",
+            Pass::Melting => "melting",
             Pass::Shifting => "shifting",
             Pass::TransportVelocity => "transport_velocity",
             Pass::Integrate => "integrate",
@@ -280,6 +301,17 @@ pub struct Diagnostics {
     pub particles: usize,
 }
 
+/// Global thermal quantities of the current state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeatDiagnostics {
+    /// `Σ m h` over fluid and solids in J per metre of depth (latent heat included).
+    pub thermal_energy: f64,
+    /// Mass of the solid particles in kg per metre of depth.
+    pub solid_mass: f64,
+    /// Solid mass over the solid mass at the start (NaN without solids at the start).
+    pub solid_fraction: f64,
+}
+
 /// The two-phase WCSPH solver.
 pub struct Solver {
     cfg: SolverConfig,
@@ -291,6 +323,8 @@ pub struct Solver {
     surface_tension: Option<SurfaceTension>,
     /// The `∇μ·(∇v)ᵀ` term, when the viscous form asks for it.
     transpose: Option<TransposeShear>,
+    /// The thermal module, when the scene has heat.
+    thermal: Option<Thermal>,
     /// This step's transport-velocity displacement, when `P_b` acts through the advection.
     transport: Option<Vec<Vec2>>,
     acc: Vec<Vec2>,
@@ -314,7 +348,7 @@ pub struct Solver {
 
 impl Solver {
     /// A solver over the given initial particles.
-    pub fn new(cfg: SolverConfig, mut particles: Particles) -> Self {
+    pub fn new(mut cfg: SolverConfig, mut particles: Particles) -> Self {
         let surface_tension = cfg
             .surface_tension
             .map(|s| SurfaceTension::new(s.sigma, cfg.kernel.h(), s.curvature, &mut particles));
@@ -323,7 +357,6 @@ impl Solver {
             .iter()
             .map(|p| p.sound_speed)
             .fold(0.0, Real::max);
-        let fixed_limits = fixed_time_step_limits(&cfg);
         let transpose = cfg
             .momentum
             .viscosity
@@ -331,22 +364,36 @@ impl Solver {
             .filter(|v| v.form() == ViscousForm::LaplacianWithTranspose)
             .map(|_| TransposeShear::new(cfg.phases.iter().map(|p| p.viscosity).collect()));
         let transport = cfg.transport_background.map(|_| Vec::new());
-        assert_eq!(
-            cfg.walls.len(),
-            particles.n_wall,
-            "one wall setting per wall particle"
+        assert!(
+            cfg.walls.len() <= particles.n_wall,
+            "one wall setting per wall particle (solids follow the walls)"
         );
+        let (boundaries, h) = (cfg.boundaries, cfg.kernel.h());
+        let thermal = cfg
+            .heat
+            .as_mut()
+            .map(|heat| Thermal::new(heat, boundaries, h, &mut particles));
+        let fixed_limits = fixed_time_step_limits(&cfg, thermal.as_ref());
         let mut passes = vec![Pass::NumberDensity, Pass::Eos];
         if particles.n_wall > 0 {
             passes.push(Pass::WallState);
         }
         passes.push(Pass::GhostState);
+        if thermal.is_some() {
+            passes.push(Pass::Temperature);
+        }
         if surface_tension.is_some() {
             passes.extend([Pass::Normals, Pass::Curvature]);
         }
         passes.push(Pass::Momentum);
         if transpose.is_some() {
             passes.push(Pass::TransposeShear);
+        }
+        if let Some(heat) = &cfg.heat {
+            if heat.buoyant() && cfg.momentum.gravity != Vec2::ZERO {
+                passes.push(Pass::Buoyancy);
+            }
+            passes.push(Pass::Conduction);
         }
         let mut solver = Solver {
             cfg,
@@ -356,6 +403,7 @@ impl Solver {
             passes,
             surface_tension,
             transpose,
+            thermal,
             transport,
             acc: Vec::new(),
             pos0: Vec::new(),
@@ -400,6 +448,19 @@ impl Solver {
     /// The surface-tension module, when it is on (its fields are in the particles).
     pub fn surface_tension(&self) -> Option<&SurfaceTension> {
         self.surface_tension.as_ref()
+    }
+
+    /// The thermal module, when the scene has heat (its fields are in the particles).
+    pub fn thermal(&self) -> Option<&Thermal> {
+        self.thermal.as_ref()
+    }
+
+    /// Heat flow from each heater zone into the fluid and solids now, in W per metre of
+    /// depth (empty without heat).
+    pub fn zone_heat_flows(&self) -> Vec<f64> {
+        self.thermal.as_ref().map_or_else(Vec::new, |t| {
+            t.zone_heat_flows(&self.particles, &self.neighbours)
+        })
     }
 
     /// Current neighbour lists (for analysis that wants to reuse them).
@@ -498,6 +559,10 @@ impl Solver {
                 *v = *v0 + *a * half;
                 *x = *x0 + *v * half;
             });
+        if let Some(thermal) = &mut self.thermal {
+            thermal.begin_step(&self.particles);
+            thermal.advance(&mut self.particles, half);
+        }
         self.counters.add(Pass::Integrate, started);
         self.evaluated = false;
         if self.skin_exceeded() {
@@ -544,6 +609,9 @@ impl Solver {
         self.cfg
             .boundaries
             .wrap_periodic(&mut self.particles.pos[..n]);
+        if let Some(thermal) = &self.thermal {
+            thermal.advance(&mut self.particles, dt_r);
+        }
         self.counters.add(Pass::Integrate, started);
 
         self.time += dt;
@@ -552,6 +620,7 @@ impl Solver {
         self.last_limit = limited_by;
         self.counters.steps += 1;
         self.check_kinematics()?;
+        self.melt();
         self.refresh();
         self.check_fields()?;
         Ok(StepReport {
@@ -560,6 +629,27 @@ impl Solver {
             step: self.step,
             limited_by,
         })
+    }
+
+    /// Solid particles that have fully melted join the fluid (before the lists are rebuilt
+    /// on the new layout).
+    fn melt(&mut self) {
+        let Some(thermal) = &self.thermal else { return };
+        if !thermal.config().melts() {
+            return;
+        }
+        let started = Instant::now();
+        let melted = thermal.melted(&self.particles);
+        if !melted.is_empty() {
+            self.particles.clear_ghosts();
+            self.particles.melt(&melted);
+            tracing::debug!(
+                "t = {:.6} s: {} solid particles melted",
+                self.time,
+                melted.len()
+            );
+        }
+        self.counters.add(Pass::Melting, started);
     }
 
     /// True when two particles may have closed by more than the skin since the lists were
@@ -589,10 +679,16 @@ impl Solver {
     ) -> Result<(), StateMismatch> {
         let mut particles = self.particles.clone();
         particles.restore_state(saved)?;
-        if particles.n_wall != self.particles.n_wall {
+        // The walls come first in the fixed range, then the solids that have not melted.
+        let fixed = &particles.kind[particles.n_fluid..particles.n_real()];
+        let walls = self.cfg.walls.len();
+        if fixed.len() < walls
+            || fixed[..walls].iter().any(|&k| k != ParticleKind::Wall)
+            || fixed[walls..].iter().any(|&k| k != ParticleKind::Solid)
+        {
             return Err(StateMismatch::Walls {
-                saved: particles.n_wall,
-                scene: self.particles.n_wall,
+                saved: fixed.iter().filter(|&&k| k == ParticleKind::Wall).count(),
+                scene: walls,
             });
         }
         if let Some(&bad) = particles
@@ -628,7 +724,12 @@ impl Solver {
             });
         }
         self.particles.clear_ghosts();
-        self.particles.insert(new);
+        let first = self.particles.insert(new);
+        if let Some(thermal) = &self.thermal {
+            // They arrive at the reference temperature (inflow sets its own later).
+            let t = thermal.config().reference_temperature;
+            thermal.set_temperature(&mut self.particles, first..first + new.len(), t);
+        }
         self.evaluated = false;
         Ok(())
     }
@@ -661,6 +762,9 @@ impl Solver {
         let inlets = set_points.inlet != self.set_points.inlet;
         if (heaters && self.reads_heaters()) || (inlets && self.reads_inlets()) {
             self.evaluated = false;
+        }
+        if let Some(thermal) = &mut self.thermal {
+            thermal.set_zone_temperatures(&set_points.heater_temperature);
         }
         self.set_points = set_points;
     }
@@ -807,7 +911,20 @@ impl Solver {
                     .zip((&p.number_density[..n], &p.mass[..n]))
                     .for_each(|((a, f), (sigma, mass))| *a += *f / (mass * sigma));
             }
+            Pass::Temperature => {
+                let thermal = self.thermal.as_mut().expect("the module is on");
+                thermal.update_temperatures(p, &self.ghost_maps);
+            }
+            Pass::Buoyancy => {
+                let thermal = self.thermal.as_ref().expect("the module is on");
+                thermal.add_buoyancy(p, self.cfg.momentum.gravity, &mut self.acc);
+            }
+            Pass::Conduction => {
+                let thermal = self.thermal.as_mut().expect("the module is on");
+                thermal.conduct(p, &self.neighbours);
+            }
             Pass::Neighbours
+            | Pass::Melting
             | Pass::Shifting
             | Pass::TransportVelocity
             | Pass::Integrate
@@ -930,6 +1047,22 @@ impl Solver {
         d
     }
 
+    /// Thermal energy and solid mass now, when the scene has heat.
+    pub fn heat_diagnostics(&self) -> Option<HeatDiagnostics> {
+        let thermal = self.thermal.as_ref()?;
+        let solid_mass = thermal.solid_mass(&self.particles);
+        let initial = thermal.initial_solid_mass();
+        Some(HeatDiagnostics {
+            thermal_energy: thermal.thermal_energy(&self.particles),
+            solid_mass,
+            solid_fraction: if initial > 0.0 {
+                solid_mass / initial
+            } else {
+                f64::NAN
+            },
+        })
+    }
+
     /// Bytes held by all per-particle storage and neighbour lists (capacities).
     pub fn heap_bytes(&self) -> usize {
         let work = |v: &Vec<Vec2>| v.capacity() * size_of::<Vec2>();
@@ -941,6 +1074,7 @@ impl Solver {
             + self.ghost_maps.capacity() * size_of::<GhostMap>()
             + self.surface_tension.as_ref().map_or(0, |s| s.heap_bytes())
             + self.transpose.as_ref().map_or(0, |t| work(&t.force))
+            + self.thermal.as_ref().map_or(0, Thermal::heap_bytes)
             + self.transport.as_ref().map_or(0, work)
             + self
                 .cfg
@@ -952,8 +1086,8 @@ impl Solver {
 }
 
 /// The step limits that do not depend on the state, one per module that imposes one:
-/// gravity, surface tension, viscosity (the tightest over the phases).
-fn fixed_time_step_limits(cfg: &SolverConfig) -> Vec<TimeStepLimit> {
+/// gravity, surface tension, viscosity and heat diffusion (the tightest over the phases).
+fn fixed_time_step_limits(cfg: &SolverConfig, thermal: Option<&Thermal>) -> Vec<TimeStepLimit> {
     let h = cfg.kernel.h();
     let mut limits = Vec::new();
     let g = cfg.momentum.gravity.length();
@@ -984,6 +1118,17 @@ fn fixed_time_step_limits(cfg: &SolverConfig) -> Vec<TimeStepLimit> {
         if dt.is_finite() {
             limits.push(TimeStepLimit {
                 name: "viscosity",
+                dt,
+            });
+        }
+    }
+    if let Some(thermal) = thermal {
+        // The diffusion number α dt / h² ≤ 0.125, as for viscosity.
+        let rho: Vec<Real> = cfg.phases.iter().map(|p| p.rest_density).collect();
+        let dt = 0.125 * h * h * thermal.min_diffusion_time_factor(&rho);
+        if dt.is_finite() {
+            limits.push(TimeStepLimit {
+                name: "diffusion",
                 dt,
             });
         }

@@ -41,7 +41,7 @@ os.environ.setdefault("CYCLONEDDS_URI", LOOPBACK_CONFIG)
 from cyclonedds.core import Policy, Qos  # noqa: E402
 from cyclonedds.domain import DomainParticipant  # noqa: E402
 from cyclonedds.idl import IdlStruct  # noqa: E402
-from cyclonedds.idl.types import float64, int32, uint32  # noqa: E402
+from cyclonedds.idl.types import float64, int32, sequence, uint32  # noqa: E402
 from cyclonedds.pub import DataWriter  # noqa: E402
 from cyclonedds.sub import DataReader  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
@@ -61,6 +61,14 @@ class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
 
 
 @dataclass
+class HeaterZone(IdlStruct, typename="bubbly_msgs::msg::dds_::HeaterZone_"):
+    name: str
+    set_point: float64
+    temperature: float64
+    heat_flow: float64
+
+
+@dataclass
 class SeparatorMetrics(IdlStruct, typename="bubbly_msgs::msg::dds_::SeparatorMetrics_"):
     header: Header
     body_count: uint32
@@ -74,6 +82,10 @@ class SeparatorMetrics(IdlStruct, typename="bubbly_msgs::msg::dds_::SeparatorMet
     max_speed: float64
     max_density_error: float64
     total_mass: float64
+    thermal_energy: float64
+    solid_mass: float64
+    solid_fraction: float64
+    heaters: sequence[HeaterZone]
 
 
 @dataclass
@@ -109,11 +121,18 @@ def finite_or_none(value):
     return value
 
 
+def plain(value):
+    """A field as JSON: sub-messages (the heater zones) as objects, NaN as null."""
+    if isinstance(value, list):
+        return [{f.name: plain(getattr(v, f.name)) for f in fields(v)} for v in value]
+    return finite_or_none(value)
+
+
 def scalars(metrics):
     out = {"stamp": stamp_seconds(metrics.header), "frame_id": metrics.header.frame_id}
     for f in fields(metrics):
         if f.name != "header":
-            out[f.name] = finite_or_none(getattr(metrics, f.name))
+            out[f.name] = plain(getattr(metrics, f.name))
     return out
 
 

@@ -3,6 +3,8 @@
 
 pub(crate) mod correction;
 pub mod density;
+pub mod enthalpy;
+pub mod heat;
 pub mod momentum;
 pub mod pressure_gradient;
 pub mod repulsion;

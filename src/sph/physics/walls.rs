@@ -10,7 +10,8 @@ use crate::sph::eos::Tait;
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
 
-/// The walls' own settings, one entry per wall particle (in wall order).
+/// The walls' own settings, one entry per wall particle (in wall order). Solid particles
+/// come after the walls in the fixed range and have no entry: they are no-slip at rest.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Walls {
     /// Prescribed velocity of the wall surface (the particles hold still).
@@ -42,7 +43,7 @@ impl Walls {
         gravity: Vec2,
     ) {
         let (n, n_real) = (p.n_fluid, p.n_real());
-        debug_assert_eq!(n_real - n, self.len());
+        debug_assert!(n_real - n >= self.len(), "solids follow the walls");
         let state: Vec<(Real, Real, Vec2)> = (n..n_real)
             .into_par_iter()
             .map(|a| {
@@ -66,9 +67,14 @@ impl Walls {
                     (tait.background(), Vec2::ZERO)
                 };
                 let pressure = pressure.max(tait.background());
+                // Solids (after the walls) are no-slip and at rest.
                 let k = a - n;
-                let vel = if self.no_slip[k] {
-                    2.0 * self.velocity[k] - mean_velocity
+                let (no_slip, velocity) = match self.no_slip.get(k) {
+                    Some(&no_slip) => (no_slip, self.velocity[k]),
+                    None => (true, Vec2::ZERO),
+                };
+                let vel = if no_slip {
+                    2.0 * velocity - mean_velocity
                 } else {
                     mean_velocity
                 };
