@@ -12,6 +12,8 @@
 //!   [`Command`], read state.
 //! - [`scene`]: TOML scene files, overrides, validation, building a solver.
 //! - [`analysis`]: bubble and droplet measurements (area, centroid, circularity, pressure jump).
+//! - [`render`]: a recorded moment as a PNG picture (`bubbly render`), over [`record`]'s
+//!   reader and [`msgs`].
 //! - [`cases`]: reference cases for `bubbly validate` (they drive a `Simulation` like any user).
 //! - [`sph`]: the numerics, with no I/O.
 //!
@@ -38,6 +40,7 @@ pub mod msgs;
 pub mod output;
 pub mod real;
 pub mod record;
+pub mod render;
 pub mod scene;
 mod simulation;
 pub mod sph;

@@ -5,10 +5,11 @@ use bubbly::cases::{self, CaseOptions};
 use bubbly::cosim::runtime::Runtime;
 use bubbly::cosim::{CoSim, NodeConfig};
 use bubbly::output::DiagnosticsCsv;
+use bubbly::render::{ColorBy, RenderOptions};
 use bubbly::{Scene, Simulation, bench};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -102,6 +103,24 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw a recorded moment as a PNG: the particle cloud stamped nearest to --time, with
+    /// the contours of the same stamp.
+    Render {
+        /// The MCAP recording of a `bubbly run`.
+        recording: PathBuf,
+        /// Simulation time in s; the cloud stamped nearest to it is drawn.
+        #[arg(long)]
+        time: f64,
+        /// The PNG file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Colour the particles by phase, temperature (K), pressure (Pa) or speed (m/s).
+        #[arg(long, default_value = "phase")]
+        color: ColorBy,
+        /// Picture width in pixels; the height follows from the domain's aspect ratio.
+        #[arg(long, default_value_t = 800)]
+        width: u32,
+    },
     /// Measure throughput and memory per particle.
     Bench {
         /// Print the report as JSON.
@@ -148,6 +167,13 @@ fn dispatch(command: Command) -> Result<()> {
             checkpoint,
         } => validate(&case, resolution, json, overrides, series, checkpoint),
         Command::Topics { node, json } => topics(node, json),
+        Command::Render {
+            recording,
+            time,
+            out,
+            color,
+            width,
+        } => render(&recording, time, &out, RenderOptions { color, width }),
         Command::Bench { json, quick, node } => run_bench(json, quick, node),
     }
 }
@@ -424,6 +450,38 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
             println!("     zenoh {}", r["zenoh_key"].as_str().unwrap_or(""));
         }
     }
+    Ok(())
+}
+
+fn render(recording: &Path, time: f64, out: &Path, options: RenderOptions) -> Result<()> {
+    let snapshot = bubbly::record::read::snapshot_at(recording, time)?;
+    let picture = bubbly::render::render(&snapshot, &options)
+        .with_context(|| format!("{} at t = {} s", snapshot.topic, snapshot.time()))?;
+    picture
+        .write_png(out)
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    let (first, last) = snapshot.span;
+    let drawn = snapshot.time();
+    if time < first || time > last {
+        eprintln!(
+            "note: t = {time} s is outside the recording ({} clouds from {first} to {last} s): drew the nearest",
+            snapshot.clouds
+        );
+    }
+    let contours = match &snapshot.contours {
+        Some(c) => format!("{} contours", c.contours.len()),
+        None => "no contours".into(),
+    };
+    println!(
+        "{}: drew {} at t = {drawn} s ({} particles, {contours}, by {}) into {} ({}x{} px)",
+        recording.display(),
+        snapshot.topic,
+        snapshot.cloud.point_count(),
+        options.color,
+        out.display(),
+        picture.width(),
+        picture.height()
+    );
     Ok(())
 }
 

@@ -4,6 +4,7 @@
 //! (conversion from domain types lives with the node, in `cosim::convert`).
 
 pub mod cdr;
+pub mod cloud;
 pub mod field;
 pub mod frame;
 pub mod hash;

@@ -6,6 +6,10 @@
 //! metadata `rejected = true`), so a reader sees what came in and what was refused.
 //! Chunks are written straight to the file as they fill, and [`Recorder::flush`] closes the
 //! open chunk, so a killed run loses at most the chunk in progress.
+//!
+//! [`read`] reads a recording back (the moment `bubbly render` draws).
+
+pub mod read;
 
 use crate::contract::Direction;
 use crate::contract::TopicInfo;

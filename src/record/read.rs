@@ -1,0 +1,331 @@
+//! Reading a recording back: the particle cloud stamped nearest to a time, the contours of
+//! the same stamp and the scene the run was made from (what `bubbly render` draws).
+//!
+//! Channels are found by schema name, not topic, so a node namespace other than `/bubbly`
+//! reads the same. The file is read whole into memory.
+
+use crate::msgs::cdr::{CdrError, CdrReader};
+use crate::msgs::field::RosField;
+use crate::msgs::types::{Contours, Header, PointCloud2};
+use crate::msgs::{RosMessage, full_name};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// The attachment that holds the scene as run (see [`super::Recorder::create`]'s callers).
+pub const SCENE_ATTACHMENT: &str = "scene.toml";
+
+/// Why a recording could not be read.
+#[derive(Debug, Error)]
+pub enum ReadError {
+    /// Opening or reading the file.
+    #[error("cannot read {path}: {cause}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Cause.
+        cause: std::io::Error,
+    },
+    /// The file is not a readable MCAP file.
+    #[error("{path} is not a readable MCAP file: {cause}")]
+    Mcap {
+        /// The file.
+        path: PathBuf,
+        /// Cause.
+        cause: mcap::McapError,
+    },
+    /// No message of type `sensor_msgs/msg/PointCloud2`.
+    #[error("{path} holds no particle cloud (sensor_msgs/msg/PointCloud2); its topics: {}",
+        if topics.is_empty() { "none".to_string() } else { topics.join(", ") })]
+    NoCloud {
+        /// The file.
+        path: PathBuf,
+        /// The topics it does hold.
+        topics: Vec<String>,
+    },
+    /// A message that does not decode as its schema says.
+    #[error("{topic} at t = {time} s does not decode: {cause}")]
+    Decode {
+        /// Its topic.
+        topic: String,
+        /// Its log time in s.
+        time: f64,
+        /// Cause.
+        cause: CdrError,
+    },
+}
+
+/// One moment of a recording.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    /// The cloud's topic.
+    pub topic: String,
+    /// The cloud stamped nearest to the time asked for.
+    pub cloud: PointCloud2,
+    /// The contours with the cloud's stamp, if the recording has them.
+    pub contours: Option<Contours>,
+    /// The scene as run (the `scene.toml` attachment), if attached.
+    pub scene: Option<String>,
+    /// Stamps of the first and the last cloud on `topic`, in s.
+    pub span: (f64, f64),
+    /// How many clouds `topic` holds.
+    pub clouds: usize,
+}
+
+impl Snapshot {
+    /// The cloud's stamp in s.
+    pub fn time(&self) -> f64 {
+        seconds(self.cloud.header.stamp.nanos())
+    }
+}
+
+/// The recording at `path` at the cloud stamped nearest to `time` (s). A file that breaks off
+/// (a killed run) is read up to the break.
+pub fn snapshot_at(path: &Path, time: f64) -> Result<Snapshot, ReadError> {
+    let bytes = std::fs::read(path).map_err(|cause| ReadError::Io {
+        path: path.to_path_buf(),
+        cause,
+    })?;
+    let mcap_err = |cause| ReadError::Mcap {
+        path: path.to_path_buf(),
+        cause,
+    };
+    let options = mcap::read::Options::IgnoreEndMagic.into();
+    let stream = mcap::MessageStream::new_with_options(&bytes, options).map_err(mcap_err)?;
+    let mut scan = Scan::new(crate::msgs::types::Time::nanos_of(time));
+    for message in stream {
+        match message {
+            Ok(m) => scan.add(m)?,
+            Err(e) if scan.best.is_some() => {
+                tracing::warn!("{}: read up to a damaged part: {e}", path.display());
+                break;
+            }
+            Err(e) => return Err(mcap_err(e)),
+        }
+    }
+    let scene = attachment(&bytes, SCENE_ATTACHMENT);
+    scan.finish(path, scene)
+}
+
+/// The cloud nearest the target so far, and the contours that may still share its stamp.
+struct Scan {
+    target_ns: u64,
+    topics: Vec<String>,
+    /// (topic, stamp in ns, CDR bytes) of the nearest cloud.
+    best: Option<(String, u64, Vec<u8>)>,
+    /// Contours by (topic, stamp in ns); only stamps no farther from the target than `best`.
+    contours: BTreeMap<(String, u64), Vec<u8>>,
+    span: (u64, u64),
+    clouds: usize,
+}
+
+impl Scan {
+    fn new(target_ns: u64) -> Scan {
+        Scan {
+            target_ns,
+            topics: Vec::new(),
+            best: None,
+            contours: BTreeMap::new(),
+            span: (u64::MAX, 0),
+            clouds: 0,
+        }
+    }
+
+    fn best_distance(&self) -> u64 {
+        self.best
+            .as_ref()
+            .map_or(u64::MAX, |(_, stamp, _)| stamp.abs_diff(self.target_ns))
+    }
+
+    fn add(&mut self, m: mcap::Message<'static>) -> Result<(), ReadError> {
+        let topic = &m.channel.topic;
+        if !self.topics.contains(topic) {
+            self.topics.push(topic.clone());
+        }
+        // Rejected inputs are recorded on `<topic>/rejected`: never an output.
+        if m.channel
+            .metadata
+            .get("rejected")
+            .is_some_and(|v| v == "true")
+        {
+            return Ok(());
+        }
+        let schema = m.channel.schema.as_ref().map(|s| full_name(&s.name));
+        let is_cloud = schema.as_deref() == Some(PointCloud2::TYPE_NAME);
+        let is_contours = schema.as_deref() == Some(Contours::TYPE_NAME);
+        if !is_cloud && !is_contours {
+            return Ok(());
+        }
+        let stamp = stamp_of(&m.data).map_err(|cause| ReadError::Decode {
+            topic: topic.clone(),
+            time: seconds(m.log_time),
+            cause,
+        })?;
+        if is_contours {
+            if stamp.abs_diff(self.target_ns) <= self.best_distance() {
+                self.contours
+                    .insert((topic.clone(), stamp), m.data.into_owned());
+            }
+            return Ok(());
+        }
+        // The first cloud topic is the one drawn; another node's clouds are left alone.
+        if self.best.as_ref().is_some_and(|(t, _, _)| t != topic) {
+            return Ok(());
+        }
+        self.clouds += 1;
+        self.span = (self.span.0.min(stamp), self.span.1.max(stamp));
+        if stamp.abs_diff(self.target_ns) < self.best_distance() {
+            self.best = Some((topic.clone(), stamp, m.data.into_owned()));
+            let (target, limit) = (self.target_ns, self.best_distance());
+            self.contours
+                .retain(|(_, s), _| s.abs_diff(target) <= limit);
+        }
+        Ok(())
+    }
+
+    fn finish(self, path: &Path, scene: Option<String>) -> Result<Snapshot, ReadError> {
+        let Some((topic, stamp, bytes)) = self.best else {
+            return Err(ReadError::NoCloud {
+                path: path.to_path_buf(),
+                topics: self.topics,
+            });
+        };
+        let decode_err = |topic: &str| {
+            let topic = topic.to_string();
+            move |cause| ReadError::Decode {
+                topic,
+                time: seconds(stamp),
+                cause,
+            }
+        };
+        let cloud = PointCloud2::from_cdr(&bytes).map_err(decode_err(&topic))?;
+        // The node's contours are `<namespace>/contours` beside `<namespace>/particles`.
+        let namespace = topic.rsplit_once('/').map_or("", |(ns, _)| ns);
+        let same_node = |t: &str| t.rsplit_once('/').is_some_and(|(ns, _)| ns == namespace);
+        let contours = self
+            .contours
+            .iter()
+            .find(|((t, s), _)| *s == stamp && same_node(t))
+            .map(|((t, _), b)| Contours::from_cdr(b).map_err(decode_err(t)))
+            .transpose()?;
+        Ok(Snapshot {
+            topic,
+            cloud,
+            contours,
+            scene,
+            span: (seconds(self.span.0), seconds(self.span.1)),
+            clouds: self.clouds,
+        })
+    }
+}
+
+/// `nanos` in s; a division, so that 50 000 000 ns prints as 0.05.
+fn seconds(nanos: u64) -> f64 {
+    nanos as f64 / 1e9
+}
+
+/// The stamp in ns of a message that starts with a `std_msgs/Header`.
+fn stamp_of(cdr: &[u8]) -> Result<u64, CdrError> {
+    Ok(Header::read_cdr(&mut CdrReader::new(cdr)?)?.stamp.nanos())
+}
+
+/// The text of the first attachment called `name` (attachments lie outside chunks, so this
+/// pass skips the chunks without unpacking them).
+fn attachment(bytes: &[u8], name: &str) -> Option<String> {
+    let options = mcap::read::Options::IgnoreEndMagic.into();
+    let reader = mcap::read::LinearReader::new_with_options(bytes, options).ok()?;
+    reader
+        .map_while(Result::ok)
+        .find_map(|record| match record {
+            mcap::records::Record::Attachment { header, data, .. } if header.name == name => {
+                String::from_utf8(data.into_owned()).ok()
+            }
+            _ => None,
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msgs::types::Time;
+    use std::borrow::Cow;
+    use std::sync::Arc;
+
+    /// A message on `topic` of type `schema` stamped `t`, its header (frame id: the topic)
+    /// the only content.
+    fn message(topic: &str, schema: &str, t: f64) -> mcap::Message<'static> {
+        let header = Header {
+            stamp: Time::from_seconds(t),
+            frame_id: topic.into(),
+        };
+        let data = match schema {
+            PointCloud2::TYPE_NAME | "sensor_msgs/PointCloud2" => PointCloud2 {
+                header,
+                ..Default::default()
+            }
+            .to_cdr(),
+            _ => Contours {
+                header,
+                contours: Vec::new(),
+            }
+            .to_cdr(),
+        };
+        let schema = mcap::Schema {
+            id: 1,
+            name: schema.into(),
+            encoding: "ros2msg".into(),
+            data: Cow::Borrowed(&[]),
+        };
+        let channel = mcap::Channel {
+            id: 1,
+            topic: topic.into(),
+            schema: Some(Arc::new(schema)),
+            message_encoding: "cdr".into(),
+            metadata: BTreeMap::new(),
+        };
+        mcap::Message {
+            channel: Arc::new(channel),
+            sequence: 0,
+            log_time: Time::nanos_of(t),
+            publish_time: Time::nanos_of(t),
+            data: Cow::Owned(data),
+        }
+    }
+
+    #[test]
+    fn picks_the_nearest_cloud_and_the_contours_of_its_stamp_and_node() {
+        let (cloud, contours) = (PointCloud2::TYPE_NAME, Contours::TYPE_NAME);
+        let mut scan = Scan::new(Time::nanos_of(0.47));
+        for (topic, schema, t) in [
+            ("/tank/contours", contours, 0.4),
+            ("/tank/particles", cloud, 0.4),
+            ("/tank/contours", contours, 0.45),
+            ("/other/particles", cloud, 0.47),
+            ("/other/contours", contours, 0.5),
+            ("/tank/particles", cloud, 0.5),
+            ("/tank/contours", contours, 0.5),
+            ("/tank/contours", contours, 0.55),
+            // Another writer's short schema name.
+            ("/tank/particles", "sensor_msgs/PointCloud2", 0.6),
+        ] {
+            scan.add(message(topic, schema, t)).unwrap();
+        }
+        let snapshot = scan.finish(Path::new("x.mcap"), None).unwrap();
+        assert_eq!(snapshot.topic, "/tank/particles");
+        assert_eq!(snapshot.time(), 0.5);
+        assert_eq!(snapshot.span, (0.4, 0.6));
+        assert_eq!(snapshot.clouds, 3);
+        let contours = snapshot.contours.expect("the contours stamped 0.5");
+        assert_eq!(contours.header.stamp.seconds(), 0.5);
+        assert_eq!(contours.header.frame_id, "/tank/contours");
+    }
+
+    #[test]
+    fn a_recording_without_clouds_names_its_topics() {
+        let mut scan = Scan::new(0);
+        scan.add(message("/a/contours", Contours::TYPE_NAME, 0.0))
+            .unwrap();
+        let e = scan.finish(Path::new("x.mcap"), None).unwrap_err();
+        assert!(e.to_string().contains("its topics: /a/contours"), "{e}");
+    }
+}

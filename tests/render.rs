@@ -1,0 +1,142 @@
+//! `bubbly render`: a short recorded run drawn with each colouring its cloud supports.
+
+use bubbly::render::colour::phase_colour;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bubbly(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bubbly"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// A coarse Hysing bubble (800 particles) to t = 0.05 under the node namespace `/tank`, so
+/// that the reader has to find the channels by type, not by the default topic names.
+fn record(dir: &Path) -> PathBuf {
+    let node = dir.join("node.toml");
+    std::fs::write(&node, "[node]\nnamespace = \"/tank\"\n").unwrap();
+    let mcap = dir.join("run.mcap");
+    let out = bubbly(&[
+        "run",
+        "config/scenes/hysing1.toml",
+        "--offline",
+        "--set",
+        "numerics.dx=0.05",
+        "--set",
+        "numerics.end_time=0.05",
+        "--node",
+        node.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    mcap
+}
+
+/// Width, height and pixels of a PNG.
+fn decode(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut reader = png::Decoder::new(file).read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    let pixels = buf[..info.buffer_size()]
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    (info.width, info.height, pixels)
+}
+
+#[test]
+fn renders_each_colouring_the_cloud_has_and_names_the_fields_when_one_is_missing() {
+    let dir = std::env::temp_dir().join(format!("bubbly-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mcap = record(&dir);
+    let render = |color: &str, time: &str| {
+        let png = dir.join(format!("{color}.png"));
+        let out = bubbly(&[
+            "render",
+            mcap.to_str().unwrap(),
+            "--time",
+            time,
+            "--color",
+            color,
+            "--width",
+            "400",
+            "--out",
+            png.to_str().unwrap(),
+        ]);
+        (out, png)
+    };
+
+    for color in ["phase", "pressure", "speed"] {
+        let (out, png) = render(color, "0.05");
+        assert!(out.status.success(), "{color}: {}", text(&out));
+        assert!(
+            text(&out).contains("drew /tank/particles at t = 0.05 s"),
+            "{}",
+            text(&out)
+        );
+        let (width, height, pixels) = decode(&png);
+        assert_eq!(width, 400, "{color}");
+        assert!(
+            height > width,
+            "the 1 m × 2 m tank keeps its aspect ratio: {height}"
+        );
+        let row_of = |k: usize| k / width as usize;
+        if color == "phase" {
+            // The bubble (gas, phase 0) sits low in the tank: y points up in the picture.
+            let gas: Vec<usize> = (0..pixels.len())
+                .filter(|&k| pixels[k] == phase_colour(0))
+                .collect();
+            let liquid = pixels.iter().filter(|&&p| p == phase_colour(1)).count();
+            assert!(
+                gas.len() > 500 && liquid > 5 * gas.len(),
+                "{} {liquid}",
+                gas.len()
+            );
+            let mean_row = gas.iter().map(|&k| row_of(k)).sum::<usize>() / gas.len();
+            assert!(
+                mean_row > 6 * height as usize / 10,
+                "gas at row {mean_row} of {height}"
+            );
+        } else {
+            // The left half holds the plot, not the colour bar: the field itself varies.
+            let left: HashSet<[u8; 3]> = (0..pixels.len())
+                .filter(|&k| k % (width as usize) < width as usize / 2)
+                .map(|k| pixels[k])
+                .collect();
+            assert!(left.len() > 10, "{color}: {} colours", left.len());
+        }
+    }
+
+    let (out, _) = render("temperature", "0.05");
+    assert!(!out.status.success());
+    let message = text(&out);
+    assert!(
+        message.contains("no `temperature` field") && message.contains("x, y, z, vx, vy"),
+        "{message}"
+    );
+
+    let (out, png) = render("phase", "7");
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(
+        text(&out).contains("outside the recording"),
+        "{}",
+        text(&out)
+    );
+    assert!(text(&out).contains("t = 0.05 s"), "{}", text(&out));
+    assert!(png.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
