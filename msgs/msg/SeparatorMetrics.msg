@@ -34,5 +34,9 @@ float64 thermal_energy
 float64 solid_mass
 # Solid mass over the solid mass at the start (NaN when the scene starts without solids).
 float64 solid_fraction
+# Liquid fraction times mass, summed over the phases that melt, in kg per metre of depth:
+# it grows smoothly while the solid melts (a solid particle turns fluid only when fully
+# melted).
+float64 melted_mass
 # Heater zones, in name order.
 HeaterZone[] heaters

@@ -210,6 +210,7 @@ pub fn separator_metrics(sim: &Simulation, bodies: &[Body], frame_id: &str) -> S
         thermal_energy: heat.map_or(f64::NAN, |h| h.thermal_energy),
         solid_mass: heat.map_or(f64::NAN, |h| h.solid_mass),
         solid_fraction: heat.map_or(f64::NAN, |h| h.solid_fraction),
+        melted_mass: heat.map_or(f64::NAN, |h| h.melted_mass),
         heaters: heaters(sim),
     }
 }

@@ -241,7 +241,7 @@ ros_message!(
         max_rise_velocity: f64, dispersed_centroid_height: f64, min_circularity: f64,
         heavy_phase_level: f64, kinetic_energy: f64, max_speed: f64, max_density_error: f64,
         total_mass: f64, thermal_energy: f64, solid_mass: f64, solid_fraction: f64,
-        heaters: Vec<HeaterZone>,
+        melted_mass: f64, heaters: Vec<HeaterZone>,
     }
 );
 

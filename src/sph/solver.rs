@@ -310,6 +310,9 @@ pub struct HeatDiagnostics {
     pub solid_mass: f64,
     /// Solid mass over the solid mass at the start (NaN without solids at the start).
     pub solid_fraction: f64,
+    /// Liquid fraction times mass, summed over the phases that melt (kg per metre of
+    /// depth): it grows smoothly as the solid melts, before particles turn fluid.
+    pub melted_mass: f64,
 }
 
 /// The two-phase WCSPH solver.
@@ -1054,6 +1057,7 @@ impl Solver {
         let initial = thermal.initial_solid_mass();
         Some(HeatDiagnostics {
             thermal_energy: thermal.thermal_energy(&self.particles),
+            melted_mass: thermal.melted_mass(&self.particles),
             solid_mass,
             solid_fraction: if initial > 0.0 {
                 solid_mass / initial

@@ -85,6 +85,7 @@ class SeparatorMetrics(IdlStruct, typename="bubbly_msgs::msg::dds_::SeparatorMet
     thermal_energy: float64
     solid_mass: float64
     solid_fraction: float64
+    melted_mass: float64
     heaters: sequence[HeaterZone]
 
 

@@ -428,6 +428,20 @@ impl Thermal {
             .sum()
     }
 
+    /// `Σ f m` over the particles of phases that melt (their liquid fraction times mass,
+    /// whether still solid or not), in kg per metre of depth.
+    pub fn melted_mass(&self, p: &Particles) -> f64 {
+        let h = p.extra.get(self.enthalpy);
+        (0..p.n_real())
+            .filter(|&i| p.kind[i] != ParticleKind::Wall)
+            .filter_map(|i| {
+                let law = &self.cfg.laws[p.phase[i] as usize];
+                law.melting.map(|_| law.state(h[i]).1 * p.mass[i])
+            })
+            .map(|m| m as f64)
+            .sum()
+    }
+
     /// Mass of the solid particles, in kg per metre of depth.
     pub fn solid_mass(&self, p: &Particles) -> f64 {
         (p.n_fluid..p.n_real())
