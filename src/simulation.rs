@@ -64,13 +64,15 @@ impl Simulation {
             .into());
         }
         let mut sim = Simulation::new(scene)?;
+        sim.controls = checkpoint.controls().clone();
+        // The restored state is evaluated with the saved set points (heater zones' walls).
+        sim.solver.set_set_points(sim.controls.set_points());
         sim.solver
             .restore(&checkpoint.state, checkpoint.clock())
             .map_err(|e| CheckpointError::Invalid {
                 path: path.to_path_buf(),
                 reason: e.to_string(),
             })?;
-        sim.controls = checkpoint.controls().clone();
         Ok(sim)
     }
 
@@ -236,10 +238,18 @@ impl Simulation {
         }
     }
 
-    /// The exported columns of every real particle.
+    /// The indices of the particles clouds and frames show: the fluid ones and the solids
+    /// (a wax deposit is what a user watches go), not the walls.
+    pub fn shown_particles(&self) -> Vec<u32> {
+        let p = self.solver.particles();
+        (0..p.n_real() as u32)
+            .filter(|&i| p.kind[i as usize] != crate::sph::fields::ParticleKind::Wall)
+            .collect()
+    }
+
+    /// The exported columns of every particle clouds and frames show (fluid and solid).
     pub fn export_all(&self) -> ExportFrame {
-        let all: Vec<u32> = (0..self.particle_count() as u32).collect();
-        self.export(&all)
+        self.export(&self.shown_particles())
     }
 
     /// Global diagnostics of the current state.

@@ -36,13 +36,15 @@ pub const BASE_CLOUD_FIELDS: [&str; 9] = [
 /// from one output to the next although the solver reorders them.
 pub fn particle_cloud(sim: &Simulation, max_points: usize, frame_id: &str) -> PointCloud2 {
     let p = sim.solver().particles();
-    let n = p.n_fluid;
+    let shown = sim.shown_particles();
+    let n = shown.len();
     let stride = if max_points == 0 || n <= max_points {
         1
     } else {
         n.div_ceil(max_points) as u32
     };
-    let select: Vec<u32> = (0..n as u32)
+    let select: Vec<u32> = shown
+        .into_iter()
         .filter(|&i| p.id[i as usize].is_multiple_of(stride))
         .collect();
     let mut columns = sim.export(&select).columns;
