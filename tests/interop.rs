@@ -114,6 +114,15 @@ fn node_config(dir: &Path, extra: &str) -> PathBuf {
     path
 }
 
+/// The cloud's fields for the heated scene: the base ones with `temperature` after
+/// `density`.
+fn heated_cloud_fields() -> Vec<&'static str> {
+    let mut fields = bubbly::cosim::convert::BASE_CLOUD_FIELDS.to_vec();
+    let at = fields.iter().position(|&f| f == "density").unwrap() + 1;
+    fields.insert(at, "temperature");
+    fields
+}
+
 /// The bubbly command for a coarse heated Hysing bubble (800 particles) to `end_time`.
 fn bubbly_run(node: &Path, mcap: &Path, end_time: f64) -> String {
     format!(
@@ -210,7 +219,7 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
             .iter()
             .map(|f| f.as_str().unwrap())
             .collect();
-        assert_eq!(fields, bubbly::cosim::convert::BASE_CLOUD_FIELDS);
+        assert_eq!(fields, heated_cloud_fields());
         // What went over Zenoh is byte for byte what the MCAP file holds at that time.
         let stamp = c["stamp_ns"].as_u64().unwrap();
         let copy = recorded
@@ -382,7 +391,7 @@ fn iceoryx2_peer_reads_frames_equal_to_their_mcap_copies() {
             .iter()
             .map(|c| c["name"].as_str().unwrap())
             .collect();
-        let mut base = bubbly::cosim::convert::BASE_CLOUD_FIELDS.to_vec();
+        let mut base = heated_cloud_fields();
         base.retain(|&name| name != "z");
         assert_eq!(names, base, "the frame names its columns");
         let mcap_columns: Vec<serde_json::Value> = copy["columns"].as_array().unwrap().clone();
@@ -461,7 +470,9 @@ fn foxglove_client_sees_every_channel_and_gets_metrics() {
     }
     for m in peer["messages"].as_array().unwrap() {
         assert_eq!(m["head"], "00010000", "CDR little-endian encapsulation");
-        assert_eq!(m["length"], 108);
+        // 108 bytes before heat; the heated scene adds four f64 and one HeaterZone
+        // ("bottom_wall" and three f64): 188.
+        assert_eq!(m["length"], 188);
     }
 }
 

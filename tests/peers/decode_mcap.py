@@ -7,6 +7,7 @@ hash against rosbags' own computation from the .msg files.
 Exit status 1 if any message fails to decode, the readers disagree on counts, or a hash differs.
 """
 import json
+import math
 import sys
 from collections import Counter, defaultdict
 
@@ -43,7 +44,9 @@ def describe(decoded):
     fields = {}
     for name in getattr(decoded, "__slots__", []) or vars(decoded):
         value = getattr(decoded, name)
-        if isinstance(value, (int, float, str, bool)):
+        if isinstance(value, float) and not math.isfinite(value):
+            fields[name] = None  # NaN (a metric with nothing to measure) is not JSON
+        elif isinstance(value, (int, float, str, bool)):
             fields[name] = value
         elif isinstance(value, (bytes, bytearray, list)):
             fields[name] = f"<{len(value)} items>"
