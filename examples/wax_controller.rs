@@ -13,12 +13,15 @@
 //!                  --node config/node_lockstep.toml
 //! terminal 2:  cargo run --release --example wax_controller [-- TARGET_S]   # default 3.5
 //! ```
-//! On 2 cores that loop takes about 17 minutes (the deposit goes at about 3.5 s); with
-//! `--set numerics.end_time=0.6` it stops after 12 periods, in about 3.5 minutes.
-//! Loopback only: it connects to the node's default endpoint tcp/127.0.0.1:7447. The node
-//! stops at its end time, or a minute after the controller's last grant
-//! (`lockstep_timeout_s` in config/node_lockstep.toml); Ctrl-C stops it at once.
-//! `examples/wax_in_process.rs` runs the same loop without the node.
+//! On 2 cores that loop took 15 minutes (the deposit went at t = 3.4 s, the wall at 412.5 K
+//! at most); with `--set numerics.end_time=0.6` the node stops after 12 periods, in about
+//! 3.5 minutes. Loopback only: the controller listens nowhere and connects to the node's
+//! default endpoint tcp/127.0.0.1:7447 (the node's Zenoh listens there only; its DDS
+//! transport, not needed here, binds its UDP ports on 0.0.0.0 although its networks are
+//! 127.0.0.1 only: `[ros2] enabled = false` in the node settings leaves it out). The node
+//! stops at its end time, or a minute after the controller's last grant (`lockstep_timeout_s`
+//! in config/node_lockstep.toml); Ctrl-C stops it at once. `examples/wax_in_process.rs` runs
+//! the same loop without the node.
 
 #[path = "common/wax_law.rs"]
 mod wax_law;

@@ -12,8 +12,8 @@
 //! The first argument is the target time in s; the others are scene overrides (`--set`'s
 //! KEY=VALUE, after the defaults above; `numerics.dx=0.0001` runs the scene at its own
 //! resolution, 4× the particles). It stops once the deposit is removed or at the end time.
-//! On 2 cores the coarse loop takes about 17 minutes (4.5 ms a step, 220 000 steps): it
-//! removed the deposit at t = 3.45 s with the wall at 410 K at most.
+//! On 2 cores the coarse loop took 16 minutes (220 555 steps, 4.5 ms each): it removed the
+//! deposit at t = 3.45 s with the wall at 410 K at most.
 
 #[path = "common/wax_law.rs"]
 mod wax_law;

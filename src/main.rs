@@ -397,15 +397,28 @@ fn validate(
         println!("{text}");
     } else {
         for r in &results {
+            let verdict = if r.pass { "PASS" } else { "FAIL" };
+            if r.reference == 0.0 {
+                // A quantity that must stay small (an error, a drift), or one only reported.
+                let limit = if r.tolerance.is_finite() {
+                    format!("must stay below {:.1e}", r.tolerance)
+                } else {
+                    "reported, no target".to_string()
+                };
+                println!(
+                    "{} {:<24} {:>10.3e} ({limit}) {verdict}",
+                    r.case, r.metric, r.value
+                );
+                continue;
+            }
             println!(
-                "{} {:<24} {:>10.5} (reference {:>8.4}): error {:>6.2} % (tolerance {:.1} %) {}",
+                "{} {:<24} {:>10.5} (reference {:>8.4}): error {:>6.2} % (tolerance {:.1} %) {verdict}",
                 r.case,
                 r.metric,
                 r.value,
                 r.reference,
                 100.0 * r.rel_error,
                 100.0 * r.tolerance,
-                if r.pass { "PASS" } else { "FAIL" }
             );
         }
         if let Some(r) = results.first() {

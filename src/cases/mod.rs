@@ -25,7 +25,7 @@ pub struct CaseResult {
     pub tolerance: f64,
     /// `rel_error <= tolerance`.
     pub pass: bool,
-    /// Fluid particles.
+    /// Fluid and solid particles at the end (walls not counted).
     pub particles: usize,
     /// Steps taken.
     pub steps: u64,
@@ -250,7 +250,7 @@ impl RunStats {
     /// The simulation's size and steps, and the wall time since `start`.
     pub(crate) fn of(sim: &crate::Simulation, start: std::time::Instant) -> Self {
         RunStats {
-            particles: sim.particle_count(),
+            particles: sim.shown_particles().len(), // fluid and solid, not walls
             steps: sim.solver().step_count(),
             wall_s: start.elapsed().as_secs_f64(),
         }
