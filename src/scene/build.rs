@@ -31,7 +31,7 @@ pub struct BuiltScene {
 impl Body {
     fn contains(&self, p: [f64; 2]) -> bool {
         if let Some(r) = &self.rectangle {
-            return p[0] >= r.min[0] && p[0] <= r.max[0] && p[1] >= r.min[1] && p[1] <= r.max[1];
+            return r.contains(p);
         }
         if let Some(s) = &self.square {
             let h = 0.5 * s.side;
@@ -360,12 +360,9 @@ impl Scene {
     ) -> Result<Vec<WallHeat>, SceneError> {
         let zone_walls: Vec<Option<&super::Rectangle>> =
             self.heater.values().map(|h| h.walls.as_ref()).collect();
-        let inside = |r: &super::Rectangle, p: [f64; 2]| {
-            p[0] >= r.min[0] && p[0] <= r.max[0] && p[1] >= r.min[1] && p[1] <= r.max[1]
-        };
         for ((name, _), r) in self.heater.iter().zip(&zone_walls) {
             if let Some(r) = r
-                && !wall_points.iter().any(|(p, _)| inside(r, *p))
+                && !wall_points.iter().any(|(p, _)| r.contains(*p))
             {
                 return Err(SceneError::Invalid {
                     file: self.name.clone(),
@@ -381,7 +378,7 @@ impl Scene {
             .map(|&(p, k)| {
                 let zone = zone_walls
                     .iter()
-                    .position(|r| r.is_some_and(|r| inside(r, p)));
+                    .position(|r| r.is_some_and(|r| r.contains(p)));
                 match (zone, self.wall[k].temperature) {
                     (Some(z), _) => WallHeat::Zone(z as u16),
                     (None, Some(t)) => WallHeat::Fixed(real(t)),

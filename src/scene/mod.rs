@@ -347,7 +347,7 @@ impl WallSpec {
     /// True when `p` lies inside the wall's shape.
     pub fn contains(&self, p: [f64; 2]) -> bool {
         if let Some(r) = &self.rectangle {
-            return p[0] >= r.min[0] && p[0] <= r.max[0] && p[1] >= r.min[1] && p[1] <= r.max[1];
+            return r.contains(p);
         }
         if let Some(poly) = &self.polygon {
             // Even-odd rule.
@@ -375,6 +375,13 @@ pub struct Rectangle {
     pub min: [f64; 2],
     /// Upper-right corner.
     pub max: [f64; 2],
+}
+
+impl Rectangle {
+    /// True when `p` lies inside or on the rectangle.
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        p[0] >= self.min[0] && p[0] <= self.max[0] && p[1] >= self.min[1] && p[1] <= self.max[1]
+    }
 }
 
 /// Square `{ center = [x, y], side = s }`.
