@@ -75,7 +75,7 @@ enum Command {
     },
     /// Run a reference case and compare with its reference values.
     Validate {
-        /// Case: laplace, hysing1, pysph_square (two-phase); conduction, stefan, cavity,
+        /// Case: laplace, hysing1, hysing2, pysph_square (two-phase); conduction, stefan, cavity,
         /// adiabatic_box, melting_box (heat).
         case: String,
         /// Resolution: R/Δx (bubble radius over particle spacing) for the two-phase cases,
@@ -88,7 +88,7 @@ enum Command {
         /// Override a scene value of the case (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
-        /// Write the sampled time series to this CSV file (hysing1).
+        /// Write the sampled time series to this CSV file (hysing1, hysing2).
         #[arg(long)]
         series: Option<PathBuf>,
         /// Save the run to this file every 5 minutes and at the end, and resume from it when
