@@ -1,7 +1,7 @@
 //! The `bubbly` command line: a thin layer over the library.
 
 use anyhow::{Context, Result, bail};
-use bubbly::cases::{self, CaseOptions};
+use bubbly::cases::{self, CaseOptions, Pictures};
 use bubbly::cosim::runtime::Runtime;
 use bubbly::cosim::{CoSim, NodeConfig};
 use bubbly::output::DiagnosticsCsv;
@@ -88,6 +88,13 @@ enum Command {
         /// Override a scene value of the case (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Draw the run into this directory as it goes (PNGs as `bubbly render` draws them,
+        /// `<scene>_t<time>.png`).
+        #[arg(long, value_name = "DIR")]
+        pictures: Option<PathBuf>,
+        /// Simulated seconds between two pictures of `--pictures`.
+        #[arg(long, default_value_t = 0.5, value_name = "S")]
+        picture_interval: f64,
         /// Write the sampled time series to this CSV file (hysing1, hysing2).
         #[arg(long)]
         series: Option<PathBuf>,
@@ -167,7 +174,27 @@ fn dispatch(command: Command) -> Result<()> {
             overrides,
             series,
             checkpoint,
-        } => validate(&case, resolution, json, overrides, series, checkpoint),
+            pictures,
+            picture_interval,
+        } => {
+            anyhow::ensure!(
+                picture_interval > 0.0 && picture_interval.is_finite(),
+                "--picture-interval must be a positive number of seconds, not {picture_interval}"
+            );
+            let pictures = pictures.map(|dir| Pictures {
+                dir,
+                interval: picture_interval,
+            });
+            let opts = CaseOptions {
+                resolution,
+                overrides,
+                series,
+                checkpoint,
+                pictures,
+                ..Default::default()
+            };
+            validate(&case, &opts, json)
+        }
         Command::Topics { node, json } => topics(node, json),
         Command::Render {
             recording,
@@ -363,25 +390,11 @@ fn run(
     Ok(())
 }
 
-fn validate(
-    case: &str,
-    resolution: Option<f64>,
-    json: bool,
-    overrides: Vec<String>,
-    series: Option<PathBuf>,
-    checkpoint: Option<PathBuf>,
-) -> Result<()> {
-    let opts = CaseOptions {
-        resolution,
-        overrides,
-        series,
-        checkpoint,
-        ..Default::default()
-    };
+fn validate(case: &str, opts: &CaseOptions, json: bool) -> Result<()> {
     let bar = progress_bar(1.0);
     // The real-time factor counts from the first sample: a resumed run starts late.
     let mut first_sample = None;
-    let results = cases::run(case, &opts, &mut |t, end| {
+    let results = cases::run(case, opts, &mut |t, end| {
         bar.set_length((end * 1e6).round() as u64);
         let since = *first_sample.get_or_insert((Instant::now(), t));
         update_bar(&bar, t, end, since);

@@ -140,3 +140,52 @@ fn renders_each_colouring_the_cloud_has_and_names_the_fields_when_one_is_missing
     assert!(png.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `bubbly validate --pictures` draws the run as it goes, without a recording: a coarse
+/// Hysing bubble at each multiple of the interval, the gas low in the tank.
+#[test]
+fn validate_draws_its_run_at_the_picture_times() {
+    let dir = std::env::temp_dir().join(format!("bubbly-validate-pictures-{}", std::process::id()));
+    let validate = |interval: &str| {
+        bubbly(&[
+            "validate",
+            "hysing1",
+            "--resolution",
+            "5",
+            "--set",
+            "numerics.end_time=0.06",
+            "--pictures",
+            dir.to_str().unwrap(),
+            "--picture-interval",
+            interval,
+        ])
+    };
+    let out = validate("0");
+    assert!(!out.status.success());
+    assert!(
+        text(&out).contains("--picture-interval must be a positive"),
+        "{}",
+        text(&out)
+    );
+
+    let out = validate("0.03");
+    assert!(out.status.success(), "{}", text(&out));
+    let mut drawn: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    drawn.sort();
+    assert_eq!(drawn, ["hysing1_t0.03.png", "hysing1_t0.06.png"]);
+    let (width, height, pixels) = decode(&dir.join("hysing1_t0.06.png"));
+    assert_eq!(width, 800);
+    let gas: Vec<usize> = (0..pixels.len())
+        .filter(|&k| pixels[k] == phase_colour(0))
+        .collect();
+    assert!(gas.len() > 500, "{} gas pixels", gas.len());
+    let mean_row = gas.iter().map(|&k| k / width as usize).sum::<usize>() / gas.len();
+    assert!(
+        mean_row > 6 * height as usize / 10,
+        "gas at row {mean_row} of {height}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -49,6 +49,18 @@ pub fn dispersed_phases(solver: &Solver, phase_count: usize) -> Vec<u8> {
         .collect()
 }
 
+/// The bodies of every dispersed phase, largest first; loops under two particle areas are
+/// indicator noise and dropped.
+pub fn dispersed_bodies(solver: &Solver, phase_count: usize) -> Vec<Body> {
+    let dx = solver.config().dx;
+    let mut all: Vec<Body> = dispersed_phases(solver, phase_count)
+        .into_iter()
+        .flat_map(|ph| bodies_of_phase(solver, ph, 2.0 * dx * dx))
+        .collect();
+    all.sort_by(|a, b| b.area.total_cmp(&a.area));
+    all
+}
+
 /// The bodies of phase `phase`, largest first. Loops enclosing less than `min_area` are
 /// indicator noise and dropped; so are holes (clockwise loops).
 pub fn bodies_of_phase(solver: &Solver, phase: u8, min_area: Real) -> Vec<Body> {

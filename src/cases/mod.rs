@@ -48,6 +48,40 @@ pub struct CaseOptions {
     pub series: Option<std::path::PathBuf>,
     /// Resume from this checkpoint if it exists, and save to it as the run goes.
     pub checkpoint: Option<std::path::PathBuf>,
+    /// Draw the run as it goes.
+    pub pictures: Option<Pictures>,
+}
+
+/// Pictures of a case as it runs (`bubbly validate --pictures DIR`): `bubbly render`'s
+/// picture (particles by phase, contours) of the whole simulation, without a recording.
+#[derive(Clone, Debug)]
+pub struct Pictures {
+    /// Where the PNGs go, as `<scene>_t<time>.png`.
+    pub dir: std::path::PathBuf,
+    /// Simulated seconds between two pictures; a picture is drawn at each output time
+    /// that is a multiple of it.
+    pub interval: f64,
+}
+
+impl Pictures {
+    /// Draws `sim` if `t` is a picture time.
+    fn draw_if_due(&self, sim: &crate::Simulation, t: f64) -> Result<(), CaseError> {
+        let k = (t / self.interval).round();
+        if k < 1.0 || (t - k * self.interval).abs() > 1e-9 * t.abs().max(1.0) {
+            return Ok(());
+        }
+        let snapshot = crate::cosim::convert::snapshot(sim);
+        let picture = crate::render::render(&snapshot, &Default::default())
+            .map_err(|e| CaseError::Measurement(format!("picture at t = {t}: {e}")))?;
+        std::fs::create_dir_all(&self.dir)?;
+        let time = (t * 1e6).round() / 1e6;
+        let path = self.dir.join(format!("{}_t{time}.png", sim.scene().name));
+        picture
+            .write_png(&path)
+            .map_err(|e| CaseError::Measurement(format!("cannot write {}: {e}", path.display())))?;
+        tracing::info!("drew t = {time} into {}", path.display());
+        Ok(())
+    }
 }
 
 impl Default for CaseOptions {
@@ -59,6 +93,7 @@ impl Default for CaseOptions {
             overrides: Vec::new(),
             series: None,
             checkpoint: None,
+            pictures: None,
         }
     }
 }
@@ -206,6 +241,9 @@ where
         sim.advance_to(t).map_err(SimulationError::from)?;
         progress(t, end);
         sample(&sim, t, &mut state)?;
+        if let Some(pictures) = &opts.pictures {
+            pictures.draw_if_due(&sim, t)?;
+        }
         if last_save.elapsed() >= CHECKPOINT_EVERY {
             save(&sim, &state)?;
             last_save = std::time::Instant::now();

@@ -2,12 +2,13 @@
 //! received messages to domain commands.
 
 use crate::Simulation;
-use crate::analysis::bodies::Body;
+use crate::analysis::bodies::{Body, dispersed_bodies};
 use crate::command::{Command, PhaseFractions};
 use crate::contract::Input;
 use crate::export::{ExportColumn, ExportValues};
 use crate::msgs::field::Bytes;
 use crate::msgs::types::*;
+use crate::record::read::Snapshot;
 
 /// A header stamped with simulation time `time` in frame `frame_id`.
 pub fn header(time: f64, frame_id: &str) -> Header {
@@ -97,6 +98,24 @@ fn point(v: crate::real::Vec2) -> Point {
         x: v.x as f64,
         y: v.y as f64,
         z: 0.0,
+    }
+}
+
+/// The simulation now as `bubbly render` reads a recording of it: every particle, the
+/// contours and the scene, under the default node's names. For pictures of runs that
+/// record nothing (`bubbly validate --pictures`).
+pub fn snapshot(sim: &Simulation) -> Snapshot {
+    let config = crate::contract::NodeConfig::default();
+    let frame_id = &config.node.frame_id;
+    let bodies = dispersed_bodies(sim.solver(), sim.phase_names().len());
+    let time = sim.time();
+    Snapshot {
+        topic: config.topic("particles"),
+        cloud: particle_cloud(sim, 0, frame_id),
+        contours: Some(contours(sim, &bodies, frame_id)),
+        scene: toml::to_string(sim.scene()).ok(),
+        span: (time, time),
+        clouds: 1,
     }
 }
 

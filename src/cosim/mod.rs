@@ -13,7 +13,7 @@ pub use crate::contract::{
     Direction, Inbound, Input, Message, NodeConfig, PacingMode, TopicInfo, TopicKind, Topics,
 };
 
-use crate::analysis::bodies::{Body, bodies_of_phase, dispersed_phases};
+use crate::analysis::bodies::{Body, dispersed_bodies};
 use crate::command::{Command, CommandError};
 use crate::export::ExportFrame;
 use crate::msgs::RosMessage;
@@ -597,14 +597,7 @@ impl CoSim {
 
     /// The dispersed bodies now (bubbles and droplets).
     pub fn bodies(&self) -> Vec<Body> {
-        let phases = dispersed_phases(self.sim.solver(), self.sim.phase_names().len());
-        let dx = self.sim.solver().config().dx;
-        let mut all: Vec<Body> = phases
-            .into_iter()
-            .flat_map(|ph| bodies_of_phase(self.sim.solver(), ph, 2.0 * dx * dx))
-            .collect();
-        all.sort_by(|a, b| b.area.total_cmp(&a.area));
-        all
+        dispersed_bodies(self.sim.solver(), self.sim.phase_names().len())
     }
 
     /// The real-time factor over the last half second of wall time or more (statuses that
