@@ -314,18 +314,23 @@ mod tests {
         )
     }
 
-    /// Regression: `eos.background_in` was added with its default written out, and the
-    /// R/Δx 50 checkpoints of the version before no longer matched their own scene.
+    /// Regressions: `eos.background_in` was added with its default written out, and the
+    /// R/Δx 50 checkpoints of the version before no longer matched their own scene; then its
+    /// default changed from `momentum` to `transport_velocity`, and a checkpoint saved under
+    /// the old default must not resume under the new one unasked.
     #[test]
-    fn a_checkpoint_from_before_a_key_was_added_still_matches() {
+    fn a_checkpoint_matches_its_placement_of_the_background_pressure() {
         let now = scene_text(&[]);
-        let key = "background_in = \"momentum\"\n";
-        assert!(now.contains(key), "{now}");
-        let before = checkpoint_of(now.replace(key, ""));
+        assert!(
+            !now.contains("background_in"),
+            "the default is not written: {now}"
+        );
         let path = Path::new("old.ck");
-        before.check_scene(&now, path).unwrap();
-        let other = scene_text(&["eos.background_in=transport_velocity"]);
-        let e = before.check_scene(&other, path).unwrap_err().to_string();
-        assert!(e.contains("transport_velocity"), "{e}");
+        checkpoint_of(now.clone()).check_scene(&now, path).unwrap();
+        let momentum = scene_text(&["eos.background_in=momentum"]);
+        let old_default = checkpoint_of(momentum.clone());
+        let e = old_default.check_scene(&now, path).unwrap_err().to_string();
+        assert!(e.contains("momentum"), "{e}");
+        old_default.check_scene(&momentum, path).unwrap();
     }
 }

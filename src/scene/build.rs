@@ -115,17 +115,20 @@ impl Scene {
             },
         };
 
-        if self.eos.background_in.out_of_gradient() && background == 0.0 {
+        if let Some(asked) = self.eos.background_in.filter(|b| b.out_of_gradient())
+            && background == 0.0
+        {
             return Err(SceneError::Invalid {
                 file: self.name.clone(),
                 key: "eos.background_in".into(),
-                value: toml::Value::try_from(self.eos.background_in)
+                value: toml::Value::try_from(asked)
                     .map_or_else(|_| String::new(), |tag| tag.to_string()),
                 allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
                           or surface tension for Eq 9)"
                     .into(),
             });
         }
+        let placement = self.eos.placement(background as f64);
 
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();
@@ -158,7 +161,7 @@ impl Scene {
                 .filter(|r| r.enabled)
                 .map(|r| real(r.coefficient)),
             gravity: gravity.map_or(Vec2::ZERO, vec2),
-            gradient_offset: if self.eos.background_in.out_of_gradient() {
+            gradient_offset: if placement.out_of_gradient() {
                 background
             } else {
                 0.0
@@ -197,7 +200,7 @@ impl Scene {
                     curvature: s.curvature,
                 }),
             shifting,
-            transport_background: (self.eos.background_in == BackgroundIn::TransportVelocity)
+            transport_background: (placement == BackgroundIn::TransportVelocity)
                 .then_some(background),
             cfl: real(n.cfl),
             characteristic_velocity: real(ch.velocity),

@@ -12,6 +12,7 @@ pub use build::BuiltScene;
 
 use crate::sph::boundary::SideKind;
 use crate::sph::kernel::KernelKind;
+use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::shifting::ShiftNeighbours;
 use crate::sph::physics::surface_tension::CurvatureScheme;
 use serde::{Deserialize, Serialize};
@@ -430,9 +431,9 @@ pub struct EosSpec {
     pub background_pressure: Option<f64>,
     /// Explicit heavy-phase sound speed, replacing Eq 7.
     pub sound_speed: Option<f64>,
-    /// Which forces feel the background pressure.
-    #[serde(default)]
-    pub background_in: crate::sph::physics::pressure_gradient::BackgroundIn,
+    /// Which forces feel the background pressure; unset, [`EosSpec::placement`] chooses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub background_in: Option<BackgroundIn>,
 }
 
 impl Default for EosSpec {
@@ -441,8 +442,22 @@ impl Default for EosSpec {
             background_alpha: default_alpha(),
             background_pressure: None,
             sound_speed: None,
-            background_in: Default::default(),
+            background_in: None,
         }
+    }
+}
+
+impl EosSpec {
+    /// Where a background pressure `background` acts: as the scene says, else as a
+    /// transport velocity (the default: it measured closer to the references in the
+    /// density-ratio study, docs/validation.md) where there is one. Without one the
+    /// placement changes nothing.
+    pub fn placement(&self, background: f64) -> BackgroundIn {
+        self.background_in.unwrap_or(if background > 0.0 {
+            BackgroundIn::TransportVelocity
+        } else {
+            BackgroundIn::Momentum
+        })
     }
 }
 

@@ -303,7 +303,7 @@ impl Scene {
         }
         let repulsion_on = self.repulsion.as_ref().is_some_and(|r| r.enabled);
         c.require(
-            repulsion_on || e.background_in != BackgroundIn::RepulsionOnly,
+            repulsion_on || e.background_in != Some(BackgroundIn::RepulsionOnly),
             "eos.background_in",
             "\"repulsion_only\"",
             "needs [repulsion] on (without it the background pressure acts on nothing)",

@@ -5,16 +5,18 @@ use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Which forces feel the background pressure `P_b` (`[eos] background_in`).
+/// Which forces feel the background pressure `P_b` (`[eos] background_in`; the scene's
+/// default is `TransportVelocity`, see `EosSpec::placement`).
 ///
 /// A uniform pressure has no gradient, but its Hu–Adams sum `-P_b Σ_j (V_i² + V_j²) ∇_i W_ij`
 /// vanishes only on a perfectly ordered set of particles. Elsewhere it pushes particles
 /// towards order, which keeps the gas free of the tensile instability but also damps the flow.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BackgroundIn {
-    /// The pressure gradient and the repulsion's `|P|` (the paper, Eqs 17 and 35).
-    #[default]
+    /// The pressure gradient and the repulsion's `|P|` (the paper, Eqs 17 and 35). In the
+    /// pressure gradient `P_b` damps the flow: Hysing's test case 1 at R/Δx 25 rises 5.9 %
+    /// too slowly at t = 3 with it, 3.3 % with `TransportVelocity`.
     Momentum,
     /// Only the repulsion's `|P|`: the pressure gradient uses `P - P_b`. Nothing orders
     /// the particles at an interface then; the square droplet's jump is off by 23 % at
