@@ -247,6 +247,17 @@ where
         if last_save.elapsed() >= CHECKPOINT_EVERY {
             save(&sim, &state)?;
             last_save = std::time::Instant::now();
+            // The log line is the progress of a run whose stderr is not a terminal (the
+            // bar is hidden there).
+            if let Some(path) = path {
+                let rate = (t - resumed_at) / start.elapsed().as_secs_f64().max(1e-9);
+                tracing::info!(
+                    "saved t = {t} of {end} s (step {}) to {}; about {:.0} s of wall time to go",
+                    sim.diagnostics().step,
+                    path.display(),
+                    (end - t) / rate.max(1e-300),
+                );
+            }
         }
     }
     save(&sim, &state)?;
