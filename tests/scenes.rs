@@ -142,6 +142,23 @@ fn invalid_values_name_key_value_and_range() {
         let e = error(name, &["eos.background_in=repulsion_only", overrides]);
         assert!(e.contains("eos.background_in") && e.contains(needle), "{e}");
     }
+    // A repulsion on the background pressure where there is none.
+    let e = error(
+        "square_droplet",
+        &[
+            "repulsion.pressure=background",
+            "surface_tension.enabled=false",
+        ],
+    );
+    assert!(
+        e.contains("repulsion.pressure") && e.contains("background pressure"),
+        "{e}"
+    );
+    let e = error("hysing1", &["repulsion.pressure=gauge"]);
+    assert!(
+        e.contains("gauge") && e.contains("absolute") && e.contains("background"),
+        "{e}"
+    );
 }
 
 #[test]

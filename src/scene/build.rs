@@ -11,6 +11,7 @@ use crate::sph::physics::enthalpy::{Melting, ThermalLaw};
 use crate::sph::physics::heat::{HeaterZone, ThermalConfig, WallHeat, ZoneRegion};
 use crate::sph::physics::momentum::MomentumTerms;
 use crate::sph::physics::pressure_gradient::BackgroundIn;
+use crate::sph::physics::repulsion::{Repulsion, RepulsionPressure};
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::SurfaceTensionParams;
 use crate::sph::physics::viscosity::PairViscosity;
@@ -129,6 +130,19 @@ impl Scene {
             });
         }
         let placement = self.eos.placement(background as f64);
+        if let Some(r) = self.repulsion.as_ref().filter(|r| r.enabled)
+            && r.pressure == Some(RepulsionPressure::Background)
+            && background == 0.0
+        {
+            return Err(SceneError::Invalid {
+                file: self.name.clone(),
+                key: "repulsion.pressure".into(),
+                value: "background".into(),
+                allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
+                          or surface tension for Eq 9)"
+                    .into(),
+            });
+        }
 
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();
@@ -159,7 +173,11 @@ impl Scene {
                 .repulsion
                 .as_ref()
                 .filter(|r| r.enabled)
-                .map(|r| real(r.coefficient)),
+                .map(|r| Repulsion {
+                    zeta: real(r.coefficient),
+                    uniform_pressure: (r.pressure == Some(RepulsionPressure::Background))
+                        .then_some(background),
+                }),
             gravity: gravity.map_or(Vec2::ZERO, vec2),
             gradient_offset: if placement.out_of_gradient() {
                 background

@@ -513,6 +513,10 @@ pub struct RepulsionSpec {
     /// ζ, in [0.01, 0.1].
     #[serde(default = "default_zeta")]
     pub coefficient: f64,
+    /// Which pressure the stress takes: `absolute` (each particle's |P|, Eq 35, the
+    /// default) or `background` (P_b at every depth).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure: Option<crate::sph::physics::repulsion::RepulsionPressure>,
 }
 
 /// `[shifting]`.

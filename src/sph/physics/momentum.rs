@@ -11,8 +11,8 @@ use rayon::prelude::*;
 pub struct MomentumTerms {
     /// Pairwise viscosity (type 1 or 2); `None` when every phase is inviscid.
     pub viscosity: Option<viscosity::PairViscosity>,
-    /// Repulsion coefficient ζ; `None` when off.
-    pub repulsion: Option<Real>,
+    /// Interface repulsion; `None` when off.
+    pub repulsion: Option<repulsion::Repulsion>,
     /// Body acceleration; zero when gravity is off.
     pub gravity: Vec2,
     /// The part of `P` the pressure gradient leaves out: `P_b` when
@@ -38,7 +38,9 @@ pub fn accelerations(
         let vol_i = 1.0 / p.number_density[i];
         let vol2_i = vol_i * vol_i;
         let pv2_i = (p.pressure[i] - terms.gradient_offset) * vol2_i;
-        let apv2_i = p.pressure[i].abs() * vol2_i;
+        let apv2_i = terms
+            .repulsion
+            .map_or(0.0, |r| r.pressure(p.pressure[i]) * vol2_i);
         let mut force = Vec2::ZERO;
         for (&j, &factor) in nl.of(i).iter().zip(nl.factors(i)) {
             if factor == 0.0 {
@@ -62,11 +64,12 @@ pub fn accelerations(
                     vi - p.vel[j],
                 );
             }
-            if let Some(zeta) = terms.repulsion
+            if let Some(r) = terms.repulsion
                 && p.phase[j] != ph_i
                 && p.kind[j].participation().interface
             {
-                force += repulsion::pair_force(zeta, apv2_i, p.pressure[j].abs() * vol2_j, grad);
+                let apv2_j = r.pressure(p.pressure[j]) * vol2_j;
+                force += repulsion::pair_force(r.zeta, apv2_i, apv2_j, grad);
             }
         }
         let mut total = force / p.mass[i] + terms.gravity;
@@ -81,6 +84,7 @@ pub fn accelerations(
 mod tests {
     use super::*;
     use crate::sph::kernel::KernelKind;
+    use crate::sph::physics::repulsion::Repulsion;
     use crate::sph::physics::test_support::neighbours_and_density;
 
     use crate::sph::physics::viscosity::{
@@ -271,25 +275,38 @@ mod tests {
         assert!((larger - left_out).abs() < 1e-6, "{larger} vs {left_out}");
     }
 
+    /// Accelerations from the pressure gradient and `repulsion` alone.
+    fn pressure_and_repulsion(
+        p: &Particles,
+        nl: &NeighbourList,
+        kernel: &Kernel,
+        repulsion: Option<Repulsion>,
+        gradient_offset: Real,
+    ) -> Vec<Vec2> {
+        let terms = MomentumTerms {
+            viscosity: None,
+            repulsion,
+            gravity: Vec2::ZERO,
+            gradient_offset,
+        };
+        let mut acc = vec![Vec2::ZERO; p.n_fluid];
+        accelerations(p, nl, kernel, &terms, None, &mut acc);
+        acc
+    }
+
     /// The repulsion sees the whole `|P|` whether or not the gradient leaves `P_b` out.
     #[test]
     fn the_repulsion_keeps_the_background() {
         let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |_| Vec2::ZERO);
         let background = 50.0;
         p.pressure = vec![background; p.n_fluid];
-        let accel = |repulsion, gradient_offset| {
-            let terms = MomentumTerms {
-                viscosity: None,
-                repulsion,
-                gravity: Vec2::ZERO,
-                gradient_offset,
-            };
-            let mut acc = vec![Vec2::ZERO; p.n_fluid];
-            accelerations(&p, &nl, &kernel, &terms, None, &mut acc);
-            acc
-        };
-        let (with, without) = (accel(Some(0.05), 0.0), accel(None, 0.0));
-        let repulsion_alone = accel(Some(0.05), background);
+        let accel = |repulsion, offset| pressure_and_repulsion(&p, &nl, &kernel, repulsion, offset);
+        let zeta = Some(Repulsion {
+            zeta: 0.05,
+            uniform_pressure: None,
+        });
+        let (with, without) = (accel(zeta, 0.0), accel(None, 0.0));
+        let repulsion_alone = accel(zeta, background);
         let mut checked = 0;
         for i in 0..p.n_fluid {
             let expected = with[i] - without[i];
@@ -308,18 +325,12 @@ mod tests {
     fn repulsion_pushes_the_phases_apart() {
         let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |_| Vec2::ZERO);
         p.pressure = vec![50.0; p.n_fluid];
-        let accel = |repulsion| {
-            let terms = MomentumTerms {
-                viscosity: None,
-                repulsion,
-                gravity: Vec2::ZERO,
-                gradient_offset: 0.0,
-            };
-            let mut acc = vec![Vec2::ZERO; p.n_fluid];
-            accelerations(&p, &nl, &kernel, &terms, None, &mut acc);
-            acc
-        };
-        let (with, without) = (accel(Some(0.05)), accel(None));
+        let accel = |repulsion| pressure_and_repulsion(&p, &nl, &kernel, repulsion, 0.0);
+        let zeta = Some(Repulsion {
+            zeta: 0.05,
+            uniform_pressure: None,
+        });
+        let (with, without) = (accel(zeta), accel(None));
         let mut checked = 0;
         for i in 0..p.n_fluid {
             let x = p.pos[i];
@@ -331,5 +342,48 @@ mod tests {
             }
         }
         assert!(checked >= 10);
+    }
+
+    /// With `pressure = "background"` the repulsion takes `P_b` at every depth: on a
+    /// pressure that grows downwards it pushes as it does on a uniform `P_b`, where `|P|`
+    /// pushes harder below.
+    #[test]
+    fn the_background_repulsion_does_not_grow_with_depth() {
+        let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |_| Vec2::ZERO);
+        let background = 50.0;
+        let accel =
+            |p: &Particles, repulsion| pressure_and_repulsion(p, &nl, &kernel, repulsion, 0.0);
+        let [absolute, uniform] = [None, Some(background)].map(|uniform_pressure| {
+            Some(Repulsion {
+                zeta: 0.05,
+                uniform_pressure,
+            })
+        });
+        p.pressure = vec![background; p.n_fluid];
+        let (flat_with, flat_without) = (accel(&p, absolute), accel(&p, None));
+        // A head of 100 Pa per unit depth, zero at y = 0.
+        p.pressure = p.pos.iter().map(|x| background - 100.0 * x.y).collect();
+        let (head_background, head_absolute, head_without) =
+            (accel(&p, uniform), accel(&p, absolute), accel(&p, None));
+        let mut checked = 0;
+        for i in 0..p.n_fluid {
+            let x = p.pos[i];
+            if x.y.abs() < 0.8 && x.x.abs() < 0.2 && x.y.abs() > 0.2 {
+                let flat = flat_with[i] - flat_without[i];
+                let background_extra = head_background[i] - head_without[i];
+                let absolute_extra = head_absolute[i] - head_without[i];
+                assert!(
+                    (background_extra - flat).length() < 1e-9 * flat.length(),
+                    "particle at {x}: {background_extra} against {flat}"
+                );
+                // |P| is larger below y = 0 and pushes harder there.
+                assert!(
+                    (absolute_extra.length() > flat.length()) == (x.y < 0.0),
+                    "particle at {x}: {absolute_extra} against {flat}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 10, "{checked}");
     }
 }

@@ -2,6 +2,36 @@
 //! `m_i a_i = -ζ Σ_{j other} (|P_i| V_i² + |P_j| V_j²) ∇_i W_ij`, which pushes them apart.
 
 use crate::real::{Real, Vec2};
+use serde::{Deserialize, Serialize};
+
+/// Which pressure the repulsion's stress `ζ|P|` takes (`[repulsion] pressure`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RepulsionPressure {
+    /// Each particle's `|P|` (Eq 35, the default). Under gravity `|P|` holds the
+    /// hydrostatic head, so the stress grows with depth: across a bubble it differs by
+    /// `ζ ρ_l g D`, an upward force of `ζ ρ_l g` per unit of the bubble's volume.
+    Absolute,
+    /// The background pressure `P_b` for every particle: the same stress at every depth.
+    Background,
+}
+
+/// The repulsion's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Repulsion {
+    /// ζ.
+    pub zeta: Real,
+    /// `Some(P_b)` to use `P_b` in place of every `|P|`; `None` for `|P|`.
+    pub uniform_pressure: Option<Real>,
+}
+
+impl Repulsion {
+    /// `|P|` of a particle at pressure `pressure`, as the repulsion sees it.
+    #[inline]
+    pub fn pressure(&self, pressure: Real) -> Real {
+        self.uniform_pressure.unwrap_or(pressure.abs())
+    }
+}
 
 /// Repulsive force on `i` from a particle `j` of another phase, given `|P| V²` of both.
 #[inline]
