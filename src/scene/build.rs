@@ -116,33 +116,33 @@ impl Scene {
             },
         };
 
-        if let Some(asked) = self.eos.background_in.filter(|b| b.out_of_gradient())
-            && background == 0.0
-        {
-            return Err(SceneError::Invalid {
-                file: self.name.clone(),
-                key: "eos.background_in".into(),
-                value: toml::Value::try_from(asked)
-                    .map_or_else(|_| String::new(), |tag| tag.to_string()),
-                allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
-                          or surface tension for Eq 9)"
-                    .into(),
-            });
+        // A choice that only means something with a background pressure, where there is none.
+        let without_background = |key: &str, value: String| SceneError::Invalid {
+            file: self.name.clone(),
+            key: key.into(),
+            value,
+            allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
+                      or surface tension for Eq 9)"
+                .into(),
+        };
+        if background == 0.0 {
+            if let Some(asked) = self.eos.background_in.filter(|b| b.out_of_gradient()) {
+                let value = toml::Value::try_from(asked)
+                    .map_or_else(|_| String::new(), |tag| tag.to_string());
+                return Err(without_background("eos.background_in", value));
+            }
+            if self
+                .repulsion
+                .as_ref()
+                .is_some_and(|r| r.enabled && r.pressure == Some(RepulsionPressure::Background))
+            {
+                return Err(without_background(
+                    "repulsion.pressure",
+                    "background".into(),
+                ));
+            }
         }
-        let placement = self.eos.placement(background as f64);
-        if let Some(r) = self.repulsion.as_ref().filter(|r| r.enabled)
-            && r.pressure == Some(RepulsionPressure::Background)
-            && background == 0.0
-        {
-            return Err(SceneError::Invalid {
-                file: self.name.clone(),
-                key: "repulsion.pressure".into(),
-                value: "background".into(),
-                allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
-                          or surface tension for Eq 9)"
-                    .into(),
-            });
-        }
+        let placement = self.eos.placement(background);
 
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();

@@ -452,7 +452,7 @@ impl EosSpec {
     /// transport velocity (the default: it measured closer to the references in the
     /// density-ratio study, docs/validation.md) where there is one. Without one the
     /// placement changes nothing.
-    pub fn placement(&self, background: f64) -> BackgroundIn {
+    pub fn placement(&self, background: crate::real::Real) -> BackgroundIn {
         self.background_in.unwrap_or(if background > 0.0 {
             BackgroundIn::TransportVelocity
         } else {
