@@ -77,7 +77,7 @@ fn probe(sim: &Simulation, gas: u8) {
         ..bare.clone()
     });
     let a_pr = accel(&MomentumTerms {
-        repulsion: cfg.momentum.repulsion,
+        repulsion: cfg.momentum.repulsion.clone(),
         ..bare.clone()
     });
     let st = solver.surface_tension().map(|s| s.force(p));

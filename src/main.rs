@@ -75,11 +75,12 @@ enum Command {
     },
     /// Run a reference case and compare with its reference values.
     Validate {
-        /// Case: laplace, hysing1, hysing2, pysph_square (two-phase); conduction, stefan, cavity,
-        /// adiabatic_box, melting_box (heat).
+        /// Case: laplace, hysing1, hysing2, pysph_square (two-phase); lens (three-phase);
+        /// conduction, stefan, cavity, adiabatic_box, melting_box (heat).
         case: String,
-        /// Resolution: R/Δx (bubble radius over particle spacing) for the two-phase cases,
-        /// L/Δx (particles across the domain) for the heat cases.
+        /// Resolution: R/Δx (bubble radius over particle spacing) for the two-phase cases and
+        /// the lens (the radius of the disc it starts from), L/Δx (particles across the
+        /// domain) for the heat cases.
         #[arg(long)]
         resolution: Option<f64>,
         /// Print one JSON object (or an array for several metrics).
@@ -95,7 +96,7 @@ enum Command {
         /// Simulated seconds between two pictures of `--pictures`.
         #[arg(long, default_value_t = 0.5, value_name = "S")]
         picture_interval: f64,
-        /// Write the sampled time series to this CSV file (hysing1, hysing2).
+        /// Write the sampled time series to this CSV file (hysing1, hysing2, lens).
         #[arg(long)]
         series: Option<PathBuf>,
         /// Save the run to this file every 5 minutes and at the end, and resume from it when

@@ -27,16 +27,21 @@ fn run_with_threads(threads: usize, steps: usize) -> Vec<(u32, [u64; 4])> {
         for _ in 0..steps {
             sim.step().unwrap();
         }
-        let p = sim.solver().particles();
-        let mut state: Vec<(u32, [u64; 4])> = (0..p.n_fluid)
-            .map(|i| {
-                let (x, v) = (p.pos[i], p.vel[i]);
-                (p.id[i], [x.x, x.y, v.x, v.y].map(|c| c.to_bits() as u64))
-            })
-            .collect();
-        state.sort();
-        state
+        state(&sim)
     })
+}
+
+/// The particles' ids with the bits of their positions and velocities, in id order.
+fn state(sim: &Simulation) -> Vec<(u32, [u64; 4])> {
+    let p = sim.solver().particles();
+    let mut rows: Vec<(u32, [u64; 4])> = (0..p.n_fluid)
+        .map(|i| {
+            let (x, v) = (p.pos[i], p.vel[i]);
+            (p.id[i], [x.x, x.y, v.x, v.y].map(|c| c.to_bits() as u64))
+        })
+        .collect();
+    rows.sort();
+    rows
 }
 
 #[test]
@@ -54,4 +59,57 @@ fn one_and_two_threads_give_bit_identical_states() {
     // And the run did move particles (the check is not vacuous).
     let again_zero = run_with_threads(1, 0);
     assert_ne!(one, again_zero);
+}
+
+/// FNV-1a over the particles' ids, positions and velocities in id order.
+fn state_hash(sim: &Simulation) -> u64 {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for (id, bits) in state(sim) {
+        for byte in bits
+            .iter()
+            .flat_map(|b| b.to_le_bytes())
+            .chain(id.to_le_bytes())
+        {
+            hash = (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    hash
+}
+
+/// The coarse square droplet with Wendland C2 and γ = 7 for both phases, so that its step
+/// is IEEE arithmetic and `powi` only (no libm function whose last bit could differ between
+/// machines), run to t = 0.05.
+fn coarse_droplet_state(text: &str) -> u64 {
+    let overrides: Vec<String> = [
+        "numerics.dx=0.04",
+        "numerics.kernel=wendland_c2",
+        "phase.gas.eos_exponent=7",
+        "numerics.end_time=0.05",
+    ]
+    .map(String::from)
+    .to_vec();
+    let scene = Scene::parse(text, "square_droplet.toml", &overrides).unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.advance_to(0.05).unwrap();
+    state_hash(&sim)
+}
+
+/// Three-phase surface tension keeps a two-phase scene's arithmetic: the coarse droplet's
+/// state at t = 0.05 is the one of the version before the σ matrix (5641157, whose
+/// checkpoint of this run is byte-identical to today's), and naming the one pair in
+/// `[surface_tension.pairs]` instead of `coefficient` changes no bit. A change meant to move
+/// two-phase results updates the recorded hash and says so in its commit.
+#[test]
+fn two_phase_scenes_keep_their_bits() {
+    const RECORDED: u64 = 0xaf27_77cb_02f4_496a;
+    let text = std::fs::read_to_string("config/scenes/square_droplet.toml").unwrap();
+    let coefficient = coarse_droplet_state(&text);
+    assert_eq!(coefficient, RECORDED, "state hash {coefficient:#018x}");
+    let sigma = "[surface_tension]\nmodel = \"csf\"\ncoefficient = 1.0";
+    assert!(text.contains(sigma), "the scene's σ moved");
+    let paired = text.replace(
+        sigma,
+        "[surface_tension]\nmodel = \"csf\"\npairs.gas.liquid = 1.0",
+    );
+    assert_eq!(coarse_droplet_state(&paired), coefficient);
 }

@@ -5,8 +5,9 @@
 
 use bubbly::{Scene, Simulation};
 
-const SHIPPED: [&str; 6] = [
+const SHIPPED: [&str; 7] = [
     "square_droplet",
+    "lens",
     "hysing1",
     "rising_bubble",
     "two_bubbles_coaxial",
@@ -159,6 +160,49 @@ fn invalid_values_name_key_value_and_range() {
         e.contains("gauge") && e.contains("absolute") && e.contains("background"),
         "{e}"
     );
+}
+
+/// The σ matrix of a three-phase scene, and the repulsion's pairs: each bad entry is an error
+/// that names it.
+#[test]
+fn pair_tables_name_their_bad_entries() {
+    let e = error("lens", &["surface_tension.pairs.upper.lower=0.9"]);
+    assert!(
+        e.contains("surface_tension.pairs.upper.lower") && e.contains("symmetric"),
+        "{e}"
+    );
+    let e = error("lens", &["surface_tension.pairs.lens.lower=-0.6"]);
+    assert!(
+        e.contains("surface_tension.pairs.lens.lower") && e.contains(">= 0"),
+        "{e}"
+    );
+    let text = std::fs::read_to_string("config/scenes/lens.toml").unwrap();
+    let missing = text.replace("lens.lower = 0.6", "");
+    let e = Scene::parse(&missing, "lens.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("surface_tension.pairs.lens.lower") && e.contains("missing"),
+        "{e}"
+    );
+    let e = error("lens", &["surface_tension.coefficient=1"]);
+    assert!(
+        e.contains("surface_tension.coefficient") && e.contains("either"),
+        "{e}"
+    );
+    let e = error("lens", &["repulsion.pairs.lens.oil=0.01"]);
+    assert!(
+        e.contains("repulsion.pairs.lens.oil") && e.contains("no such phase"),
+        "{e}"
+    );
+    let e = error("lens", &["repulsion.pairs.lens.upper=2"]);
+    assert!(
+        e.contains("repulsion.pairs.lens.upper") && e.contains("[0, 1]"),
+        "{e}"
+    );
+    // A two-phase scene may name its one pair instead of the coefficient.
+    let e = error("hysing1", &["surface_tension.pairs.gas.liquid=24.5"]);
+    assert!(e.contains("either"), "{e}");
 }
 
 #[test]

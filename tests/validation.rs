@@ -106,3 +106,24 @@ fn coarse_hysing2_stays_stable_and_rises() {
         );
     }
 }
+
+/// Three phases: a lens at a fluid interface spreads to Neumann's angles. The regression test
+/// for the pairwise open interfaces of the paper's Eqs 29–34, under which the lens stopped at
+/// a lens angle of 120° against 90° (R/Δx 12, docs/validation.md).
+#[test]
+fn coarse_lens_spreads_to_the_neumann_angles() {
+    // R/Δx = 8 (3840 particles, 4000 steps) to t = 1 (the lens has its shape by t = 0.2); the
+    // angles are averaged over the last quarter. Stated tolerance: 6° on each (target at
+    // R/Δx 20: 3°). Measured 2026-12-16: +3.7°, −2.2°, −1.5°.
+    let opts = CaseOptions {
+        resolution: Some(8.0),
+        end_time: Some(1.0),
+        tolerance_scale: 2.0,
+        ..Default::default()
+    };
+    let results = cases::run("lens", &opts, &mut |_, _| {}).unwrap();
+    assert_eq!(results.len(), 3);
+    for r in &results {
+        assert!(r.pass, "{r:?}");
+    }
+}

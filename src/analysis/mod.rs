@@ -1,7 +1,9 @@
-//! Measurements on the particle state: shapes of dispersed bodies and the pressure jump.
+//! Measurements on the particle state: shapes of dispersed bodies, the pressure jump and
+//! the angles of a lens.
 //! Reads `sph` state; writes nothing back.
 
 pub mod bodies;
 pub mod contour;
 pub mod laplace;
+pub mod lens;
 pub mod phase_body;

@@ -4,6 +4,7 @@
 pub mod heat;
 mod hysing;
 mod laplace;
+mod lens;
 
 use crate::{Scene, SimulationError};
 use serde::Serialize;
@@ -102,8 +103,9 @@ impl Default for CaseOptions {
 pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
 
 /// The case names `bubbly validate` accepts.
-pub const CASES: [&str; 9] = [
+pub const CASES: [&str; 10] = [
     "laplace",
+    "lens",
     "hysing1",
     "hysing2",
     "pysph_square",
@@ -122,6 +124,7 @@ pub fn run(
 ) -> Result<Vec<CaseResult>, CaseError> {
     match name {
         "laplace" => laplace::run(laplace::SQUARE_DROPLET, "laplace", opts, progress),
+        "lens" => lens::run(opts, progress),
         "pysph_square" => laplace::run(laplace::PYSPH_SQUARE, "pysph_square", opts, progress),
         "hysing1" => hysing::run(&hysing::CASE_1, opts, progress),
         "hysing2" => hysing::run(&hysing::CASE_2, opts, progress),

@@ -7,6 +7,7 @@ use crate::sph::eos::{self, SoundSpeedInputs, Tait};
 use crate::sph::fields::ParticleKind;
 use crate::sph::kernel::Kernel;
 use crate::sph::particles::{Particles, PhaseProps};
+use crate::sph::phase_matrix::PhaseMatrix;
 use crate::sph::physics::enthalpy::{Melting, ThermalLaw};
 use crate::sph::physics::heat::{HeaterZone, ThermalConfig, WallHeat, ZoneRegion};
 use crate::sph::physics::momentum::MomentumTerms;
@@ -27,6 +28,11 @@ pub struct BuiltScene {
     pub particles: Particles,
     /// Phase names by phase index.
     pub phase_names: Vec<String>,
+}
+
+/// The solver's table of a scene matrix.
+fn phase_matrix(m: &[Vec<f64>]) -> PhaseMatrix {
+    PhaseMatrix::from_fn(m.len(), |a, b| real(m[a][b]))
 }
 
 impl Body {
@@ -173,8 +179,9 @@ impl Scene {
                 .repulsion
                 .as_ref()
                 .filter(|r| r.enabled)
-                .map(|r| Repulsion {
-                    zeta: real(r.coefficient),
+                .zip(self.repulsion_matrix(&self.name)?)
+                .map(|(r, zeta)| Repulsion {
+                    zeta: phase_matrix(&zeta),
                     uniform_pressure: (r.pressure == Some(RepulsionPressure::Background))
                         .then_some(background),
                 }),
@@ -213,8 +220,9 @@ impl Scene {
                 .surface_tension
                 .as_ref()
                 .filter(|s| s.enabled)
-                .map(|s| SurfaceTensionParams {
-                    sigma: real(s.coefficient),
+                .zip(self.sigma_matrix(&self.name)?)
+                .map(|(s, sigma)| SurfaceTensionParams {
+                    sigma: phase_matrix(&sigma),
                     curvature: s.curvature,
                 }),
             shifting,

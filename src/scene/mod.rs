@@ -6,9 +6,11 @@
 
 mod build;
 mod overrides;
+mod pairs;
 mod validate;
 
 pub use build::BuiltScene;
+pub use pairs::PhasePairs;
 
 use crate::sph::boundary::SideKind;
 use crate::sph::kernel::KernelKind;
@@ -496,8 +498,12 @@ pub struct SurfaceTensionSpec {
     /// Model tag.
     #[serde(default = "default_st_model")]
     pub model: SurfaceTensionModel,
-    /// Coefficient σ.
-    pub coefficient: f64,
+    /// Coefficient σ of every pair of phases (with two phases, of their one interface).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficient: Option<f64>,
+    /// σ per pair of phases instead, every pair given (`water.oil = 0.03`).
+    #[serde(default, skip_serializing_if = "PhasePairs::is_empty")]
+    pub pairs: PhasePairs,
     /// Curvature estimate: `corrected_divergence` (default) or `renormalised` (paper Eq 26).
     #[serde(default = "default_curvature")]
     pub curvature: CurvatureScheme,
@@ -510,9 +516,12 @@ pub struct RepulsionSpec {
     /// Module switch.
     #[serde(default = "yes")]
     pub enabled: bool,
-    /// ζ, in [0.01, 0.1].
+    /// ζ, in [0.01, 0.1], for every pair of phases not in `pairs`.
     #[serde(default = "default_zeta")]
     pub coefficient: f64,
+    /// ζ of chosen pairs of phases (`water.oil = 0.01`).
+    #[serde(default, skip_serializing_if = "PhasePairs::is_empty")]
+    pub pairs: PhasePairs,
     /// Which pressure the stress takes: `absolute` (each particle's |P|, Eq 35, the
     /// default) or `background` (P_b at every depth).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -644,12 +653,13 @@ impl Scene {
         Ok(scene)
     }
 
-    /// True when a module table is present and enabled.
+    /// The largest σ when surface tension is on (with two phases, their one σ): the
+    /// stiffest interface, for the sound speed (Eq 7) and the background pressure (Eq 9).
     pub fn surface_tension_coefficient(&self) -> Option<f64> {
         self.surface_tension
             .as_ref()
             .filter(|s| s.enabled)
-            .map(|s| s.coefficient)
+            .and_then(|s| s.coefficient.or(s.pairs.max()))
     }
 
     /// The heat module's settings when it is on.

@@ -2,7 +2,9 @@
 
 use super::{Scene, SceneError};
 use crate::sph::boundary::SideKind;
+use crate::sph::phase_matrix::PhaseMatrix;
 use crate::sph::physics::pressure_gradient::BackgroundIn;
+use crate::sph::physics::surface_tension::{MAX_PHASES, phase_boundaries};
 
 struct Checker<'a> {
     file: &'a str,
@@ -286,20 +288,40 @@ impl Scene {
                 )?;
             }
         }
-        if let Some(sigma) = self.surface_tension_coefficient() {
-            c.positive("surface_tension.coefficient", sigma)?;
+        if let Some(st) = self.surface_tension.as_ref().filter(|s| s.enabled) {
+            if let Some(sigma) = st.coefficient {
+                c.positive("surface_tension.coefficient", sigma)?;
+            }
+            let phases = self.phase.len();
             c.require(
-                self.phase.len() == 2,
+                (2..=MAX_PHASES).contains(&phases),
                 "surface_tension.model",
                 "\"csf\"",
-                "two-phase CSF needs exactly two phases",
+                &format!("CSF takes 2 to {MAX_PHASES} phases; the scene has {phases}"),
             )?;
-            if e.sound_speed.is_none() || e.background_pressure.is_none() {
-                c.positive(
-                    "characteristic.radius (needed by Eq 7 and Eq 9 with surface tension)",
-                    ch.radius,
-                )?;
-            }
+            let sigma = self.sigma_matrix(file)?.expect("surface tension is on");
+            let matrix = PhaseMatrix::from_fn(phases, |a, b| sigma[a][b]);
+            c.require(
+                phase_boundaries(&matrix).is_some(),
+                "surface_tension.pairs",
+                "the given tensions",
+                "with four or more phases the tensions must split as σ_ab = σ_a + σ_b, the \
+                 per-phase form the method uses (three phases always do)",
+            )?;
+            c.require(
+                st.coefficient.or(st.pairs.max()).is_some_and(|s| s > 0.0),
+                "surface_tension.pairs",
+                "all 0",
+                "at least one pair of phases needs σ > 0",
+            )?;
+        }
+        if self.surface_tension_coefficient().is_some()
+            && (e.sound_speed.is_none() || e.background_pressure.is_none())
+        {
+            c.positive(
+                "characteristic.radius (needed by Eq 7 and Eq 9 with surface tension)",
+                ch.radius,
+            )?;
         }
         let repulsion_on = self.repulsion.as_ref().is_some_and(|r| r.enabled);
         c.require(
@@ -310,6 +332,12 @@ impl Scene {
         )?;
         if let Some(r) = self.repulsion.as_ref().filter(|r| r.enabled) {
             c.within("repulsion.coefficient", r.coefficient, 0.0, 1.0)?;
+            self.repulsion_matrix(file)?;
+            for (a, row) in &r.pairs.0 {
+                for (b, &zeta) in row {
+                    c.within(&format!("repulsion.pairs.{a}.{b}"), zeta, 0.0, 1.0)?;
+                }
+            }
         }
         if let Some(s) = self.shifting.as_ref().filter(|s| s.enabled) {
             c.within("shifting.coefficient", s.coefficient, 0.0, 1.0)?;

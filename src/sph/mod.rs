@@ -8,5 +8,6 @@ pub mod health;
 pub mod kernel;
 pub mod neighbours;
 pub mod particles;
+pub mod phase_matrix;
 pub mod physics;
 pub mod solver;

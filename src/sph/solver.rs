@@ -352,9 +352,9 @@ pub struct Solver {
 impl Solver {
     /// A solver over the given initial particles.
     pub fn new(mut cfg: SolverConfig, mut particles: Particles) -> Self {
-        let surface_tension = cfg
-            .surface_tension
-            .map(|s| SurfaceTension::new(s.sigma, cfg.kernel.h(), s.curvature, &mut particles));
+        let surface_tension = cfg.surface_tension.as_ref().map(|s| {
+            SurfaceTension::new(s.sigma.clone(), cfg.kernel.h(), s.curvature, &mut particles)
+        });
         let max_sound_speed = cfg
             .phases
             .iter()
@@ -1101,7 +1101,9 @@ fn fixed_time_step_limits(cfg: &SolverConfig, thermal: Option<&Thermal>) -> Vec<
             dt: 0.25 * (h / g).sqrt(),
         });
     }
-    if let Some(SurfaceTensionParams { sigma, .. }) = cfg.surface_tension {
+    if let Some(SurfaceTensionParams { sigma, .. }) = &cfg.surface_tension {
+        // The stiffest interface sets it.
+        let sigma = sigma.max();
         let rho_min = cfg
             .phases
             .iter()

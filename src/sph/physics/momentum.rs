@@ -40,6 +40,7 @@ pub fn accelerations(
         let pv2_i = (p.pressure[i] - terms.gradient_offset) * vol2_i;
         let apv2_i = terms
             .repulsion
+            .as_ref()
             .map_or(0.0, |r| r.pressure(p.pressure[i]) * vol2_i);
         let mut force = Vec2::ZERO;
         for (&j, &factor) in nl.of(i).iter().zip(nl.factors(i)) {
@@ -64,12 +65,13 @@ pub fn accelerations(
                     vi - p.vel[j],
                 );
             }
-            if let Some(r) = terms.repulsion
+            if let Some(r) = &terms.repulsion
                 && p.phase[j] != ph_i
                 && p.kind[j].participation().interface
             {
                 let apv2_j = r.pressure(p.pressure[j]) * vol2_j;
-                force += repulsion::pair_force(r.zeta, apv2_i, apv2_j, grad);
+                let zeta = r.zeta.get(ph_i, p.phase[j]);
+                force += repulsion::pair_force(zeta, apv2_i, apv2_j, grad);
             }
         }
         let mut total = force / p.mass[i] + terms.gravity;
@@ -84,6 +86,7 @@ pub fn accelerations(
 mod tests {
     use super::*;
     use crate::sph::kernel::KernelKind;
+    use crate::sph::phase_matrix::PhaseMatrix;
     use crate::sph::physics::repulsion::Repulsion;
     use crate::sph::physics::test_support::neighbours_and_density;
 
@@ -280,12 +283,12 @@ mod tests {
         p: &Particles,
         nl: &NeighbourList,
         kernel: &Kernel,
-        repulsion: Option<Repulsion>,
+        repulsion: Option<&Repulsion>,
         gradient_offset: Real,
     ) -> Vec<Vec2> {
         let terms = MomentumTerms {
             viscosity: None,
-            repulsion,
+            repulsion: repulsion.cloned(),
             gravity: Vec2::ZERO,
             gradient_offset,
         };
@@ -301,10 +304,11 @@ mod tests {
         let background = 50.0;
         p.pressure = vec![background; p.n_fluid];
         let accel = |repulsion, offset| pressure_and_repulsion(&p, &nl, &kernel, repulsion, offset);
-        let zeta = Some(Repulsion {
-            zeta: 0.05,
+        let repulsion = Repulsion {
+            zeta: PhaseMatrix::between(2, 0.05),
             uniform_pressure: None,
-        });
+        };
+        let zeta = Some(&repulsion);
         let (with, without) = (accel(zeta, 0.0), accel(None, 0.0));
         let repulsion_alone = accel(zeta, background);
         let mut checked = 0;
@@ -326,10 +330,11 @@ mod tests {
         let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |_| Vec2::ZERO);
         p.pressure = vec![50.0; p.n_fluid];
         let accel = |repulsion| pressure_and_repulsion(&p, &nl, &kernel, repulsion, 0.0);
-        let zeta = Some(Repulsion {
-            zeta: 0.05,
+        let repulsion = Repulsion {
+            zeta: PhaseMatrix::between(2, 0.05),
             uniform_pressure: None,
-        });
+        };
+        let zeta = Some(&repulsion);
         let (with, without) = (accel(zeta), accel(None));
         let mut checked = 0;
         for i in 0..p.n_fluid {
@@ -353,12 +358,11 @@ mod tests {
         let background = 50.0;
         let accel =
             |p: &Particles, repulsion| pressure_and_repulsion(p, &nl, &kernel, repulsion, 0.0);
-        let [absolute, uniform] = [None, Some(background)].map(|uniform_pressure| {
-            Some(Repulsion {
-                zeta: 0.05,
-                uniform_pressure,
-            })
+        let [absolute, uniform] = [None, Some(background)].map(|uniform_pressure| Repulsion {
+            zeta: PhaseMatrix::between(2, 0.05),
+            uniform_pressure,
         });
+        let (absolute, uniform) = (Some(&absolute), Some(&uniform));
         p.pressure = vec![background; p.n_fluid];
         let (flat_with, flat_without) = (accel(&p, absolute), accel(&p, None));
         // A head of 100 Pa per unit depth, zero at y = 0.

@@ -1,7 +1,9 @@
 //! Interface repulsion (Eq 35, corrected): only between particles of different phases,
-//! `m_i a_i = -ζ Σ_{j other} (|P_i| V_i² + |P_j| V_j²) ∇_i W_ij`, which pushes them apart.
+//! `m_i a_i = -Σ_{j other} ζ^ab (|P_i| V_i² + |P_j| V_j²) ∇_i W_ij`, which pushes them apart;
+//! `ζ^ab` per pair of phases.
 
 use crate::real::{Real, Vec2};
+use crate::sph::phase_matrix::PhaseMatrix;
 use serde::{Deserialize, Serialize};
 
 /// Which pressure the repulsion's stress `ζ|P|` takes (`[repulsion] pressure`).
@@ -17,10 +19,10 @@ pub enum RepulsionPressure {
 }
 
 /// The repulsion's parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Repulsion {
-    /// ζ.
-    pub zeta: Real,
+    /// ζ^ab per pair of phases.
+    pub zeta: PhaseMatrix,
     /// `Some(P_b)` to use `P_b` in place of every `|P|`; `None` for `|P|`.
     pub uniform_pressure: Option<Real>,
 }

@@ -1,9 +1,22 @@
-//! Two-phase CSF surface tension (Eqs 20–28): density-weighted colour gradient with the
-//! corrected kernel gradient, reproducing-divergence curvature, force `-σ κ n |∇c|`.
+//! CSF surface tension (Eqs 20–34): density-weighted colour gradient with the corrected
+//! kernel gradient, reproducing-divergence curvature, force `-σ κ n |∇c|`.
+//!
+//! The force is carried by *phase boundaries*. With two phases there is one, the interface,
+//! with σ. With three or more each phase `k` has its own closed boundary (against all the
+//! other phases) with a tension `σ_k`, where `σ^ab = σ_a + σ_b`: for three phases
+//! `σ_a = (σ^ab + σ^ac - σ^bc) / 2`. Where three phases meet, each boundary turns a corner,
+//! and the corners' forces add up to `Σ σ^ab t^ab` (the interfaces' tensions along their unit
+//! tangents), which vanishes at Neumann's angles. Pairwise open interfaces have no such
+//! corner: measured, a lens then does not spread (docs/validation.md).
+//!
+//! A particle holds one *slot* per boundary (a colour gradient, a normal and a curvature) and
+//! feels `-Σ_k σ_k κ_k n_k |∇c_k| / ρ`. Two phases have one slot: the two-phase scheme,
+//! operation for operation.
 
 use crate::real::{Mat2, Real, Vec2};
 use crate::sph::fields::GhostMap;
 use crate::sph::fields::{FieldId, FieldSpec, FieldType, GhostRule, Role};
+use crate::sph::phase_matrix::PhaseMatrix;
 use crate::sph::physics::correction::{SINGULAR_DET, invert_or_identity, outer};
 use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
@@ -11,6 +24,32 @@ use serde::{Deserialize, Serialize};
 
 /// Space dimension `d` in the curvature formula.
 const DIM: Real = 2.0;
+
+/// The most phases the module takes.
+pub const MAX_PHASES: usize = 6;
+
+/// The phase boundaries of a σ matrix, `(phase k, σ_k)`: one for two phases (the interface,
+/// with σ, as the boundary of phase 1), else one per phase with `σ^ab = σ_a + σ_b`. `None`
+/// where four or more phases' tensions do not split so (three always do).
+pub fn phase_boundaries(sigma: &PhaseMatrix) -> Option<Vec<(u8, Real)>> {
+    let n = sigma.phases();
+    if n == 2 {
+        return Some(vec![(1, sigma.get(0, 1))]);
+    }
+    // Σ_l σ^kl = (n - 2) σ_k + S with S = Σ_k σ_k, and Σ_k Σ_l σ^kl = 2 (n - 1) S.
+    let row = |k: usize| (0..n).map(|l| sigma.get(k as u8, l as u8)).sum::<Real>();
+    let total = (0..n).map(row).sum::<Real>() / (2.0 * (n as Real - 1.0));
+    let split: Vec<Real> = (0..n)
+        .map(|k| (row(k) - total) / (n as Real - 2.0))
+        .collect();
+    let scale = sigma.max();
+    let fits = (0..n).all(|a| {
+        (0..n).all(|b| {
+            a == b || (split[a] + split[b] - sigma.get(a as u8, b as u8)).abs() <= 1e-9 * scale
+        })
+    });
+    fits.then(|| (0..n).map(|k| (k as u8, split[k])).collect())
+}
 
 /// How the curvature `κ = ∇·n` is estimated from the normals.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -26,128 +65,199 @@ pub enum CurvatureScheme {
 }
 
 /// The module's settings from the scene.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SurfaceTensionParams {
-    /// Coefficient σ.
-    pub sigma: Real,
+    /// Coefficient σ^ab per pair of phases (0 within a phase).
+    pub sigma: PhaseMatrix,
     /// Curvature estimate.
     pub curvature: CurvatureScheme,
 }
 
-/// Colour-gradient magnitude `|∇c_i|` (real particles).
-pub const COLOUR_GRADIENT: FieldSpec = FieldSpec {
-    name: "colour_gradient",
-    ty: FieldType::Real,
-    role: Role::Scratch,
-    ghosts: GhostRule::None,
-    export: &[],
-};
+/// The names of a slot's three columns; slot 0 (the only one with two phases) keeps the
+/// two-phase names.
+const SLOT_NAMES: [[&str; 3]; MAX_PHASES] = [
+    ["colour_gradient", "interface_normal", "curvature"],
+    ["colour_gradient_2", "interface_normal_2", "curvature_2"],
+    ["colour_gradient_3", "interface_normal_3", "curvature_3"],
+    ["colour_gradient_4", "interface_normal_4", "curvature_4"],
+    ["colour_gradient_5", "interface_normal_5", "curvature_5"],
+    ["colour_gradient_6", "interface_normal_6", "curvature_6"],
+];
 
-/// Unit normal out of the particle's phase, zero where none; ghosts hold their source's,
-/// mirrored.
-pub const INTERFACE_NORMAL: FieldSpec = FieldSpec {
-    name: "interface_normal",
-    ty: FieldType::Vec2,
-    role: Role::Scratch,
-    ghosts: GhostRule::Vector,
-    export: &[],
-};
+/// A slot's scratch column `column` (0: colour gradient, 1: normal, 2: curvature).
+fn slot_spec(slot: usize, column: usize, ty: FieldType, ghosts: GhostRule) -> FieldSpec {
+    FieldSpec {
+        name: SLOT_NAMES[slot][column],
+        ty,
+        role: Role::Scratch,
+        ghosts,
+        export: &[],
+    }
+}
 
-/// Curvature κ_i (real particles): `+1/R` inside a circle of radius R, `-1/R` outside.
-pub const CURVATURE: FieldSpec = FieldSpec {
-    name: "curvature",
-    ty: FieldType::Real,
-    role: Role::Scratch,
-    ghosts: GhostRule::None,
-    export: &[],
-};
-
-/// The surface-tension module: exists only when the scene switches it on, and then adds its
-/// three fields to the particles.
-#[derive(Clone, Debug)]
-pub struct SurfaceTension {
-    /// Surface tension coefficient σ.
-    pub sigma: Real,
-    /// `|∇c|` below which a particle has no normal (`0.01/h`).
-    threshold: Real,
+/// One phase boundary: its phase `k` (inside is phase `k`, outside every other phase), its
+/// tension and its columns.
+#[derive(Clone, Copy, Debug)]
+struct Boundary {
+    phase: u8,
+    sigma: Real,
     grad_c: FieldId<Real>,
     normal: FieldId<Vec2>,
     curvature: FieldId<Real>,
+}
+
+/// The surface-tension module: exists only when the scene switches it on, and then adds
+/// three fields per slot to the particles.
+#[derive(Clone, Debug)]
+pub struct SurfaceTension {
+    /// Surface tension coefficients σ^ab.
+    sigma: PhaseMatrix,
+    /// `|∇c|` below which a particle has no normal (`0.01/h`).
+    threshold: Real,
+    slots: Vec<Boundary>,
     /// Kernel-gradient correction `L_i` (work array of the normal pass, read by the
-    /// curvature pass of the same evaluation).
+    /// curvature pass of the same evaluation). It does not depend on the slot.
     correction: Vec<Mat2>,
     scheme: CurvatureScheme,
 }
 
-/// What the momentum pass reads of the module: `a_i = -σ κ_i |∇c_i| n_i / ρ_i`.
+/// One slot's columns, as the momentum pass reads them.
 #[derive(Clone, Copy, Debug)]
-pub struct SurfaceForce<'a> {
+struct SlotView<'a> {
     sigma: Real,
     grad_c: &'a [Real],
     normal: &'a [Vec2],
     curvature: &'a [Real],
 }
 
+/// What the momentum pass reads of the module: `a_i = -Σ_k σ_k κ_k,i |∇c_k,i| n_k,i / ρ_i`.
+#[derive(Clone, Debug)]
+pub struct SurfaceForce<'a> {
+    slots: Vec<SlotView<'a>>,
+}
+
 impl SurfaceForce<'_> {
-    /// Acceleration of real particle `i` of density `rho`: `-σ κ n |∇c| / ρ`.
+    /// Acceleration of real particle `i` of density `rho`: `-Σ_k σ_k κ_k n_k |∇c_k| / ρ`.
     #[inline]
     pub fn acceleration(&self, i: usize, rho: Real) -> Vec2 {
-        -self.sigma * self.curvature[i] * self.grad_c[i] / rho * self.normal[i]
+        let term = |s: usize| {
+            let v = &self.slots[s];
+            -v.sigma * v.curvature[i] * v.grad_c[i] / rho * v.normal[i]
+        };
+        // Folded from the first term, so that one slot is exactly the two-phase force.
+        (1..self.slots.len()).fold(term(0), |total, s| total + term(s))
     }
 }
 
 impl SurfaceTension {
-    /// Module with coefficient `sigma` for kernels of smoothing length `h`; adds its fields
-    /// to `p`.
-    pub fn new(sigma: Real, h: Real, scheme: CurvatureScheme, p: &mut Particles) -> Self {
+    /// Module with coefficients `sigma` (2 to [`MAX_PHASES`] phases whose tensions split
+    /// into phase boundaries, see [`phase_boundaries`]) for kernels of smoothing length `h`;
+    /// adds its fields to `p`.
+    pub fn new(sigma: PhaseMatrix, h: Real, scheme: CurvatureScheme, p: &mut Particles) -> Self {
+        let phases = sigma.phases();
+        assert!(
+            (2..=MAX_PHASES).contains(&phases),
+            "surface tension takes 2 to {MAX_PHASES} phases, not {phases}"
+        );
+        let boundaries = phase_boundaries(&sigma).expect("the scene checked the split");
         let (n, len) = (p.n_real(), p.len());
+        let slots = boundaries
+            .into_iter()
+            .enumerate()
+            .map(|(s, (phase, sigma))| Boundary {
+                phase,
+                sigma,
+                // |∇c_i| (real particles); the unit normal out of the particle's side, zero
+                // where none, ghosts holding their source's, mirrored; κ_i, +1/R inside a
+                // circle of radius R and -1/R outside (real particles).
+                grad_c: p
+                    .extra
+                    .add(slot_spec(s, 0, FieldType::Real, GhostRule::None), n),
+                normal: p
+                    .extra
+                    .add(slot_spec(s, 1, FieldType::Vec2, GhostRule::Vector), len),
+                curvature: p
+                    .extra
+                    .add(slot_spec(s, 2, FieldType::Real, GhostRule::None), n),
+            })
+            .collect();
         SurfaceTension {
             scheme,
             sigma,
             threshold: 0.01 / h,
-            grad_c: p.extra.add(COLOUR_GRADIENT, n),
-            normal: p.extra.add(INTERFACE_NORMAL, len),
-            curvature: p.extra.add(CURVATURE, n),
+            slots,
             correction: Vec::new(),
         }
     }
 
-    /// The normals (real particles, then ghosts).
-    pub fn normal<'a>(&self, p: &'a Particles) -> &'a [Vec2] {
-        p.extra.get(self.normal)
+    /// The coefficients σ^ab.
+    pub fn sigma(&self) -> &PhaseMatrix {
+        &self.sigma
     }
 
-    /// The curvatures (real particles).
-    pub fn curvature<'a>(&self, p: &'a Particles) -> &'a [Real] {
-        p.extra.get(self.curvature)
+    /// The phase boundaries, `(phase, σ_k)`, by slot.
+    pub fn boundaries(&self) -> Vec<(u8, Real)> {
+        self.slots.iter().map(|b| (b.phase, b.sigma)).collect()
+    }
+
+    /// Slot `slot`'s normals (real particles, then ghosts).
+    pub fn normals<'a>(&self, p: &'a Particles, slot: usize) -> &'a [Vec2] {
+        p.extra.get(self.slots[slot].normal)
+    }
+
+    /// Slot `slot`'s curvatures (real particles).
+    pub fn curvatures<'a>(&self, p: &'a Particles, slot: usize) -> &'a [Real] {
+        p.extra.get(self.slots[slot].curvature)
     }
 
     /// The force's inputs, for the momentum pass.
-    pub fn force<'a>(&self, p: &'a Particles) -> SurfaceForce<'a> {
+    pub fn force<'a>(&'a self, p: &'a Particles) -> SurfaceForce<'a> {
         SurfaceForce {
-            sigma: self.sigma,
-            grad_c: p.extra.get(self.grad_c),
-            normal: p.extra.get(self.normal),
-            curvature: p.extra.get(self.curvature),
+            slots: self
+                .slots
+                .iter()
+                .map(|f| SlotView {
+                    sigma: f.sigma,
+                    grad_c: p.extra.get(f.grad_c),
+                    normal: p.extra.get(f.normal),
+                    curvature: p.extra.get(f.curvature),
+                })
+                .collect(),
         }
     }
 
-    /// Colour gradient, normals and correction matrices of the fluid particles, then ghost
-    /// normals by their mirror maps.
+    /// Colour gradients, normals and correction matrices of the fluid particles, boundary by
+    /// boundary, then ghost normals by their mirror maps.
     pub fn compute_normals(&mut self, p: &mut Particles, nl: &NeighbourList, maps: &[GhostMap]) {
+        for s in 0..self.slots.len() {
+            self.compute_slot_normals(s, p, nl, maps);
+        }
+    }
+
+    fn compute_slot_normals(
+        &mut self,
+        s: usize,
+        p: &mut Particles,
+        nl: &NeighbourList,
+        maps: &[GhostMap],
+    ) {
         let n = p.n_fluid;
         self.correction.resize(n, Mat2::IDENTITY);
         let threshold = self.threshold;
-        let (mut grad_c, mut normal) = (p.extra.take(self.grad_c), p.extra.take(self.normal));
+        let f = self.slots[s];
+        let k = f.phase;
+        let (mut grad_c, mut normal) = (p.extra.take(f.grad_c), p.extra.take(f.normal));
         let q = &*p;
         (&mut grad_c[..n], &mut self.correction[..], &mut normal[..n])
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (grad_c, corr, normal))| {
                 let p = q;
-                let ph = p.phase[i];
+                // Across the boundary of phase k: from inside, any other phase; from outside, k.
+                let inside = p.phase[i] == k;
                 let nbrs = nl.of(i);
-                let other = |j: usize| p.phase[j] != ph && p.kind[j].participation().interface;
+                let other =
+                    |j: usize| (p.phase[j] == k) != inside && p.kind[j].participation().interface;
                 if !nbrs.iter().any(|&j| other(j as usize)) {
                     *grad_c = 0.0;
                     *normal = Vec2::ZERO;
@@ -176,6 +286,7 @@ impl SurfaceTension {
                         g += (vol_i * vol_i + vol_j * vol_j) * half_c * grad;
                     }
                 }
+                // Every slot computes the same L_i: it sums over all neighbours.
                 *corr = invert_or_identity(m);
                 let gc = *corr * g / vol_i;
                 let len = gc.length();
@@ -186,18 +297,25 @@ impl SurfaceTension {
                     Vec2::ZERO
                 };
             });
-        p.extra.put(self.grad_c, grad_c);
-        p.extra.put(self.normal, normal);
-        p.extra.refresh_ghosts(self.normal, p.n_real(), maps);
+        p.extra.put(f.grad_c, grad_c);
+        p.extra.put(f.normal, normal);
+        p.extra.refresh_ghosts(f.normal, p.n_real(), maps);
     }
 
-    /// Curvature of every fluid particle that has a normal, over the neighbours that have one
-    /// (`+1/R` inside a circle, `-1/R` outside).
+    /// Curvature of every fluid particle that has a normal, boundary by boundary, over the
+    /// neighbours that have a normal for it (`+1/R` inside a circle, `-1/R` outside).
     pub fn compute_curvature(&self, p: &mut Particles, nl: &NeighbourList) {
+        for s in 0..self.slots.len() {
+            self.compute_slot_curvature(s, p, nl);
+        }
+    }
+
+    fn compute_slot_curvature(&self, s: usize, p: &mut Particles, nl: &NeighbourList) {
         let (correction, scheme) = (&self.correction, self.scheme);
-        let mut curvature = p.extra.take(self.curvature);
+        let mut curvature = p.extra.take(self.slots[s].curvature);
         let q = &*p;
-        let normal = q.extra.get(self.normal);
+        let k = self.slots[s].phase;
+        let normal = q.extra.get(self.slots[s].normal);
         curvature[..q.n_fluid]
             .par_iter_mut()
             .enumerate()
@@ -209,7 +327,7 @@ impl SurfaceTension {
                     return;
                 }
                 let pi = p.pos[i];
-                let ph = p.phase[i];
+                let inside = p.phase[i] == k;
                 let l = correction[i];
                 // Renormalised (Eq 26): d Σ (φ n_j - n_i)·∇ᶜW V_j / Σ |r| |∇ᶜW| V_j.
                 let (mut num, mut den) = (0.0, 0.0);
@@ -224,7 +342,12 @@ impl SurfaceTension {
                     let rij = pi - p.pos[j];
                     let grad = rij * factor;
                     let vol_j = 1.0 / p.number_density[j];
-                    let phi = if p.phase[j] == ph { 1.0 } else { -1.0 };
+                    // φ n_j: the neighbour's normal seen from i's side of the boundary.
+                    let phi = if (p.phase[j] == k) == inside {
+                        1.0
+                    } else {
+                        -1.0
+                    };
                     let dn = phi * nj - ni;
                     match scheme {
                         CurvatureScheme::Renormalised => {
@@ -257,7 +380,7 @@ impl SurfaceTension {
                     }
                 };
             });
-        p.extra.put(self.curvature, curvature);
+        p.extra.put(self.slots[s].curvature, curvature);
     }
 
     /// Bytes held by the module's work array (its fields are counted with the particles).
@@ -337,7 +460,7 @@ mod tests {
             .collect();
         let (mut p, nl) = setup(pos, phase, &kernel);
         let mut st = SurfaceTension::new(
-            sigma,
+            PhaseMatrix::between(2, sigma),
             kernel.h(),
             CurvatureScheme::CorrectedDivergence,
             &mut p,
@@ -362,16 +485,56 @@ mod tests {
         assert!(net.length() < 0.025 * half, "net: {net} against {half}");
     }
 
+    #[test]
+    fn tensions_split_into_phase_boundaries() {
+        let pairs = PhaseMatrix::between(2, 3.0);
+        assert_eq!(phase_boundaries(&pairs), Some(vec![(1, 3.0)]));
+        // σ_lower = 0.4, σ_upper = 0.6, σ_lens = 0.2.
+        let three = PhaseMatrix::from_fn(3, |a, b| {
+            [[0.0, 1.0, 0.6], [1.0, 0.0, 0.8], [0.6, 0.8, 0.0]][a][b]
+        });
+        let split = phase_boundaries(&three).unwrap();
+        for (k, expect) in [0.4, 0.6, 0.2].into_iter().enumerate() {
+            assert_eq!(split[k].0, k as u8);
+            assert!((split[k].1 - expect).abs() < 1e-12, "{split:?}");
+        }
+        // Four phases split only where σ_ab = σ_a + σ_b holds.
+        let tensions = [0.1, 0.2, 0.3, 0.4];
+        let four = PhaseMatrix::from_fn(4, |a, b| {
+            if a == b {
+                0.0
+            } else {
+                tensions[a] + tensions[b]
+            }
+        });
+        assert!(phase_boundaries(&four).is_some());
+        let off = PhaseMatrix::from_fn(4, |a, b| {
+            if a == b {
+                0.0
+            } else if a + b == 1 {
+                0.5
+            } else {
+                1.0
+            }
+        });
+        assert_eq!(phase_boundaries(&off), None);
+    }
+
+    /// Each particle's normal and curvature against the other phase, of a two-phase module.
+    fn two_phase_interface(st: &SurfaceTension, p: &Particles) -> (Vec<Vec2>, Vec<Real>) {
+        (st.normals(p, 0).to_vec(), st.curvatures(p, 0).to_vec())
+    }
+
     /// Mean curvature (times R) of the first rows inside and outside a circle of rings.
     fn circle_curvature(scheme: CurvatureScheme, dx: Real, radius: Real) -> (Real, Real) {
         let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * dx);
         let pos = rings(dx, 2.0 * radius);
         let phase: Vec<u8> = pos.iter().map(|x| u8::from(x.length() < radius)).collect();
         let (mut p, nl) = setup(pos, phase, &kernel);
-        let mut st = SurfaceTension::new(1.0, kernel.h(), scheme, &mut p);
+        let mut st = SurfaceTension::new(PhaseMatrix::between(2, 1.0), kernel.h(), scheme, &mut p);
         st.compute_normals(&mut p, &nl, &[]);
         st.compute_curvature(&mut p, &nl);
-        let (normal, curvature) = (st.normal(&p), st.curvature(&p));
+        let (normal, curvature) = two_phase_interface(&st, &p);
         let (mut inside, mut outside) = (Vec::new(), Vec::new());
         for i in 0..p.n_fluid {
             let d = p.pos[i].length();

@@ -11,6 +11,7 @@
 use crate::real::{Real, Vec2};
 use crate::sph::neighbours::NeighbourList;
 use crate::sph::particles::{Particles, PhaseProps};
+use crate::sph::phase_matrix::PhaseMatrix;
 use crate::sph::physics::correction::velocity_gradient;
 use rayon::prelude::*;
 
@@ -70,8 +71,7 @@ const STRESS_XI: Real = 2.0 * (2.0 + 2.0);
 /// The pair viscosity `μ_ab` for every pair of phases, and the operator that uses it.
 #[derive(Clone, Debug)]
 pub struct PairViscosity {
-    n: usize,
-    table: Vec<Real>,
+    table: PhaseMatrix,
     form: ViscousForm,
 }
 
@@ -79,25 +79,21 @@ impl PairViscosity {
     /// Table from the phases' dynamic viscosities.
     pub fn new(mu: &[Real], average: InterfaceAverage, form: ViscousForm) -> Self {
         let form = form.resolve(mu);
-        let n = mu.len();
-        let mut table = vec![0.0; n * n];
-        for a in 0..n {
-            for b in 0..n {
-                let s = mu[a] + mu[b];
-                table[a * n + b] = match average {
-                    _ if s <= 0.0 => 0.0,
-                    InterfaceAverage::Harmonic => 2.0 * mu[a] * mu[b] / s,
-                    InterfaceAverage::Arithmetic => 0.5 * s,
-                };
+        let table = PhaseMatrix::from_fn(mu.len(), |a, b| {
+            let s = mu[a] + mu[b];
+            match average {
+                _ if s <= 0.0 => 0.0,
+                InterfaceAverage::Harmonic => 2.0 * mu[a] * mu[b] / s,
+                InterfaceAverage::Arithmetic => 0.5 * s,
             }
-        }
-        PairViscosity { n, table, form }
+        });
+        PairViscosity { table, form }
     }
 
     /// `μ_ab`.
     #[inline]
     pub fn get(&self, a: u8, b: u8) -> Real {
-        self.table[a as usize * self.n + b as usize]
+        self.table.get(a, b)
     }
 
     /// The operator in use (never `Auto`).
