@@ -241,3 +241,112 @@ fn exploding_state_stops_with_step_particle_and_quantity() {
         "{err}"
     );
 }
+
+/// A scene of every body shape, the later ones over the earlier.
+const SHAPES: &str = r#"
+name = "shapes"
+[domain]
+min = [0.0, 0.0]
+max = [2.0, 1.0]
+[boundary]
+left = "free_slip"
+right = "free_slip"
+bottom = "free_slip"
+top = "free_slip"
+[phase.water]
+density = 1000.0
+viscosity = 0.001
+[phase.oil]
+density = 800.0
+viscosity = 0.005
+[[body]]
+phase = "water"
+rectangle = { min = [0.0, 0.0], max = [2.0, 1.0] }
+[[body]]
+phase = "oil"
+ellipse = { center = [0.5, 0.5], semi_axes = [0.3, 0.15], angle = 30.0 }
+velocity = [0.0, 0.1]
+[[body]]
+phase = "oil"
+polygon = [[1.2, 0.2], [1.8, 0.2], [1.5, 0.7]]
+[[body]]
+phase = "oil"
+droplets = { region = { min = [1.0, 0.75], max = [2.0, 1.0] }, mean_diameter = 0.06, spread = 0.2, volume_fraction = 0.2, min_gap = 0.02, seed = 3 }
+[eos]
+sound_speed = 10.0
+[numerics]
+dx = 0.01
+h_over_dx = 1.4
+kernel = "wendland_c2"
+cfl = 0.25
+end_time = 0.01
+output_interval = 0.01
+"#;
+
+/// Ellipses, polygons and generated droplets fill the lattice points inside them, and a
+/// body's velocity is its particles' initial velocity.
+#[test]
+fn bodies_take_every_shape_and_an_initial_velocity() {
+    let scene = Scene::parse(SHAPES, "shapes.toml", &[]).unwrap();
+    let sim = Simulation::new(scene).unwrap();
+    let p = sim.solver().particles();
+    let oil = sim.phase_index("oil").unwrap();
+    let dx2 = 0.01 * 0.01;
+    let area = |pred: &dyn Fn(f64, f64) -> bool| {
+        (0..p.n_fluid)
+            .filter(|&i| p.phase[i] == oil && pred(p.pos[i].x as f64, p.pos[i].y as f64))
+            .count() as f64
+            * dx2
+    };
+    // Ellipse π a b = 0.1414; triangle 0.15; droplets 20 % of 0.25 = 0.05 (each within the
+    // lattice's resolution of its outline).
+    let ellipse = area(&|x, _| x < 1.0);
+    let triangle = area(&|x, y| x >= 1.0 && y < 0.75);
+    let droplets = area(&|x, y| x >= 1.0 && y >= 0.75);
+    assert!((ellipse / 0.14137 - 1.0).abs() < 0.03, "ellipse {ellipse}");
+    assert!((triangle / 0.15 - 1.0).abs() < 0.03, "triangle {triangle}");
+    assert!((droplets / 0.05 - 1.0).abs() < 0.15, "droplets {droplets}");
+    for i in 0..p.n_fluid {
+        let moving = p.phase[i] == oil && (p.pos[i].x as f64) < 1.0;
+        let expect = if moving { 0.1 } else { 0.0 };
+        assert_eq!(p.vel[i].y as f64, expect, "particle at {}", p.pos[i]);
+    }
+}
+
+/// Bad shapes and a generator that cannot place its droplets name their keys.
+#[test]
+fn bad_shapes_name_their_keys() {
+    let fail = |from: &str, to: &str| {
+        let text = SHAPES.replace(from, to);
+        assert_ne!(text, SHAPES, "{from}");
+        Scene::parse(&text, "shapes.toml", &[])
+            .and_then(|s| s.build().map(|_| ()))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = fail("semi_axes = [0.3, 0.15]", "semi_axes = [0.3, 0.0]");
+    assert!(e.contains("body.1.ellipse.semi_axes"), "{e}");
+    let e = fail(
+        "[[1.2, 0.2], [1.8, 0.2], [1.5, 0.7]]",
+        "[[1.2, 0.2], [1.8, 0.2]]",
+    );
+    assert!(
+        e.contains("body.2.polygon") && e.contains("3 finite points"),
+        "{e}"
+    );
+    let e = fail(
+        "velocity = [0.0, 0.1]",
+        "velocity = [0.0, 0.1]\ncircle = { center = [0.5, 0.5], radius = 0.1 }",
+    );
+    assert!(e.contains("body.1") && e.contains("exactly one of"), "{e}");
+    let e = fail(
+        "volume_fraction = 0.2, min_gap = 0.02",
+        "volume_fraction = 0.55, min_gap = 0.05",
+    );
+    assert!(
+        e.contains("body.3.droplets") && e.contains("cannot place"),
+        "{e}"
+    );
+    let e = fail("spread = 0.2", "spread = -0.2");
+    assert!(e.contains("body.3.droplets.spread"), "{e}");
+}

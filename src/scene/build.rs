@@ -36,7 +36,12 @@ fn phase_matrix(m: &[Vec<f64>]) -> PhaseMatrix {
 }
 
 impl Body {
-    fn contains(&self, p: [f64; 2]) -> bool {
+    /// True when `p` lies in the body; `droplets` are its generated discs, if it has them.
+    fn contains(&self, p: [f64; 2], droplets: &[super::Circle]) -> bool {
+        let in_circle = |c: &super::Circle| {
+            let (dx, dy) = (p[0] - c.center[0], p[1] - c.center[1]);
+            dx * dx + dy * dy <= c.radius * c.radius
+        };
         if let Some(r) = &self.rectangle {
             return r.contains(p);
         }
@@ -45,10 +50,15 @@ impl Body {
             return (p[0] - s.center[0]).abs() <= h && (p[1] - s.center[1]).abs() <= h;
         }
         if let Some(c) = &self.circle {
-            let (dx, dy) = (p[0] - c.center[0], p[1] - c.center[1]);
-            return dx * dx + dy * dy <= c.radius * c.radius;
+            return in_circle(c);
         }
-        false
+        if let Some(e) = &self.ellipse {
+            return e.contains(p);
+        }
+        if let Some(poly) = &self.polygon {
+            return super::polygon_contains(poly, p);
+        }
+        droplets.iter().any(in_circle)
     }
 }
 
@@ -433,6 +443,16 @@ impl Scene {
         let (mut temperature, mut solids) = (Vec::new(), Vec::new());
         let heat = self.heat_on();
         let specs: Vec<&super::PhaseSpec> = self.phase.values().collect();
+        let droplets: Vec<Vec<super::Circle>> = self
+            .body
+            .iter()
+            .enumerate()
+            .map(|(k, b)| match &b.droplets {
+                Some(d) => super::droplets::place(d, &self.name, &format!("body.{k}.droplets")),
+                None => Ok(Vec::new()),
+            })
+            .collect::<Result<_, _>>()?;
+        let mut velocity = Vec::new();
         for iy in 0..ny {
             for ix in 0..nx {
                 let p = [
@@ -443,7 +463,13 @@ impl Scene {
                     walls.push((p, k));
                     continue;
                 }
-                let Some(body) = self.body.iter().rev().find(|b| b.contains(p)) else {
+                let Some((k, body)) = self
+                    .body
+                    .iter()
+                    .enumerate()
+                    .rev()
+                    .find(|(k, b)| b.contains(p, &droplets[*k]))
+                else {
                     continue;
                 };
                 let ph = index[body.phase.as_str()];
@@ -463,6 +489,7 @@ impl Scene {
                 }
                 pos.push(vec2(p));
                 phase.push(ph);
+                velocity.push(vec2(self.body[k].velocity));
             }
         }
         if pos.is_empty() && solids.is_empty() {
@@ -473,8 +500,10 @@ impl Scene {
                 allowed: "the bodies must cover at least one lattice point of the domain".into(),
             });
         }
+        let mut particles = Particles::new(pos, phase, phase_mass);
+        particles.vel[..velocity.len()].copy_from_slice(&velocity);
         Ok(Filled {
-            particles: Particles::new(pos, phase, phase_mass),
+            particles,
             walls,
             solids,
             temperature,

@@ -5,6 +5,7 @@
 //! and the numerics. Unknown keys and method tags are errors that name them.
 
 mod build;
+mod droplets;
 mod overrides;
 mod pairs;
 mod validate;
@@ -295,7 +296,8 @@ pub struct PhaseSpec {
     pub melting: Option<MeltingSpec>,
 }
 
-/// `[[body]]`: a phase and exactly one shape.
+/// `[[body]]`: a phase and exactly one shape. A later body replaces earlier ones where they
+/// overlap.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Body {
@@ -307,6 +309,15 @@ pub struct Body {
     pub square: Option<Square>,
     /// Circle.
     pub circle: Option<Circle>,
+    /// Ellipse, optionally rotated.
+    pub ellipse: Option<Ellipse>,
+    /// Closed polygon `[[x, y], ...]` (either orientation; even-odd rule).
+    pub polygon: Option<Vec<[f64; 2]>>,
+    /// Many droplets or bubbles placed at random with a size distribution.
+    pub droplets: Option<Droplets>,
+    /// Initial velocity of the body's particles (uniform), m/s.
+    #[serde(default, skip_serializing_if = "is_zero_vector")]
+    pub velocity: [f64; 2],
     /// Initial temperature in K (default: `heat.initial_temperature`). A body of a phase
     /// that melts is solid where this is below the liquidus.
     pub temperature: Option<f64>,
@@ -353,21 +364,39 @@ impl WallSpec {
             return r.contains(p);
         }
         if let Some(poly) = &self.polygon {
-            // Even-odd rule.
-            let mut inside = false;
-            for k in 0..poly.len() {
-                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-                if (a[1] > p[1]) != (b[1] > p[1]) {
-                    let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-                    if p[0] < x {
-                        inside = !inside;
-                    }
-                }
-            }
-            return inside;
+            return polygon_contains(poly, p);
         }
         false
     }
+}
+
+/// Even-odd rule: true when `p` lies inside the closed polygon.
+pub fn polygon_contains(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut inside = false;
+    for k in 0..poly.len() {
+        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Twice the signed area of a polygon.
+pub fn polygon_twice_area(poly: &[[f64; 2]]) -> f64 {
+    (0..poly.len())
+        .map(|k| {
+            let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum()
+}
+
+fn is_zero_vector(v: &[f64; 2]) -> bool {
+    *v == [0.0, 0.0]
 }
 
 /// Rectangle `{ min = [x, y], max = [x, y] }`.
@@ -405,6 +434,56 @@ pub struct Circle {
     pub center: [f64; 2],
     /// Radius.
     pub radius: f64,
+}
+
+/// Ellipse `{ center = [x, y], semi_axes = [a, b], angle = 0 }`: semi-axis `a` along x
+/// before the rotation by `angle` degrees counter-clockwise.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ellipse {
+    /// Centre.
+    pub center: [f64; 2],
+    /// Semi-axes `[a, b]`.
+    pub semi_axes: [f64; 2],
+    /// Rotation in degrees, counter-clockwise.
+    #[serde(default)]
+    pub angle: f64,
+}
+
+impl Ellipse {
+    /// True when `p` lies inside or on the ellipse.
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        let (sin, cos) = self.angle.to_radians().sin_cos();
+        let (dx, dy) = (p[0] - self.center[0], p[1] - self.center[1]);
+        let (u, v) = (cos * dx + sin * dy, -sin * dx + cos * dy);
+        let (a, b) = (self.semi_axes[0], self.semi_axes[1]);
+        (u / a).powi(2) + (v / b).powi(2) <= 1.0
+    }
+}
+
+/// `droplets = { region = { min, max }, mean_diameter, spread, volume_fraction, min_gap,
+/// seed }`: discs placed one by one at random (largest first) inside `region`, each at least
+/// `min_gap` from the others and inside the region, until they cover `volume_fraction` of
+/// it. Diameters are log-normal with mean `mean_diameter` and coefficient of variation
+/// `spread` (0: all equal).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Droplets {
+    /// Where the droplets go.
+    pub region: Rectangle,
+    /// Mean diameter.
+    pub mean_diameter: f64,
+    /// Standard deviation over mean of the diameters.
+    #[serde(default)]
+    pub spread: f64,
+    /// Share of the region's area the droplets cover.
+    pub volume_fraction: f64,
+    /// Smallest distance between two droplets' edges.
+    #[serde(default)]
+    pub min_gap: f64,
+    /// Seed of the generator: the same seed gives the same droplets.
+    #[serde(default)]
+    pub seed: u64,
 }
 
 /// `[characteristic]`: the scales of Eq 7 and Eq 9.

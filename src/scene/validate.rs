@@ -206,12 +206,55 @@ impl Scene {
                 body.rectangle.is_some(),
                 body.square.is_some(),
                 body.circle.is_some(),
+                body.ellipse.is_some(),
+                body.polygon.is_some(),
+                body.droplets.is_some(),
             ];
             c.one_shape(
                 &format!("body.{k}"),
                 &shapes,
-                "exactly one of rectangle, square, circle",
+                "exactly one of rectangle, square, circle, ellipse, polygon, droplets",
             )?;
+            c.require(
+                body.velocity.iter().all(|x| x.is_finite()),
+                format!("body.{k}.velocity"),
+                fmt2(body.velocity),
+                "must be finite",
+            )?;
+            if let Some(e) = &body.ellipse {
+                for (axis, a) in ["a", "b"].iter().zip(e.semi_axes) {
+                    c.positive(&format!("body.{k}.ellipse.semi_axes ({axis})"), a)?;
+                }
+                c.require(
+                    e.angle.is_finite(),
+                    format!("body.{k}.ellipse.angle"),
+                    e.angle,
+                    "must be finite (degrees)",
+                )?;
+            }
+            if let Some(poly) = &body.polygon {
+                c.require(
+                    poly.len() >= 3
+                        && poly.iter().flatten().all(|x| x.is_finite())
+                        && super::polygon_twice_area(poly) != 0.0,
+                    format!("body.{k}.polygon"),
+                    format!("{} points", poly.len()),
+                    "at least 3 finite points enclosing an area",
+                )?;
+            }
+            if let Some(d) = &body.droplets {
+                let key = format!("body.{k}.droplets");
+                c.rectangle(&format!("{key}.region"), &d.region)?;
+                c.positive(&format!("{key}.mean_diameter"), d.mean_diameter)?;
+                c.within(&format!("{key}.spread"), d.spread, 0.0, 1.0)?;
+                c.require(
+                    d.volume_fraction > 0.0 && d.volume_fraction <= 0.6,
+                    format!("{key}.volume_fraction"),
+                    d.volume_fraction,
+                    "must lie in (0, 0.6] (random placement jams near 0.55)",
+                )?;
+                c.non_negative(&format!("{key}.min_gap"), d.min_gap)?;
+            }
             if let Some(r) = &body.rectangle {
                 c.rectangle(&format!("body.{k}.rectangle"), r)?;
             }
