@@ -20,6 +20,9 @@ pub struct Body {
     pub velocity: Vec2,
     /// Polygon perimeter.
     pub perimeter: Real,
+    /// Stable ids of the phase's particles inside the polygon, ascending: what the tracker
+    /// follows from frame to frame.
+    pub particles: Vec<u32>,
 }
 
 impl Body {
@@ -93,14 +96,17 @@ pub fn bodies_of_phase(solver: &Solver, phase: u8, min_area: Real) -> Vec<Body> 
         .map(|(polygon, area, centroid, perimeter)| {
             let (lo, hi) = bounds(&polygon);
             let (mut volume, mut momentum) = (0.0, Vec2::ZERO);
+            let mut particles = Vec::new();
             for &i in &members {
                 let x = p.pos[i];
                 if x.cmpge(lo).all() && x.cmple(hi).all() && contains(&polygon, x) {
                     let v = 1.0 / p.number_density[i];
                     volume += v;
                     momentum += v * p.vel[i];
+                    particles.push(p.id[i]);
                 }
             }
+            particles.sort_unstable();
             let velocity = if volume > 0.0 {
                 momentum / volume
             } else {
@@ -113,6 +119,7 @@ pub fn bodies_of_phase(solver: &Solver, phase: u8, min_area: Real) -> Vec<Body> 
                 centroid,
                 velocity,
                 perimeter,
+                particles,
             }
         })
         .collect();

@@ -7,3 +7,4 @@ pub mod contour;
 pub mod laplace;
 pub mod lens;
 pub mod phase_body;
+pub mod tracking;

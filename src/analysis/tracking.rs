@@ -1,0 +1,240 @@
+//! Bodies over time: each bubble or droplet keeps an id from frame to frame, matched by the
+//! stable ids of the particles it holds, and merging and splitting are reported as events.
+//!
+//! A body of the new frame descends from the bodies of the last frame (of its phase) that
+//! hold at least [`MIN_SHARE`] of its particles. It takes the oldest id among them (ids only
+//! grow, so the smallest). Where several new bodies would take one id (a breakup), the one
+//! holding most of that parent's particles keeps it and the others get new ids. A body with
+//! two or more parents is a coalescence; a parent with two or more children a breakup. A body
+//! without a parent (the first frame, an inflow) gets a new id. Ids are never reused.
+
+use super::bodies::Body;
+use std::collections::HashMap;
+
+/// The share of a body's particles a parent must hold: below it, a few particles swapped
+/// at a contact are not a descent.
+pub const MIN_SHARE: f64 = 0.05;
+
+/// What happened between two frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    /// Two or more bodies became one.
+    Coalescence,
+    /// One body became two or more.
+    Breakup,
+}
+
+/// A coalescence or breakup, at the frame where it was first seen.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BodyEvent {
+    /// Sim time of the frame.
+    pub time: f64,
+    /// Which.
+    pub kind: EventKind,
+    /// Phase index.
+    pub phase: u8,
+    /// Ids before (the merging bodies, or the one that split), ascending.
+    pub before: Vec<u64>,
+    /// Ids after (the merged body, or the pieces), ascending.
+    pub after: Vec<u64>,
+}
+
+/// A body with its id.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackedBody {
+    /// Persistent id.
+    pub id: u64,
+    /// The body.
+    pub body: Body,
+}
+
+/// The bodies of the last frame, by id, with their particles.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Tracker {
+    next_id: u64,
+    /// `(id, phase, particle ids ascending)` of the last frame.
+    last: Vec<(u64, u8, Vec<u32>)>,
+}
+
+impl Tracker {
+    /// Ids for the bodies of a new frame at `time`, and the events since the last frame.
+    pub fn update(&mut self, time: f64, bodies: Vec<Body>) -> (Vec<TrackedBody>, Vec<BodyEvent>) {
+        // Which last-frame body holds each particle.
+        let owner: HashMap<u32, usize> = self
+            .last
+            .iter()
+            .enumerate()
+            .flat_map(|(k, (_, _, particles))| particles.iter().map(move |&id| (id, k)))
+            .collect();
+        // Each new body's parents: last-frame bodies of its phase holding enough of it, with
+        // how many of its particles each holds.
+        let parents: Vec<Vec<(usize, usize)>> = bodies
+            .iter()
+            .map(|b| {
+                let mut held: HashMap<usize, usize> = HashMap::new();
+                for id in &b.particles {
+                    if let Some(&k) = owner.get(id)
+                        && self.last[k].1 == b.phase
+                    {
+                        *held.entry(k).or_default() += 1;
+                    }
+                }
+                let need = (MIN_SHARE * b.particles.len() as f64).max(1.0);
+                let mut list: Vec<(usize, usize)> = held
+                    .into_iter()
+                    .filter(|&(_, n)| n as f64 >= need)
+                    .collect();
+                list.sort_unstable();
+                list
+            })
+            .collect();
+        // The oldest parent's id goes to the child holding most of that parent.
+        let mut heir: HashMap<usize, (usize, usize)> = HashMap::new(); // parent -> (held, child)
+        for (child, list) in parents.iter().enumerate() {
+            let Some(&(oldest, held)) = list.iter().min_by_key(|(k, _)| self.last[*k].0) else {
+                continue;
+            };
+            let entry = heir.entry(oldest).or_insert((held, child));
+            if held > entry.0 {
+                *entry = (held, child);
+            }
+        }
+        let mut ids: Vec<Option<u64>> = vec![None; bodies.len()];
+        for (&parent, &(_, child)) in &heir {
+            ids[child] = Some(self.last[parent].0);
+        }
+        let ids: Vec<u64> = ids
+            .into_iter()
+            .map(|id| {
+                id.unwrap_or_else(|| {
+                    self.next_id += 1;
+                    self.next_id
+                })
+            })
+            .collect();
+        let mut events = Vec::new();
+        for (child, list) in parents.iter().enumerate() {
+            if list.len() >= 2 {
+                let mut before: Vec<u64> = list.iter().map(|(k, _)| self.last[*k].0).collect();
+                before.sort_unstable();
+                events.push(BodyEvent {
+                    time,
+                    kind: EventKind::Coalescence,
+                    phase: bodies[child].phase,
+                    before,
+                    after: vec![ids[child]],
+                });
+            }
+        }
+        for (parent, (id, phase, _)) in self.last.iter().enumerate() {
+            let mut after: Vec<u64> = (0..bodies.len())
+                .filter(|&c| parents[c].iter().any(|(k, _)| *k == parent))
+                .map(|c| ids[c])
+                .collect();
+            if after.len() >= 2 {
+                after.sort_unstable();
+                events.push(BodyEvent {
+                    time,
+                    kind: EventKind::Breakup,
+                    phase: *phase,
+                    before: vec![*id],
+                    after,
+                });
+            }
+        }
+        self.last = bodies
+            .iter()
+            .zip(&ids)
+            .map(|(b, &id)| (id, b.phase, b.particles.clone()))
+            .collect();
+        let tracked = bodies
+            .into_iter()
+            .zip(ids)
+            .map(|(body, id)| TrackedBody { id, body })
+            .collect();
+        (tracked, events)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::real::Vec2;
+
+    fn body(phase: u8, particles: std::ops::Range<u32>) -> Body {
+        Body {
+            phase,
+            polygon: Vec::new(),
+            area: particles.len() as f64,
+            centroid: Vec2::ZERO,
+            velocity: Vec2::ZERO,
+            perimeter: 1.0,
+            particles: particles.collect(),
+        }
+    }
+
+    fn ids(tracked: &[TrackedBody]) -> Vec<u64> {
+        tracked.iter().map(|t| t.id).collect()
+    }
+
+    #[test]
+    fn ids_persist_while_bodies_move() {
+        let mut t = Tracker::default();
+        let (first, events) = t.update(0.0, vec![body(1, 0..100), body(1, 100..150)]);
+        assert_eq!((ids(&first), events.len()), (vec![1, 2], 0));
+        // Order changes and a few particles drift from one to the other: the ids follow.
+        let (next, events) = t.update(0.1, vec![body(1, 98..150), body(1, 0..98)]);
+        assert_eq!((ids(&next), events.len()), (vec![2, 1], 0));
+    }
+
+    #[test]
+    fn merging_bodies_keep_the_older_id_in_one_coalescence() {
+        let mut t = Tracker::default();
+        t.update(0.0, vec![body(1, 0..100), body(1, 100..150)]);
+        let (merged, events) = t.update(0.1, vec![body(1, 0..150)]);
+        assert_eq!(ids(&merged), vec![1]);
+        assert_eq!(
+            events,
+            vec![BodyEvent {
+                time: 0.1,
+                kind: EventKind::Coalescence,
+                phase: 1,
+                before: vec![1, 2],
+                after: vec![1],
+            }]
+        );
+        // The smaller body had come first: it is the older, its id survives.
+        let mut t = Tracker::default();
+        t.update(0.0, vec![body(1, 100..150)]);
+        t.update(0.1, vec![body(1, 100..150), body(1, 0..100)]);
+        let (merged, _) = t.update(0.2, vec![body(1, 0..150)]);
+        assert_eq!(ids(&merged), vec![1]);
+    }
+
+    #[test]
+    fn a_splitting_body_gives_one_breakup_and_two_ids_never_reused() {
+        let mut t = Tracker::default();
+        t.update(0.0, vec![body(1, 0..150)]);
+        let (pieces, events) = t.update(0.1, vec![body(1, 0..50), body(1, 50..150)]);
+        // The larger piece keeps the id.
+        assert_eq!(ids(&pieces), vec![2, 1]);
+        assert_eq!(events.len(), 1);
+        assert_eq!(
+            (events[0].kind, &events[0].before, &events[0].after),
+            (EventKind::Breakup, &vec![1], &vec![1, 2])
+        );
+        // A body that vanishes takes its id with it; a new one gets a fresh id.
+        let (_, _) = t.update(0.2, vec![body(1, 50..150)]);
+        let (fresh, _) = t.update(0.3, vec![body(1, 50..150), body(1, 200..260)]);
+        assert_eq!(ids(&fresh), vec![1, 3]);
+    }
+
+    #[test]
+    fn phases_do_not_descend_from_each_other() {
+        let mut t = Tracker::default();
+        t.update(0.0, vec![body(1, 0..100)]);
+        let (next, events) = t.update(0.1, vec![body(2, 0..100)]);
+        assert_eq!((ids(&next), events.len()), (vec![2], 0));
+    }
+}
