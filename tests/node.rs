@@ -359,6 +359,52 @@ fn two_bubbles_give_two_contours_with_their_own_centroids() {
     }
 }
 
+/// Each bubble keeps its contour id from output to output (the ids follow the bodies'
+/// particles, not their size order).
+#[test]
+fn contours_keep_their_ids_from_output_to_output() {
+    // R/Δx = 8 to t = 0.002, contours every 0.001 s (about a minute).
+    let scene = Scene::load(
+        "config/scenes/two_bubbles_eccentric.toml".as_ref(),
+        &[
+            "numerics.dx=0.000125".into(),
+            "numerics.end_time=0.002".into(),
+        ],
+    )
+    .unwrap();
+    let rates =
+        "[rates]\nparticles = 0.0\ncontours = 1000.0\nmetrics = 0.0\nstatus = 0.0\nclock = 0.0\n";
+    let config = NodeConfig::parse(rates, "test").unwrap();
+    let mut n = CoSim::new(Simulation::new(scene).unwrap(), config);
+    n.start();
+    let mut out: Vec<Message> = n.drain().collect();
+    while n.step().unwrap() == StepOutcome::Stepped {
+        out.extend(n.drain());
+    }
+    // (id, centroid height) of each bubble, per output.
+    let frames: Vec<Vec<(u32, f64)>> = out
+        .iter()
+        .filter(|m| m.topic == TopicKind::Contours)
+        .map(|m| {
+            let c = Contours::from_cdr(&m.cdr).unwrap();
+            let mut ids: Vec<(u32, f64)> =
+                c.contours.iter().map(|c| (c.id, c.centroid.y)).collect();
+            ids.sort_by(|a, b| a.1.total_cmp(&b.1));
+            ids
+        })
+        .collect();
+    assert!(frames.len() >= 3, "{} contour outputs", frames.len());
+    let mut first: Vec<u32> = frames[0].iter().map(|(id, _)| *id).collect();
+    first.sort_unstable();
+    // Tracker ids start at 1 (size ranks started at 0).
+    assert_eq!(first, [1, 2]);
+    let first: Vec<u32> = frames[0].iter().map(|(id, _)| *id).collect();
+    for frame in &frames {
+        let ids: Vec<u32> = frame.iter().map(|(id, _)| *id).collect();
+        assert_eq!(ids, first, "the lower and the upper bubble keep their ids");
+    }
+}
+
 /// Two nodes on one host, each under its own namespace, both publish frames: the iceoryx2
 /// service follows the namespace. A third under a namespace already taken is refused at
 /// start with the setting to change.

@@ -89,20 +89,20 @@ fn a_disc_measures_its_area_and_circularity() {
 fn colliding_droplets_coalesce_into_the_older_id() {
     let mut sim = Simulation::new(two_droplets(0.02, 0.5)).unwrap();
     let mut tracker = Tracker::default();
-    let (first, _) = tracker.update(0.0, dispersed_bodies(sim.solver(), 2));
+    let (first, _) = tracker.update(0.0, &dispersed_bodies(sim.solver(), 2));
     assert_eq!(first.len(), 2);
-    let older = first.iter().map(|t| t.id).min().unwrap();
+    let older = *first.iter().min().unwrap();
     let mut events = Vec::new();
     let mut last = first;
     for k in 1..=15 {
         let t = 0.01 * k as f64;
         sim.advance_to(t).unwrap();
-        let (tracked, new) = tracker.update(t, dispersed_bodies(sim.solver(), 2));
+        let (tracked, new) = tracker.update(t, &dispersed_bodies(sim.solver(), 2));
         events.extend(new);
         last = tracked;
     }
     assert_eq!(last.len(), 1, "{} bodies at the end", last.len());
-    assert_eq!(last[0].id, older);
+    assert_eq!(last[0], older);
     let merges: Vec<_> = events
         .iter()
         .filter(|e| e.kind == EventKind::Coalescence)

@@ -35,31 +35,23 @@ pub struct BodyEvent {
     /// Phase index.
     pub phase: u8,
     /// Ids before (the merging bodies, or the one that split), ascending.
-    pub before: Vec<u64>,
+    pub before: Vec<u32>,
     /// Ids after (the merged body, or the pieces), ascending.
-    pub after: Vec<u64>,
-}
-
-/// A body with its id.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrackedBody {
-    /// Persistent id.
-    pub id: u64,
-    /// The body.
-    pub body: Body,
+    pub after: Vec<u32>,
 }
 
 /// The bodies of the last frame, by id, with their particles.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tracker {
-    next_id: u64,
+    next_id: u32,
     /// `(id, phase, particle ids ascending)` of the last frame.
-    last: Vec<(u64, u8, Vec<u32>)>,
+    last: Vec<(u32, u8, Vec<u32>)>,
 }
 
 impl Tracker {
-    /// Ids for the bodies of a new frame at `time`, and the events since the last frame.
-    pub fn update(&mut self, time: f64, bodies: Vec<Body>) -> (Vec<TrackedBody>, Vec<BodyEvent>) {
+    /// The ids of the bodies of a new frame at `time` (in their order), and the events since
+    /// the last frame.
+    pub fn update(&mut self, time: f64, bodies: &[Body]) -> (Vec<u32>, Vec<BodyEvent>) {
         // Which last-frame body holds each particle.
         let owner: HashMap<u32, usize> = self
             .last
@@ -100,11 +92,11 @@ impl Tracker {
                 *entry = (held, child);
             }
         }
-        let mut ids: Vec<Option<u64>> = vec![None; bodies.len()];
+        let mut ids: Vec<Option<u32>> = vec![None; bodies.len()];
         for (&parent, &(_, child)) in &heir {
             ids[child] = Some(self.last[parent].0);
         }
-        let ids: Vec<u64> = ids
+        let ids: Vec<u32> = ids
             .into_iter()
             .map(|id| {
                 id.unwrap_or_else(|| {
@@ -116,7 +108,7 @@ impl Tracker {
         let mut events = Vec::new();
         for (child, list) in parents.iter().enumerate() {
             if list.len() >= 2 {
-                let mut before: Vec<u64> = list.iter().map(|(k, _)| self.last[*k].0).collect();
+                let mut before: Vec<u32> = list.iter().map(|(k, _)| self.last[*k].0).collect();
                 before.sort_unstable();
                 events.push(BodyEvent {
                     time,
@@ -128,7 +120,7 @@ impl Tracker {
             }
         }
         for (parent, (id, phase, _)) in self.last.iter().enumerate() {
-            let mut after: Vec<u64> = (0..bodies.len())
+            let mut after: Vec<u32> = (0..bodies.len())
                 .filter(|&c| parents[c].iter().any(|(k, _)| *k == parent))
                 .map(|c| ids[c])
                 .collect();
@@ -148,12 +140,7 @@ impl Tracker {
             .zip(&ids)
             .map(|(b, &id)| (id, b.phase, b.particles.clone()))
             .collect();
-        let tracked = bodies
-            .into_iter()
-            .zip(ids)
-            .map(|(body, id)| TrackedBody { id, body })
-            .collect();
-        (tracked, events)
+        (ids, events)
     }
 }
 
@@ -174,26 +161,22 @@ mod tests {
         }
     }
 
-    fn ids(tracked: &[TrackedBody]) -> Vec<u64> {
-        tracked.iter().map(|t| t.id).collect()
-    }
-
     #[test]
     fn ids_persist_while_bodies_move() {
         let mut t = Tracker::default();
-        let (first, events) = t.update(0.0, vec![body(1, 0..100), body(1, 100..150)]);
-        assert_eq!((ids(&first), events.len()), (vec![1, 2], 0));
+        let (first, events) = t.update(0.0, &[body(1, 0..100), body(1, 100..150)]);
+        assert_eq!((first, events.len()), (vec![1, 2], 0));
         // Order changes and a few particles drift from one to the other: the ids follow.
-        let (next, events) = t.update(0.1, vec![body(1, 98..150), body(1, 0..98)]);
-        assert_eq!((ids(&next), events.len()), (vec![2, 1], 0));
+        let (next, events) = t.update(0.1, &[body(1, 98..150), body(1, 0..98)]);
+        assert_eq!((next, events.len()), (vec![2, 1], 0));
     }
 
     #[test]
     fn merging_bodies_keep_the_older_id_in_one_coalescence() {
         let mut t = Tracker::default();
-        t.update(0.0, vec![body(1, 0..100), body(1, 100..150)]);
-        let (merged, events) = t.update(0.1, vec![body(1, 0..150)]);
-        assert_eq!(ids(&merged), vec![1]);
+        t.update(0.0, &[body(1, 0..100), body(1, 100..150)]);
+        let (merged, events) = t.update(0.1, &[body(1, 0..150)]);
+        assert_eq!(merged, vec![1]);
         assert_eq!(
             events,
             vec![BodyEvent {
@@ -206,35 +189,35 @@ mod tests {
         );
         // The smaller body had come first: it is the older, its id survives.
         let mut t = Tracker::default();
-        t.update(0.0, vec![body(1, 100..150)]);
-        t.update(0.1, vec![body(1, 100..150), body(1, 0..100)]);
-        let (merged, _) = t.update(0.2, vec![body(1, 0..150)]);
-        assert_eq!(ids(&merged), vec![1]);
+        t.update(0.0, &[body(1, 100..150)]);
+        t.update(0.1, &[body(1, 100..150), body(1, 0..100)]);
+        let (merged, _) = t.update(0.2, &[body(1, 0..150)]);
+        assert_eq!(merged, vec![1]);
     }
 
     #[test]
     fn a_splitting_body_gives_one_breakup_and_two_ids_never_reused() {
         let mut t = Tracker::default();
-        t.update(0.0, vec![body(1, 0..150)]);
-        let (pieces, events) = t.update(0.1, vec![body(1, 0..50), body(1, 50..150)]);
+        t.update(0.0, &[body(1, 0..150)]);
+        let (pieces, events) = t.update(0.1, &[body(1, 0..50), body(1, 50..150)]);
         // The larger piece keeps the id.
-        assert_eq!(ids(&pieces), vec![2, 1]);
+        assert_eq!(pieces, vec![2, 1]);
         assert_eq!(events.len(), 1);
         assert_eq!(
             (events[0].kind, &events[0].before, &events[0].after),
             (EventKind::Breakup, &vec![1], &vec![1, 2])
         );
         // A body that vanishes takes its id with it; a new one gets a fresh id.
-        let (_, _) = t.update(0.2, vec![body(1, 50..150)]);
-        let (fresh, _) = t.update(0.3, vec![body(1, 50..150), body(1, 200..260)]);
-        assert_eq!(ids(&fresh), vec![1, 3]);
+        let (_, _) = t.update(0.2, &[body(1, 50..150)]);
+        let (fresh, _) = t.update(0.3, &[body(1, 50..150), body(1, 200..260)]);
+        assert_eq!(fresh, vec![1, 3]);
     }
 
     #[test]
     fn phases_do_not_descend_from_each_other() {
         let mut t = Tracker::default();
-        t.update(0.0, vec![body(1, 0..100)]);
-        let (next, events) = t.update(0.1, vec![body(2, 0..100)]);
-        assert_eq!((ids(&next), events.len()), (vec![2], 0));
+        t.update(0.0, &[body(1, 0..100)]);
+        let (next, events) = t.update(0.1, &[body(2, 0..100)]);
+        assert_eq!((next, events.len()), (vec![2], 0));
     }
 }

@@ -112,20 +112,26 @@ pub fn snapshot(sim: &Simulation) -> Snapshot {
     Snapshot {
         topic: config.topic("particles"),
         cloud: particle_cloud(sim, 0, frame_id),
-        contours: Some(contours(sim, &bodies, frame_id)),
+        contours: Some(contours(sim, &bodies, None, frame_id)),
         scene: toml::to_string(sim.scene()).ok(),
         span: (time, time),
         clouds: 1,
     }
 }
 
-/// One contour per body; ids are the bodies' order (largest first).
-pub fn contours(sim: &Simulation, bodies: &[Body], frame_id: &str) -> Contours {
+/// One contour per body, with the tracker's `ids` (one per body), or without them the
+/// bodies' order (largest first).
+pub fn contours(
+    sim: &Simulation,
+    bodies: &[Body],
+    ids: Option<&[u32]>,
+    frame_id: &str,
+) -> Contours {
     let contours = bodies
         .iter()
         .enumerate()
         .map(|(k, b)| Contour {
-            id: k as u32,
+            id: ids.map_or(k as u32, |ids| ids[k]),
             phase: sim.phase_names()[b.phase as usize].clone(),
             points: b.polygon.iter().map(|&q| point(q)).collect(),
             area: b.area as f64,

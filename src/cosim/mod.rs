@@ -14,6 +14,7 @@ pub use crate::contract::{
 };
 
 use crate::analysis::bodies::{Body, dispersed_bodies};
+use crate::analysis::tracking::Tracker;
 use crate::command::{Command, CommandError};
 use crate::export::ExportFrame;
 use crate::msgs::RosMessage;
@@ -101,6 +102,8 @@ pub struct CoSim {
     timing: Timing,
     /// The outputs at the start time have been emitted.
     started: bool,
+    /// The bodies' ids from contour output to contour output.
+    tracker: Tracker,
 }
 
 /// What the node carries from step to step besides the simulation: saved in checkpoints, so
@@ -115,6 +118,9 @@ struct NodeState {
     started: bool,
     /// The recording the run wrote to when it was saved (a resumed run says it follows it).
     recording: Option<String>,
+    /// The bodies of the last contour output, by id (empty in checkpoints from before it).
+    #[serde(default)]
+    tracker: Tracker,
 }
 
 /// Where the node's wall-clock time goes.
@@ -160,6 +166,7 @@ impl CoSim {
             frame: None,
             timing: Timing::default(),
             started: false,
+            tracker: Tracker::default(),
             sim,
             config,
         };
@@ -183,6 +190,7 @@ impl CoSim {
             last_dt: self.last_dt,
             started: self.started,
             recording: recording.map(str::to_string),
+            tracker: self.tracker.clone(),
         };
         let mut extra = toml::map::Map::new();
         extra.insert(
@@ -220,6 +228,7 @@ impl CoSim {
         cosim.last_outcome = state.last_outcome;
         cosim.last_dt = state.last_dt;
         cosim.started = state.started;
+        cosim.tracker = state.tracker;
         Ok((cosim, state.recording))
     }
 
@@ -562,8 +571,20 @@ impl CoSim {
                     }
                 }
                 TopicKind::Contours => {
-                    let contours =
-                        convert::contours(&self.sim, bodies.as_deref().unwrap_or(&[]), &frame_id);
+                    let bodies = bodies.as_deref().unwrap_or(&[]);
+                    let (ids, events) = self.tracker.update(now, bodies);
+                    for e in &events {
+                        // Until the events have a topic of their own, the log says them.
+                        tracing::info!(
+                            "t = {}: {:?} of {} bodies {:?} into {:?}",
+                            e.time,
+                            e.kind,
+                            self.sim.phase_names()[e.phase as usize],
+                            e.before,
+                            e.after
+                        );
+                    }
+                    let contours = convert::contours(&self.sim, bodies, Some(&ids), &frame_id);
                     let markers = convert::contour_markers(
                         &self.sim,
                         &contours,
