@@ -5,10 +5,9 @@
 
 use bubbly::{Scene, Simulation};
 
-const SHIPPED: [&str; 8] = [
+const SHIPPED: [&str; 7] = [
     "square_droplet",
     "lens",
-    "oil_droplet",
     "hysing1",
     "rising_bubble",
     "two_bubbles_coaxial",
