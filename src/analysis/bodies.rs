@@ -128,7 +128,7 @@ pub fn bodies_of_phase(solver: &Solver, phase: u8, min_area: Real) -> Vec<Body> 
 }
 
 /// Signed area, area centroid and perimeter of a closed polygon.
-fn polygon_measures(polygon: &[Vec2]) -> (Real, Vec2, Real) {
+pub(crate) fn polygon_measures(polygon: &[Vec2]) -> (Real, Vec2, Real) {
     let (mut twice_area, mut moment, mut perimeter) = (0.0, Vec2::ZERO, 0.0);
     for (k, &a) in polygon.iter().enumerate() {
         let b = polygon[(k + 1) % polygon.len()];

@@ -3,6 +3,7 @@
 //! points, and the flat interface is fitted with a line beside each of them. The angle inside
 //! each phase at a triple point is then the angle between the two interfaces that bound it.
 
+use super::bodies::polygon_measures;
 use super::contour::{closed_loops, indicator_grid, segments};
 use crate::real::{Real, Vec2};
 use crate::sph::kernel::Kernel;
@@ -150,7 +151,8 @@ pub fn lens_angles(
     let loop_of = |phase: u8| -> Option<Vec<Vec2>> {
         let grid = indicator_grid(p, phase, kernel, lo, hi, spacing);
         let mut loops = closed_loops(&segments(&grid));
-        loops.sort_by(|a, b| area(b).abs().total_cmp(&area(a).abs()));
+        let area = |polygon: &[Vec2]| polygon_measures(polygon).0.abs();
+        loops.sort_by(|a, b| area(b).total_cmp(&area(a)));
         loops.into_iter().next()
     };
     let Some(outline) = loop_of(lens) else {
@@ -230,15 +232,6 @@ pub fn lens_angles(
         lower: 0.5 * sums[2],
         radii: [up.radius, down.radius].map(|r| r as f64),
     })
-}
-
-/// Signed area of a polygon.
-fn area(polygon: &[Vec2]) -> Real {
-    let n = polygon.len();
-    (0..n)
-        .map(|k| polygon[k].perp_dot(polygon[(k + 1) % n]))
-        .sum::<Real>()
-        * 0.5
 }
 
 #[cfg(test)]

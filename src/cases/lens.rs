@@ -33,6 +33,7 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
         names
             .iter()
             .position(|n| n == name)
+            .map(|k| k as u8)
             .ok_or_else(|| CaseError::Measurement(format!("the lens case needs a phase `{name}`")))
     };
     let (lens, lower, upper) = (index("lens")?, index("lower")?, index("upper")?);
@@ -40,20 +41,14 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
         .sigma_matrix(LENS.file)
         .map_err(crate::SimulationError::from)?
         .ok_or_else(|| CaseError::Measurement("the lens case needs surface tension".into()))?;
-    let reference = neumann_angles(sigma[lower][upper], sigma[lens][upper], sigma[lens][lower]);
+    let pair = |a: u8, b: u8| sigma.get(a, b) as f64;
+    let reference = neumann_angles(pair(lower, upper), pair(lens, upper), pair(lens, lower));
     let end = scene.numerics.end_time;
     let domain = (vec2(scene.domain.min), vec2(scene.domain.max));
     let (_, track, stats) = super::drive(scene, opts, progress, |sim, t, track: &mut Track| {
         let solver = sim.solver();
         let cfg = solver.config();
-        let angles = lens_angles(
-            solver.particles(),
-            &cfg.kernel,
-            cfg.dx,
-            lens as u8,
-            lower as u8,
-            domain,
-        );
+        let angles = lens_angles(solver.particles(), &cfg.kernel, cfg.dx, lens, lower, domain);
         if let Some(angles) = angles {
             track.samples.push((t, angles));
         }

@@ -7,7 +7,6 @@ use crate::sph::eos::{self, SoundSpeedInputs, Tait};
 use crate::sph::fields::ParticleKind;
 use crate::sph::kernel::Kernel;
 use crate::sph::particles::{Particles, PhaseProps};
-use crate::sph::phase_matrix::PhaseMatrix;
 use crate::sph::physics::enthalpy::{Melting, ThermalLaw};
 use crate::sph::physics::heat::{HeaterZone, ThermalConfig, WallHeat, ZoneRegion};
 use crate::sph::physics::momentum::MomentumTerms;
@@ -28,11 +27,6 @@ pub struct BuiltScene {
     pub particles: Particles,
     /// Phase names by phase index.
     pub phase_names: Vec<String>,
-}
-
-/// The solver's table of a scene matrix.
-fn phase_matrix(m: &[Vec<f64>]) -> PhaseMatrix {
-    PhaseMatrix::from_fn(m.len(), |a, b| real(m[a][b]))
 }
 
 impl Body {
@@ -90,7 +84,7 @@ impl Scene {
     /// Builds the solver configuration and the initial particles.
     pub fn build(&self) -> Result<BuiltScene, SceneError> {
         let dx = self.effective_dx()?;
-        let phase_names: Vec<String> = self.phase.keys().cloned().collect();
+        let phase_names = self.phase_names();
         let specs: Vec<_> = self.phase.values().collect();
         let heavy = (0..specs.len())
             .max_by(|&a, &b| specs[a].density.total_cmp(&specs[b].density))
@@ -191,7 +185,7 @@ impl Scene {
                 .filter(|r| r.enabled)
                 .zip(self.repulsion_matrix(&self.name)?)
                 .map(|(r, zeta)| Repulsion {
-                    zeta: phase_matrix(&zeta),
+                    zeta,
                     uniform_pressure: (r.pressure == Some(RepulsionPressure::Background))
                         .then_some(background),
                 }),
@@ -232,7 +226,7 @@ impl Scene {
                 .filter(|s| s.enabled)
                 .zip(self.sigma_matrix(&self.name)?)
                 .map(|(s, sigma)| SurfaceTensionParams {
-                    sigma: phase_matrix(&sigma),
+                    sigma,
                     curvature: s.curvature,
                 }),
             shifting,

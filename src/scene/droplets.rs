@@ -45,7 +45,7 @@ pub fn place(spec: &Droplets, file: &str, key: &str) -> Result<Vec<Circle>, Scen
                 clear.then_some(c)
             })
         });
-        let Some(Some(center)) = spot else {
+        let Some(center) = spot.flatten() else {
             let covered: f64 = placed
                 .iter()
                 .map(|c| std::f64::consts::PI * c.radius * c.radius)

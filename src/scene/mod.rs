@@ -732,6 +732,11 @@ impl Scene {
         Ok(scene)
     }
 
+    /// The phase names in phase-index order.
+    pub fn phase_names(&self) -> Vec<String> {
+        self.phase.keys().cloned().collect()
+    }
+
     /// The largest σ when surface tension is on (with two phases, their one σ): the
     /// stiffest interface, for the sound speed (Eq 7) and the background pressure (Eq 9).
     pub fn surface_tension_coefficient(&self) -> Option<f64> {

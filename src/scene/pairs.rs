@@ -1,6 +1,8 @@
 //! Values per pair of phases, by name: `[surface_tension.pairs]` and `[repulsion.pairs]`.
 
 use super::{Scene, SceneError};
+use crate::real::real;
+use crate::sph::phase_matrix::PhaseMatrix;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -33,7 +35,7 @@ impl PhasePairs {
         key: &str,
         names: &[String],
         default: Option<f64>,
-    ) -> Result<Vec<Vec<f64>>, SceneError> {
+    ) -> Result<PhaseMatrix, SceneError> {
         let invalid =
             |key: String, value: &dyn std::fmt::Display, allowed: String| SceneError::Invalid {
                 file: file.to_string(),
@@ -85,34 +87,32 @@ impl PhasePairs {
                 given[ib][ia] = Some(value);
             }
         }
-        let mut matrix = vec![vec![0.0; n]; n];
         for a in 0..n {
             for b in a + 1..n {
-                let value = given[a][b].or(default).ok_or_else(|| {
-                    invalid(
+                if given[a][b].or(default).is_none() {
+                    return Err(invalid(
                         format!("{key}.{}.{}", names[a], names[b]),
                         &"missing",
                         "every pair of phases needs its value (0 for a pair that never meets)"
                             .into(),
-                    )
-                })?;
-                matrix[a][b] = value;
-                matrix[b][a] = value;
+                    ));
+                }
             }
         }
-        Ok(matrix)
+        Ok(PhaseMatrix::from_fn(n, |a, b| {
+            if a == b {
+                0.0
+            } else {
+                real(given[a][b].or(default).expect("checked above"))
+            }
+        }))
     }
 }
 
 impl Scene {
-    /// The phase names in phase-index order.
-    pub fn phase_names(&self) -> Vec<String> {
-        self.phase.keys().cloned().collect()
-    }
-
     /// σ per pair of phases when surface tension is on: `coefficient` for every pair, or
     /// `[surface_tension.pairs]` with every pair given.
-    pub fn sigma_matrix(&self, file: &str) -> Result<Option<Vec<Vec<f64>>>, SceneError> {
+    pub fn sigma_matrix(&self, file: &str) -> Result<Option<PhaseMatrix>, SceneError> {
         let Some(st) = self.surface_tension.as_ref().filter(|s| s.enabled) else {
             return Ok(None);
         };
@@ -142,7 +142,7 @@ impl Scene {
     }
 
     /// ζ per pair of phases when the repulsion is on: `[repulsion.pairs]`, else `coefficient`.
-    pub fn repulsion_matrix(&self, file: &str) -> Result<Option<Vec<Vec<f64>>>, SceneError> {
+    pub fn repulsion_matrix(&self, file: &str) -> Result<Option<PhaseMatrix>, SceneError> {
         let Some(r) = self.repulsion.as_ref().filter(|r| r.enabled) else {
             return Ok(None);
         };
@@ -179,15 +179,15 @@ mod tests {
     fn pairs_fill_a_symmetric_matrix() {
         let p = pairs("water.oil = 0.03\nwater.gas = 0.07\ngas.oil = 0.02\noil.water = 0.03");
         let m = p.matrix("s", "k", &names(), None).unwrap();
-        assert_eq!(m[2][1], 0.03);
-        assert_eq!(m[1][2], 0.03);
-        assert_eq!(m[0][2], 0.07);
-        assert_eq!(m[0][1], 0.02);
-        assert_eq!(m[1][1], 0.0);
+        assert_eq!(m.get(2, 1), 0.03);
+        assert_eq!(m.get(1, 2), 0.03);
+        assert_eq!(m.get(0, 2), 0.07);
+        assert_eq!(m.get(0, 1), 0.02);
+        assert_eq!(m.get(1, 1), 0.0);
         assert_eq!(p.max(), Some(0.07));
         let partial = pairs("water.oil = 0.01");
         let m = partial.matrix("s", "k", &names(), Some(0.05)).unwrap();
-        assert_eq!((m[1][2], m[0][2], m[0][1]), (0.01, 0.05, 0.05));
+        assert_eq!((m.get(1, 2), m.get(0, 2), m.get(0, 1)), (0.01, 0.05, 0.05));
     }
 
     #[test]

@@ -2,7 +2,6 @@
 
 use super::{Scene, SceneError};
 use crate::sph::boundary::SideKind;
-use crate::sph::phase_matrix::PhaseMatrix;
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::surface_tension::{MAX_PHASES, phase_boundaries};
 
@@ -342,8 +341,7 @@ impl Scene {
                 "\"csf\"",
                 &format!("CSF takes 2 to {MAX_PHASES} phases; the scene has {phases}"),
             )?;
-            let sigma = self.sigma_matrix(file)?.expect("surface tension is on");
-            let matrix = PhaseMatrix::from_fn(phases, |a, b| sigma[a][b]);
+            let matrix = self.sigma_matrix(file)?.expect("surface tension is on");
             c.require(
                 phase_boundaries(&matrix).is_some(),
                 "surface_tension.pairs",

@@ -352,9 +352,10 @@ pub struct Solver {
 impl Solver {
     /// A solver over the given initial particles.
     pub fn new(mut cfg: SolverConfig, mut particles: Particles) -> Self {
-        let surface_tension = cfg.surface_tension.as_ref().map(|s| {
-            SurfaceTension::new(s.sigma.clone(), cfg.kernel.h(), s.curvature, &mut particles)
-        });
+        let surface_tension = cfg
+            .surface_tension
+            .as_ref()
+            .map(|s| SurfaceTension::new(&s.sigma, cfg.kernel.h(), s.curvature, &mut particles));
         let max_sound_speed = cfg
             .phases
             .iter()

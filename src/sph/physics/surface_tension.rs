@@ -110,8 +110,6 @@ struct Boundary {
 /// three fields per slot to the particles.
 #[derive(Clone, Debug)]
 pub struct SurfaceTension {
-    /// Surface tension coefficients σ^ab.
-    sigma: PhaseMatrix,
     /// `|∇c|` below which a particle has no normal (`0.01/h`).
     threshold: Real,
     slots: Vec<Boundary>,
@@ -153,13 +151,13 @@ impl SurfaceTension {
     /// Module with coefficients `sigma` (2 to [`MAX_PHASES`] phases whose tensions split
     /// into phase boundaries, see [`phase_boundaries`]) for kernels of smoothing length `h`;
     /// adds its fields to `p`.
-    pub fn new(sigma: PhaseMatrix, h: Real, scheme: CurvatureScheme, p: &mut Particles) -> Self {
+    pub fn new(sigma: &PhaseMatrix, h: Real, scheme: CurvatureScheme, p: &mut Particles) -> Self {
         let phases = sigma.phases();
         assert!(
             (2..=MAX_PHASES).contains(&phases),
             "surface tension takes 2 to {MAX_PHASES} phases, not {phases}"
         );
-        let boundaries = phase_boundaries(&sigma).expect("the scene checked the split");
+        let boundaries = phase_boundaries(sigma).expect("the scene checked the split");
         let (n, len) = (p.n_real(), p.len());
         let slots = boundaries
             .into_iter()
@@ -183,21 +181,10 @@ impl SurfaceTension {
             .collect();
         SurfaceTension {
             scheme,
-            sigma,
             threshold: 0.01 / h,
             slots,
             correction: Vec::new(),
         }
-    }
-
-    /// The coefficients σ^ab.
-    pub fn sigma(&self) -> &PhaseMatrix {
-        &self.sigma
-    }
-
-    /// The phase boundaries, `(phase, σ_k)`, by slot.
-    pub fn boundaries(&self) -> Vec<(u8, Real)> {
-        self.slots.iter().map(|b| (b.phase, b.sigma)).collect()
     }
 
     /// Slot `slot`'s normals (real particles, then ghosts).
@@ -460,7 +447,7 @@ mod tests {
             .collect();
         let (mut p, nl) = setup(pos, phase, &kernel);
         let mut st = SurfaceTension::new(
-            PhaseMatrix::between(2, sigma),
+            &PhaseMatrix::between(2, sigma),
             kernel.h(),
             CurvatureScheme::CorrectedDivergence,
             &mut p,
@@ -531,7 +518,7 @@ mod tests {
         let pos = rings(dx, 2.0 * radius);
         let phase: Vec<u8> = pos.iter().map(|x| u8::from(x.length() < radius)).collect();
         let (mut p, nl) = setup(pos, phase, &kernel);
-        let mut st = SurfaceTension::new(PhaseMatrix::between(2, 1.0), kernel.h(), scheme, &mut p);
+        let mut st = SurfaceTension::new(&PhaseMatrix::between(2, 1.0), kernel.h(), scheme, &mut p);
         st.compute_normals(&mut p, &nl, &[]);
         st.compute_curvature(&mut p, &nl);
         let (normal, curvature) = two_phase_interface(&st, &p);
