@@ -7,6 +7,7 @@ find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/BodyEvent.msg"
   "msg/Contour.msg"
   "msg/Contours.msg"
   "msg/SeparatorMetrics.msg"

@@ -461,7 +461,8 @@ fn foxglove_client_sees_every_channel_and_gets_metrics() {
     ));
     let peer: serde_json::Value = serde_json::from_slice(&std::fs::read(&result).unwrap()).unwrap();
     let channels = peer["channels"].as_array().unwrap();
-    assert_eq!(channels.len(), 6, "{peer}");
+    // Every output topic: particles, contours, markers, events, metrics, status, clock.
+    assert_eq!(channels.len(), 7, "{peer}");
     for c in channels {
         assert_eq!(
             (c["encoding"].as_str(), c["schemaEncoding"].as_str()),

@@ -42,6 +42,7 @@ fn bubbly_msgs_match_their_msg_files() {
         .collect();
     on_disk.sort();
     let mirrored = [
+        (BodyEvent::TYPE_NAME, BodyEvent::DEFINITION.text),
         (Contour::TYPE_NAME, Contour::DEFINITION.text),
         (Contours::TYPE_NAME, Contours::DEFINITION.text),
         (HeaterCommand::TYPE_NAME, HeaterCommand::DEFINITION.text),
@@ -71,6 +72,7 @@ fn bubbly_msgs_match_their_msg_files() {
             "CMakeLists.txt lists {short}"
         );
     }
+    check_fields::<BodyEvent>();
     check_fields::<Contour>();
     check_fields::<Contours>();
     check_fields::<HeaterCommand>();
@@ -180,6 +182,7 @@ fn type_hashes_match_published_jazzy_hashes() {
     }
     // Our own types hash without error and differently from each other.
     let own = [
+        BodyEvent::type_hash(),
         Contours::type_hash(),
         SeparatorMetrics::type_hash(),
         SolverStatus::type_hash(),
@@ -212,6 +215,22 @@ fn cdr_round_trips_and_known_bytes() {
     assert_eq!(bytes.len(), 4 + 8 + 8 + 11 + 5 + 16);
     assert_eq!(&bytes[4 + 32..4 + 40], &350.0f64.to_le_bytes());
     assert_eq!(HeaterCommand::from_cdr(&bytes).unwrap(), cmd);
+    let event = BodyEvent {
+        header: header.clone(),
+        kind: "coalescence".into(),
+        phase: "inner".into(),
+        before: vec![1, 2],
+        after: vec![1],
+    };
+    let bytes = event.to_cdr();
+    // Stamp 8, "map" 4+4, "coalescence" 4+12, "inner" 4+6, pad 2 to offset 44, then the id
+    // sequences: 4 + 2 × 4 and 4 + 4.
+    assert_eq!(bytes.len(), 4 + 44 + 12 + 8);
+    assert_eq!(
+        &bytes[4 + 44..4 + 56],
+        &[2, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0]
+    );
+    assert_eq!(BodyEvent::from_cdr(&bytes).unwrap(), event);
     let markers = MarkerArray {
         markers: vec![Marker {
             header,

@@ -6,14 +6,22 @@
 
 use bubbly::analysis::bodies::dispersed_bodies;
 use bubbly::analysis::tracking::{EventKind, Tracker};
+use bubbly::msgs::RosMessage;
+use bubbly::msgs::types::{BodyEvent, Contours};
 use bubbly::{Scene, Simulation};
+use std::process::Command;
 
-/// Two droplets of `inner` in `outer`, their edges `gap` apart, moving at `speed` towards
-/// each other; R/Δx 20.
+/// Two droplets of `inner` in `outer`, their edges `gap` apart (overlapping where it is
+/// negative: one droplet with a neck), moving at `speed` towards each other (apart where it
+/// is negative); R/Δx 20.
 fn two_droplets(gap: f64, speed: f64) -> Scene {
+    Scene::parse(&two_droplets_text(gap, speed), "two_droplets.toml", &[]).unwrap()
+}
+
+fn two_droplets_text(gap: f64, speed: f64) -> String {
     let (r, dx) = (0.1, 0.005);
     let x = 0.5 * gap + r;
-    let text = format!(
+    format!(
         r#"
 name = "two_droplets"
 [domain]
@@ -40,7 +48,7 @@ velocity = [{speed}, 0.0]
 [[body]]
 phase = "inner"
 circle = {{ center = [{right}, 0.2], radius = {r} }}
-velocity = [-{speed}, 0.0]
+velocity = [{back}, 0.0]
 [characteristic]
 velocity = 1.0
 radius = {r}
@@ -61,8 +69,8 @@ output_interval = 0.01
 "#,
         left = 0.4 - x,
         right = 0.4 + x,
-    );
-    Scene::parse(&text, "two_droplets.toml", &[]).unwrap()
+        back = -speed,
+    )
 }
 
 /// A disc at R/Δx 20: its contour's area within 1 % of πR², circularity within 2 % of 1
@@ -110,4 +118,65 @@ fn colliding_droplets_coalesce_into_the_older_id() {
     assert_eq!(merges.len(), 1, "{events:?}");
     assert_eq!(merges[0].after, vec![older]);
     assert_eq!(merges[0].before.len(), 2);
+}
+
+/// `bubbly run` publishes the coalescence of the colliding droplets on `/bubbly/events` and
+/// records it: one `BodyEvent`, stamped at the contour output where two contours become one,
+/// naming the ids those contours carry, on a channel whose QoS keeps the last 1000.
+#[test]
+fn a_coalescence_is_published_and_recorded_with_the_contour_ids() {
+    let dir = std::env::temp_dir().join(format!("bubbly-events-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("two_droplets.toml");
+    std::fs::write(&scene, two_droplets_text(0.02, 0.5)).unwrap();
+    let mcap = dir.join("events.mcap");
+    let run = Command::new(env!("CARGO_BIN_EXE_bubbly"))
+        .arg("run")
+        .arg(&scene)
+        .args(["--offline", "--set", "numerics.end_time=0.1", "--out"])
+        .arg(&mcap)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let bytes = std::fs::read(&mcap).unwrap();
+    let (mut contours, mut events) = (Vec::new(), Vec::new());
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        match m.channel.topic.as_str() {
+            "/bubbly/contours" => contours.push(Contours::from_cdr(&m.data).unwrap()),
+            "/bubbly/events" => {
+                let qos = &m.channel.metadata["offered_qos_profiles"];
+                assert!(qos.contains("depth: 1000") && qos.contains("reliability: 1"));
+                events.push(BodyEvent::from_cdr(&m.data).unwrap());
+            }
+            _ => {}
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let ids: Vec<Vec<u32>> = contours
+        .iter()
+        .map(|c| {
+            let mut ids: Vec<u32> = c.contours.iter().map(|c| c.id).collect();
+            ids.sort_unstable();
+            ids
+        })
+        .collect();
+    assert_eq!(events.len(), 1, "{events:?}");
+    let e = &events[0];
+    assert_eq!(
+        (e.kind.as_str(), e.phase.as_str()),
+        ("coalescence", "inner")
+    );
+    let at = contours
+        .iter()
+        .position(|c| c.header.stamp == e.header.stamp)
+        .expect("the event's stamp is a contour output's");
+    assert!(at >= 1);
+    assert_eq!(e.before, ids[at - 1], "the two droplets before");
+    assert_eq!(e.after, ids[at], "the merged one");
+    assert_eq!(e.after, [ids[0][0]], "keeps the older id");
 }

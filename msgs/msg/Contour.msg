@@ -1,6 +1,7 @@
 # One closed polygon around a bubble or droplet (a connected body of one dispersed phase).
 
-# Label of the body, unique within one Contours message.
+# Id of the body: it keeps it from output to output while it lasts (the tracker matches bodies
+# by the particles they hold) and is never given to another body.
 uint32 id
 # Name of the phase the body is made of, as in the scene file (e.g. "gas").
 string phase

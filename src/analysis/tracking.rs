@@ -25,6 +25,16 @@ pub enum EventKind {
     Breakup,
 }
 
+impl EventKind {
+    /// Its name in messages and logs (`coalescence`, `breakup`).
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::Coalescence => "coalescence",
+            EventKind::Breakup => "breakup",
+        }
+    }
+}
+
 /// A coalescence or breakup, at the frame where it was first seen.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BodyEvent {

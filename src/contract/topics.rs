@@ -17,6 +17,8 @@ pub enum TopicKind {
     Contours,
     /// `contours/markers`: MarkerArray.
     Markers,
+    /// `events`: bubbly_msgs/BodyEvent, one per coalescence or breakup.
+    Events,
     /// `metrics`: bubbly_msgs/SeparatorMetrics.
     Metrics,
     /// `status`: bubbly_msgs/SolverStatus.
@@ -33,10 +35,11 @@ pub enum TopicKind {
 
 impl TopicKind {
     /// Every topic, outputs first.
-    pub const ALL: [TopicKind; 9] = [
+    pub const ALL: [TopicKind; 10] = [
         TopicKind::Particles,
         TopicKind::Contours,
         TopicKind::Markers,
+        TopicKind::Events,
         TopicKind::Metrics,
         TopicKind::Status,
         TopicKind::Clock,
@@ -58,6 +61,15 @@ impl TopicKind {
         visit_topics(&mut find);
         find.1
     }
+
+    /// Keep-last depth of the topic's QoS: 10, and for events 1000, so that a subscriber
+    /// that falls behind still gets every event (they come a few at a contour output).
+    pub fn history_depth(self) -> usize {
+        match self {
+            TopicKind::Events => 1000,
+            _ => 10,
+        }
+    }
 }
 
 /// A topic and its type's identity.
@@ -75,6 +87,8 @@ pub struct TopicInfo {
     pub type_hash: String,
     /// `ros2msg` schema text with dependencies.
     pub schema: String,
+    /// Keep-last depth of its QoS (reliable and volatile for every topic).
+    pub history_depth: usize,
 }
 
 impl TopicInfo {
@@ -86,6 +100,7 @@ impl TopicInfo {
             dds_type: M::dds_type_name(),
             type_hash: M::type_hash(),
             schema: M::schema_text(),
+            history_depth: kind.history_depth(),
         }
     }
 
@@ -189,6 +204,7 @@ pub fn visit_topics(v: &mut impl TopicVisitor) {
     v.output::<PointCloud2>(K::Particles, "particles");
     v.output::<Contours>(K::Contours, "contours");
     v.output::<MarkerArray>(K::Markers, "contours/markers");
+    v.output::<BodyEvent>(K::Events, "events");
     v.output::<SeparatorMetrics>(K::Metrics, "metrics");
     v.output::<SolverStatus>(K::Status, "status");
     v.output::<Clock>(K::Clock, "/clock");

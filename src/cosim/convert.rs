@@ -1,5 +1,5 @@
-//! Domain state to messages (particles, contours, markers, metrics, status, clock) and
-//! received messages to domain commands.
+//! Domain state to messages (particles, contours, markers, body events, metrics, status,
+//! clock) and received messages to domain commands.
 
 use crate::Simulation;
 use crate::analysis::bodies::{Body, dispersed_bodies};
@@ -148,6 +148,21 @@ pub fn contours(
     Contours {
         header: header(sim.time(), frame_id),
         contours,
+    }
+}
+
+/// A coalescence or breakup the tracker saw.
+pub fn body_event(
+    sim: &Simulation,
+    event: &crate::analysis::tracking::BodyEvent,
+    frame_id: &str,
+) -> BodyEvent {
+    BodyEvent {
+        header: header(event.time, frame_id),
+        kind: event.kind.name().to_string(),
+        phase: sim.phase_names()[event.phase as usize].clone(),
+        before: event.before.clone(),
+        after: event.after.clone(),
     }
 }
 

@@ -573,17 +573,10 @@ impl CoSim {
                 TopicKind::Contours => {
                     let bodies = bodies.as_deref().unwrap_or(&[]);
                     let (ids, events) = self.tracker.update(now, bodies);
-                    for e in &events {
-                        // Until the events have a topic of their own, the log says them.
-                        tracing::info!(
-                            "t = {}: {:?} of {} bodies {:?} into {:?}",
-                            e.time,
-                            e.kind,
-                            self.sim.phase_names()[e.phase as usize],
-                            e.before,
-                            e.after
-                        );
-                    }
+                    let events: Vec<BodyEvent> = events
+                        .iter()
+                        .map(|e| convert::body_event(&self.sim, e, &frame_id))
+                        .collect();
                     let contours = convert::contours(&self.sim, bodies, Some(&ids), &frame_id);
                     let markers = convert::contour_markers(
                         &self.sim,
@@ -592,6 +585,16 @@ impl CoSim {
                     );
                     self.push(kind, Direction::Out, &contours);
                     self.push(TopicKind::Markers, Direction::Out, &markers);
+                    for e in &events {
+                        tracing::debug!(
+                            "t = {now}: {} of {} bodies {:?} into {:?}",
+                            e.kind,
+                            e.phase,
+                            e.before,
+                            e.after
+                        );
+                        self.push(TopicKind::Events, Direction::Out, e);
+                    }
                 }
                 TopicKind::Metrics => {
                     let m = convert::separator_metrics(

@@ -116,6 +116,7 @@ pub fn definition(name: &str) -> Option<MessageDef> {
         MeshFile::DEFINITION,
         Marker::DEFINITION,
         MarkerArray::DEFINITION,
+        BodyEvent::DEFINITION,
         Contour::DEFINITION,
         Contours::DEFINITION,
         SeparatorMetrics::DEFINITION,

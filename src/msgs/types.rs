@@ -227,6 +227,12 @@ ros_message!(
 );
 
 ros_message!(
+    /// `bubbly_msgs/msg/BodyEvent`: a coalescence or breakup, with the ids involved.
+    BodyEvent = "bubbly_msgs/msg/BodyEvent", bubbly!("BodyEvent"),
+    { header: Header, kind: String, phase: String, before: Vec<u32>, after: Vec<u32> }
+);
+
+ros_message!(
     /// `bubbly_msgs/msg/HeaterZone`: one heater zone's set point, temperature and heat flow.
     HeaterZone = "bubbly_msgs/msg/HeaterZone", bubbly!("HeaterZone"),
     { name: String, set_point: f64, temperature: f64, heat_flow: f64 }

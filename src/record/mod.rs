@@ -18,9 +18,11 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-/// The node's QoS (reliable, volatile, keep last 10) in rosbag2's YAML.
-const RELIABLE_VOLATILE_QOS: &str = "- history: 1
-  depth: 10
+/// The node's QoS of a topic (reliable, volatile, keep last `depth`) in rosbag2's YAML.
+fn reliable_volatile_qos(depth: usize) -> String {
+    format!(
+        "- history: 1
+  depth: {depth}
   reliability: 1
   durability: 2
   deadline:
@@ -34,7 +36,9 @@ const RELIABLE_VOLATILE_QOS: &str = "- history: 1
     sec: 9223372036
     nsec: 854775807
   avoid_ros_namespace_conventions: false
-";
+"
+    )
+}
 
 /// Recorder failures (they stop recording, never a step).
 #[derive(Debug, Error)]
@@ -188,7 +192,7 @@ impl Recorder {
         // rosbag2 reads the publisher's QoS from here when it plays a file back.
         metadata.insert(
             "offered_qos_profiles".to_string(),
-            RELIABLE_VOLATILE_QOS.to_string(),
+            reliable_volatile_qos(info.history_depth),
         );
         let id = self
             .writer

@@ -125,7 +125,8 @@ impl Ros2Transport {
         let mut node = context.new_node(node_name, options).map_err(err)?;
 
         // Never let a slow subscriber stall the solver: a full send window fails the publish
-        // at once (the sample is dropped and counted as a transport error).
+        // at once (the sample is dropped and counted as a transport error). The events topic
+        // keeps a deep history instead, so that a reader that falls behind still gets them.
         let qos = |depth| {
             QosProfile::publisher_default()
                 .reliability_reliable(WhenFull::Fail)
@@ -135,7 +136,7 @@ impl Ros2Transport {
         let mut publishers = BTreeMap::new();
         for topic in topics.outputs() {
             let (package, short) = topic.package_and_type();
-            let depth = 10;
+            let depth = topic.history_depth;
             let t = node
                 .create_topic(
                     &name_of(&topic.name)?,

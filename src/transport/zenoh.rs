@@ -11,12 +11,16 @@ use zenoh::Wait;
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::qos::CongestionControl;
 use zenoh::sample::Sample;
 
 const NAME: &str = "zenoh";
 
-/// rmw_zenoh's QoS text of reliable, volatile, keep-last 10 (empty fields are its defaults).
-const DEFAULT_QOS: &str = "::,10:,:,:,,";
+/// rmw_zenoh's QoS text of reliable, volatile, keep-last `depth` (empty fields are its
+/// defaults).
+fn qos_text(depth: usize) -> String {
+    format!("::,{depth}:,:,:,,")
+}
 
 /// What names the node in rmw_zenoh's liveliness keys.
 struct NodeNames<'a> {
@@ -177,7 +181,7 @@ impl ZenohTransport {
                 &topic.name,
                 &topic.dds_type,
                 &topic.type_hash,
-                DEFAULT_QOS,
+                &qos_text(topic.history_depth),
             );
             let key = topic.zenoh_key(domain);
             let token = liveliness
@@ -188,7 +192,17 @@ impl ZenohTransport {
                 let sub = session.declare_subscriber(key).wait().map_err(err)?;
                 inputs.push((topic.kind, sub, token));
             } else {
-                let publisher = session.declare_publisher(key).wait().map_err(err)?;
+                // Events are few and must all arrive: a full queue waits rather than drops
+                // them (the other outputs drop, so a slow reader never stalls the solver).
+                let congestion = match topic.kind {
+                    TopicKind::Events => CongestionControl::Block,
+                    _ => CongestionControl::Drop,
+                };
+                let publisher = session
+                    .declare_publisher(key)
+                    .congestion_control(congestion)
+                    .wait()
+                    .map_err(err)?;
                 let digest = Sha256::digest(entity_key.as_bytes());
                 let gid: [u8; 16] = digest[..16].try_into().expect("16 bytes");
                 outputs.insert(
