@@ -5,9 +5,10 @@
 
 use bubbly::{Scene, Simulation};
 
-const SHIPPED: [&str; 7] = [
+const SHIPPED: [&str; 8] = [
     "square_droplet",
     "lens",
+    "oil_droplet",
     "hysing1",
     "rising_bubble",
     "two_bubbles_coaxial",

@@ -153,6 +153,13 @@ impl Scene {
             }
         }
         let placement = self.eos.placement(background);
+        self.warn_of_tension_under_the_lid(
+            background,
+            placement,
+            c_heavy,
+            (specs[heavy].density, specs[heavy].viscosity),
+            dx,
+        );
 
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();
@@ -190,6 +197,10 @@ impl Scene {
                         .then_some(background),
                 }),
             gravity: gravity.map_or(Vec2::ZERO, vec2),
+            hydrostatic_ghosts: self
+                .gravity
+                .as_ref()
+                .is_some_and(|g| g.enabled && g.hydrostatic_ghosts),
             gradient_offset: if placement.out_of_gradient() {
                 background
             } else {
@@ -514,6 +525,45 @@ struct Filled {
     solids: Vec<([f64; 2], u8, Real)>,
     /// Initial temperature of each fluid particle (empty without heat).
     temperature: Vec<Real>,
+}
+
+impl Scene {
+    /// Warns where a low-viscosity liquid will go tensile under the top wall: the closed box
+    /// keeps its mass, so the hydrostatic start leaves the top at `P_b − ρ g H / 2`, and a
+    /// pressure gradient that sees a negative pressure there pulls the rows off the lid
+    /// (measured on a still tank of water, docs/validation.md). Viscous liquids damp it:
+    /// the warning needs a cell Reynolds number `c Δx / ν` above 100.
+    fn warn_of_tension_under_the_lid(
+        &self,
+        background: Real,
+        placement: BackgroundIn,
+        sound_speed: Real,
+        (density, viscosity): (f64, f64),
+        dx: f64,
+    ) {
+        let Some(g) = self.gravity.as_ref().filter(|g| g.enabled) else {
+            return;
+        };
+        let lidded = self.boundary.top != SideKind::Periodic && g.acceleration[1] < 0.0;
+        let height = self.domain.max[1] - self.domain.min[1];
+        let seen = if placement.out_of_gradient() {
+            0.0
+        } else {
+            background as f64
+        };
+        let top = seen - 0.5 * density * -g.acceleration[1] * height;
+        let cell_reynolds = sound_speed as f64 * dx * density / viscosity.max(f64::MIN_POSITIVE);
+        if lidded && top < 0.0 && cell_reynolds > 100.0 {
+            tracing::warn!(
+                "{}: the pressure gradient sees about {top:.0} Pa under the top wall, where a \
+                 liquid this thin (c Δx / ν = {cell_reynolds:.0}) goes tensile; set \
+                 eos.background_in = \"momentum\", eos.background_pressure to about ρ g H \
+                 ({:.0} Pa) and gravity.hydrostatic_ghosts = true",
+                self.name,
+                2.0 * (seen - top)
+            );
+        }
+    }
 }
 
 /// Moves each lattice column's particles vertically so that their spacing `Δx ρ0/ρ(P)` gives

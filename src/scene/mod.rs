@@ -557,6 +557,11 @@ pub struct GravitySpec {
     /// Needs gravity along y and walls at bottom and top.
     #[serde(default = "yes")]
     pub hydrostatic_start: bool,
+    /// Mirror ghosts take their source's pressure plus the hydrostatic head between them
+    /// (`ρ g Δy`) instead of a copy. Off by default until the shipped cases are re-measured
+    /// with it; a low-viscosity liquid under a wall needs it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub hydrostatic_ghosts: bool,
 }
 
 /// Surface tension models.

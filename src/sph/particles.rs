@@ -291,11 +291,27 @@ impl Particles {
         refresh_ghosts(&mut self.vel, n, maps, GhostRule::Velocity);
     }
 
-    /// Copies the EOS state (number density, pressure) from sources to ghosts.
-    pub fn refresh_ghost_eos(&mut self, maps: &[GhostMap]) {
+    /// Copies the EOS state (number density, pressure) from sources to ghosts. With a
+    /// `hydrostatic` body acceleration, a mirror ghost's pressure also gets the head between
+    /// it and its source, `ρ_s g · (x_ghost − x_s)` along the mirrored axes: a copied
+    /// pressure is a zero gradient at the wall, so the rows next to it miss half a row's
+    /// support (at the top they are pulled off the wall; measured in a still tank,
+    /// docs/validation.md).
+    pub fn refresh_ghost_eos(&mut self, maps: &[GhostMap], hydrostatic: Option<Vec2>) {
         let n = self.n_real();
         refresh_ghosts(&mut self.number_density, n, maps, GhostRule::Copy);
         refresh_ghosts(&mut self.pressure, n, maps, GhostRule::Copy);
+        let Some(g) = hydrostatic else { return };
+        for (k, m) in maps.iter().enumerate() {
+            let s = m.source as usize;
+            let [(mirror_x, _), (mirror_y, _)] = m.mirrored();
+            let d = self.pos[n + k] - self.pos[s];
+            let head = Vec2::new(
+                if mirror_x { d.x } else { 0.0 },
+                if mirror_y { d.y } else { 0.0 },
+            );
+            self.pressure[n + k] += self.mass[s] * self.number_density[s] * g.dot(head);
+        }
     }
 
     /// Reorders the fluid particles so that new index `k` holds old particle `order[k]`

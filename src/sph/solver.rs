@@ -879,7 +879,9 @@ impl Solver {
                     });
             }
             Pass::GhostState => {
-                p.refresh_ghost_eos(&self.ghost_maps);
+                let m = &self.cfg.momentum;
+                let hydrostatic = m.hydrostatic_ghosts.then_some(m.gravity);
+                p.refresh_ghost_eos(&self.ghost_maps, hydrostatic);
                 if p.n_wall > 0 {
                     // Walls' velocities were just set: their ghosts follow.
                     p.refresh_ghost_kinematics(&self.ghost_maps);

@@ -15,6 +15,9 @@ pub struct MomentumTerms {
     pub repulsion: Option<repulsion::Repulsion>,
     /// Body acceleration; zero when gravity is off.
     pub gravity: Vec2,
+    /// Mirror ghosts carry the hydrostatic head to their source (see
+    /// [`Particles::refresh_ghost_eos`]).
+    pub hydrostatic_ghosts: bool,
     /// The part of `P` the pressure gradient leaves out: `P_b` when
     /// [`BackgroundIn`](super::pressure_gradient::BackgroundIn) takes it out of the
     /// gradient, else 0. The repulsion always uses the whole `|P|`.
@@ -129,6 +132,7 @@ mod tests {
             viscosity: Some(PairViscosity::new(&mu, InterfaceAverage::Harmonic, form)),
             repulsion: None,
             gravity: Vec2::ZERO,
+            hydrostatic_ghosts: false,
             gradient_offset: 0.0,
         };
         let mut acc = vec![Vec2::ZERO; p.n_fluid];
@@ -252,6 +256,7 @@ mod tests {
                 viscosity: None,
                 repulsion: None,
                 gravity: Vec2::ZERO,
+                hydrostatic_ghosts: false,
                 gradient_offset,
             };
             let mut acc = vec![Vec2::ZERO; p.n_fluid];
@@ -290,6 +295,7 @@ mod tests {
             viscosity: None,
             repulsion: repulsion.cloned(),
             gravity: Vec2::ZERO,
+            hydrostatic_ghosts: false,
             gradient_offset,
         };
         let mut acc = vec![Vec2::ZERO; p.n_fluid];
