@@ -1,5 +1,6 @@
 //! The embedding API: a scene's solver with a clock that can land on given times.
 
+use crate::analysis::bodies::{Body, bodies_of_phases, dispersed_phases};
 use crate::checkpoint::{Checkpoint, CheckpointError};
 use crate::command::{Command, CommandError, Controls};
 use crate::export::ExportFrame;
@@ -95,6 +96,24 @@ impl Simulation {
     /// Phase names by phase index.
     pub fn phase_names(&self) -> &[String] {
         &self.phase_names
+    }
+
+    /// The phases whose bodies are the bubbles and droplets: the scene's `bodies.phases`,
+    /// else every phase but the most numerous.
+    pub fn body_phases(&self) -> Vec<u8> {
+        match &self.scene.bodies {
+            Some(b) => b
+                .phases
+                .iter()
+                .filter_map(|n| self.phase_index(n))
+                .collect(),
+            None => dispersed_phases(&self.solver, self.phase_names.len()),
+        }
+    }
+
+    /// The bubbles and droplets now, largest first.
+    pub fn bodies(&self) -> Vec<Body> {
+        bodies_of_phases(&self.solver, &self.body_phases())
     }
 
     /// Index of the phase called `name`.

@@ -351,3 +351,33 @@ fn bad_shapes_name_their_keys() {
     let e = fail("spread = 0.2", "spread = -0.2");
     assert!(e.contains("body.3.droplets.spread"), "{e}");
 }
+
+/// `[bodies] phases` chooses which phases make the bubbles and droplets: the lens scene
+/// names only its lens, where the default (all but the most numerous phase) also takes one
+/// of the two layers. A name that is no phase, or twice, or none is refused by its key.
+#[test]
+fn bodies_follow_the_phases_the_scene_names() {
+    let text = std::fs::read_to_string("config/scenes/lens.toml").unwrap();
+    let without = text.replace("[bodies]\nphases = [\"lens\"]\n", "");
+    assert_ne!(without, text, "lens.toml names its body phases");
+    let coarse = ["numerics.dx=0.0375".to_string()];
+    let named = Simulation::new(Scene::parse(&text, "lens.toml", &coarse).unwrap()).unwrap();
+    let lens = named.phase_index("lens").unwrap();
+    assert_eq!(named.body_phases(), [lens]);
+    let bodies = named.bodies();
+    assert_eq!(bodies.len(), 1);
+    assert_eq!(bodies[0].phase, lens);
+    let default = Simulation::new(Scene::parse(&without, "lens.toml", &coarse).unwrap()).unwrap();
+    assert_eq!(default.body_phases().len(), 2);
+    for (phases, key) in [
+        ("[\"lens\", \"oil\"]", "bodies.phases.1"),
+        ("[\"lens\", \"lens\"]", "bodies.phases.1"),
+        ("[]", "bodies.phases"),
+    ] {
+        let bad = text.replace("phases = [\"lens\"]", &format!("phases = {phases}"));
+        let e = Scene::parse(&bad, "lens.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{phases}: {e}");
+    }
+}

@@ -55,10 +55,15 @@ pub fn dispersed_phases(solver: &Solver, phase_count: usize) -> Vec<u8> {
 /// The bodies of every dispersed phase, largest first; loops under two particle areas are
 /// indicator noise and dropped.
 pub fn dispersed_bodies(solver: &Solver, phase_count: usize) -> Vec<Body> {
+    bodies_of_phases(solver, &dispersed_phases(solver, phase_count))
+}
+
+/// The bodies of `phases`, largest first; loops under two particle areas are dropped.
+pub fn bodies_of_phases(solver: &Solver, phases: &[u8]) -> Vec<Body> {
     let dx = solver.config().dx;
-    let mut all: Vec<Body> = dispersed_phases(solver, phase_count)
-        .into_iter()
-        .flat_map(|ph| bodies_of_phase(solver, ph, 2.0 * dx * dx))
+    let mut all: Vec<Body> = phases
+        .iter()
+        .flat_map(|&ph| bodies_of_phase(solver, ph, 2.0 * dx * dx))
         .collect();
     all.sort_by(|a, b| b.area.total_cmp(&a.area));
     all

@@ -2,7 +2,7 @@
 //! clock) and received messages to domain commands.
 
 use crate::Simulation;
-use crate::analysis::bodies::{Body, dispersed_bodies};
+use crate::analysis::bodies::Body;
 use crate::command::{Command, PhaseFractions};
 use crate::contract::Input;
 use crate::export::{ExportColumn, ExportValues};
@@ -107,7 +107,7 @@ fn point(v: crate::real::Vec2) -> Point {
 pub fn snapshot(sim: &Simulation) -> Snapshot {
     let config = crate::contract::NodeConfig::default();
     let frame_id = &config.node.frame_id;
-    let bodies = dispersed_bodies(sim.solver(), sim.phase_names().len());
+    let bodies = sim.bodies();
     let time = sim.time();
     Snapshot {
         topic: config.topic("particles"),

@@ -13,7 +13,7 @@ pub use crate::contract::{
     Direction, Inbound, Input, Message, NodeConfig, PacingMode, TopicInfo, TopicKind, Topics,
 };
 
-use crate::analysis::bodies::{Body, dispersed_bodies};
+use crate::analysis::bodies::Body;
 use crate::analysis::tracking::Tracker;
 use crate::command::{Command, CommandError};
 use crate::export::ExportFrame;
@@ -621,7 +621,7 @@ impl CoSim {
 
     /// The dispersed bodies now (bubbles and droplets).
     pub fn bodies(&self) -> Vec<Body> {
-        dispersed_bodies(self.sim.solver(), self.sim.phase_names().len())
+        self.sim.bodies()
     }
 
     /// The real-time factor over the last half second of wall time or more (statuses that

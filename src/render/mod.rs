@@ -483,7 +483,8 @@ fn draw_particles(image: &mut Image, layout: &Layout, x: &[f64], y: &[f64], colo
     }
 }
 
-/// Each contour as a closed black line on a white halo, so it shows on any colour.
+/// Each contour as a closed black line on a white halo, so it shows on any colour, and its
+/// id (the tracker's, kept from output to output) at its centroid on a white patch.
 fn draw_contours(image: &mut Image, layout: &Layout, contours: &Contours) {
     let black = 0.35 * layout.scale as f64 + 0.4;
     for (r, colour) in [(black + 0.5 * layout.scale as f64, WHITE), (black, BLACK)] {
@@ -498,6 +499,15 @@ fn draw_contours(image: &mut Image, layout: &Layout, contours: &Contours) {
                 image.line(a, b, r, colour);
             }
         }
+    }
+    let s = layout.scale;
+    for contour in &contours.contours {
+        let (px, py) = layout.to_px(contour.centroid.x, contour.centroid.y);
+        let text = contour.id.to_string();
+        let (w, h) = (text_width(&text, s), text_height(s));
+        let (x, y) = (px.round() as i64 - w / 2, py.round() as i64 - h / 2);
+        image.fill_rect(x - s, y - s, x + w + s, y + h + s, WHITE);
+        draw_text(image, x, y, &text, s, BLACK);
     }
 }
 

@@ -114,6 +114,20 @@ pub struct Scene {
     /// Inlets by name (`[inlet.left]`): the targets of inflow commands.
     #[serde(default)]
     pub inlet: BTreeMap<String, InletSpec>,
+    /// Which phases make the bubbles and droplets (`[bodies]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bodies: Option<BodiesSpec>,
+}
+
+/// `[bodies]`: the phases whose connected regions are the bubbles and droplets that the
+/// contours, the metrics and the tracker follow.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodiesSpec {
+    /// Phase names. Unset (no `[bodies]`): every phase but the one with the most particles,
+    /// which suits one continuous phase; a layered scene (a separator, a lens at an
+    /// interface) names its dispersed phases here.
+    pub phases: Vec<String>,
 }
 
 /// `[viscosity]`: how the viscous force between two phases is formed.

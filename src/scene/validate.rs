@@ -194,6 +194,22 @@ impl Scene {
 
         c.require(!self.body.is_empty(), "body", "[]", "at least one [[body]]")?;
         let names: Vec<&str> = self.phase.keys().map(String::as_str).collect();
+        if let Some(bodies) = &self.bodies {
+            c.require(
+                !bodies.phases.is_empty(),
+                "bodies.phases",
+                "[]",
+                "at least one phase (leave [bodies] out for the default)",
+            )?;
+            for (k, name) in bodies.phases.iter().enumerate() {
+                c.require(
+                    self.phase.contains_key(name) && !bodies.phases[..k].contains(name),
+                    format!("bodies.phases.{k}"),
+                    format!("\"{name}\""),
+                    &format!("must name a phase, once: one of {names:?}"),
+                )?;
+            }
+        }
         for (k, body) in self.body.iter().enumerate() {
             c.require(
                 self.phase.contains_key(&body.phase),
