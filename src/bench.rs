@@ -50,6 +50,7 @@ impl PeerFigure {
 }
 
 const SQUARE_DROPLET: &str = include_str!("../config/scenes/square_droplet.toml");
+const BUBBLE_SET: &str = include_str!("../config/scenes/bubble_set.toml");
 
 /// One throughput measurement.
 #[derive(Clone, Debug, Serialize)]
@@ -98,6 +99,27 @@ pub struct BenchReport {
     pub frames: Option<FrameThroughput>,
     /// One 10 000-point cloud on each output path.
     pub output_paths: Vec<OutputPathCost>,
+    /// The random bubble set with two and three phases, and its tracking.
+    pub dispersed: Option<DispersedCost>,
+}
+
+/// The 80 000-particle random bubble set (`bubble_set`): the step with two phases and with a
+/// third (oil droplets among the bubbles), and what one contour output's bodies and tracking
+/// cost against a step.
+#[derive(Clone, Debug, Serialize)]
+pub struct DispersedCost {
+    /// Gas bubbles in water.
+    pub two_phase: Vec<BenchRow>,
+    /// The same with oil droplets added (σ split over the three phase boundaries).
+    pub three_phase: Vec<BenchRow>,
+    /// Bodies found in one output of the three-phase set.
+    pub bodies: usize,
+    /// Milliseconds to find the bodies (indicator grids, contours) of one output (median).
+    pub bodies_ms: f64,
+    /// Milliseconds for the tracker to match them to the last output's (median).
+    pub tracking_ms: f64,
+    /// `(bodies_ms + tracking_ms)` over one three-phase step at the first thread count.
+    pub output_in_steps: f64,
 }
 
 /// What one 10 000-point `PointCloud2` costs on one output path.
@@ -172,6 +194,8 @@ pub struct BenchOptions {
     pub peer: bool,
     /// Run the node benchmarks (about a minute).
     pub node: bool,
+    /// Run the bubble-set benchmarks (a few minutes).
+    pub dispersed: bool,
 }
 
 impl Default for BenchOptions {
@@ -182,6 +206,7 @@ impl Default for BenchOptions {
             work: 1.5e7,
             peer: true,
             node: true,
+            dispersed: true,
         }
     }
 }
@@ -207,6 +232,119 @@ fn square_droplet(particles: usize) -> Simulation {
 
 /// Runs the benchmark; `log` receives one line per finished row.
 /// Each pass's share of the step time, largest first.
+/// The bubble set, with oil droplets added as a third phase when `three`.
+fn bubble_set(three: bool) -> anyhow::Result<Simulation> {
+    let mut text = BUBBLE_SET.to_string();
+    if three {
+        text.push_str(
+            "\n[phase.oil]\ndensity = 800.0\nviscosity = 0.005\n\n[[body]]\nphase = \"oil\"\n\
+             droplets = { region = { min = [0.0, 0.002], max = [0.04, 0.013] }, \
+             mean_diameter = 0.002, volume_fraction = 0.05, min_gap = 0.0005, seed = 2 }\n",
+        );
+        text = text.replace("phases = [\"gas\"]", "phases = [\"gas\", \"oil\"]");
+    }
+    Ok(Simulation::new(Scene::parse(
+        &text,
+        "bubble_set.toml",
+        &[],
+    )?)?)
+}
+
+/// Times `steps` steps of a fresh `sim` after one warm-up step (buffers reach their size).
+fn time_steps(
+    case: &str,
+    mut sim: Simulation,
+    threads: usize,
+    steps: u64,
+) -> anyhow::Result<(BenchRow, Simulation)> {
+    let n = sim.particle_count();
+    sim.step()?;
+    let start = Instant::now();
+    for _ in 0..steps {
+        sim.step()?;
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    let row = BenchRow {
+        case: case.into(),
+        particles: n,
+        threads,
+        steps,
+        wall_s,
+        particle_steps_per_s: (n as f64 * steps as f64) / wall_s,
+        bytes_per_particle: sim.solver().heap_bytes() as f64 / n as f64,
+        pass_shares: pass_shares(sim.solver().counters()),
+    };
+    Ok((row, sim))
+}
+
+fn dispersed(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<DispersedCost> {
+    let (mut two_phase, mut three_phase) = (Vec::new(), Vec::new());
+    let mut last = None;
+    for &threads in &opts.threads {
+        for three in [false, true] {
+            let case = if three {
+                "bubble_set_3"
+            } else {
+                "bubble_set_2"
+            };
+            let (row, sim) = pool(threads).install(|| -> anyhow::Result<_> {
+                let sim = bubble_set(three)?;
+                let steps = ((opts.work / sim.particle_count() as f64).round() as u64).max(3);
+                time_steps(case, sim, threads, steps)
+            })?;
+            log(&format!(
+                "{case} {:>8} particles, {} thread(s): {:.3e} particle-steps/s, {:.0} B/particle",
+                row.particles, row.threads, row.particle_steps_per_s, row.bytes_per_particle
+            ));
+            if three {
+                if last.is_none() {
+                    last = Some((sim, row.wall_s / row.steps as f64));
+                }
+                three_phase.push(row);
+            } else {
+                two_phase.push(row);
+            }
+        }
+    }
+    let (mut sim, step_s) = last.ok_or_else(|| anyhow::anyhow!("no thread count to bench"))?;
+    let threads = opts.threads[0];
+    let (bodies, bodies_ms, tracking_ms) = pool(threads).install(|| -> anyhow::Result<_> {
+        let mut tracker = crate::analysis::tracking::Tracker::default();
+        let (mut found, mut tracked) = (Vec::new(), Vec::new());
+        let mut count = 0;
+        for k in 0..5 {
+            if k > 0 {
+                sim.step()?;
+            }
+            let start = Instant::now();
+            let bodies = sim.bodies();
+            found.push(start.elapsed().as_secs_f64() * 1e3);
+            let start = Instant::now();
+            tracker.update(sim.time(), &bodies);
+            tracked.push(start.elapsed().as_secs_f64() * 1e3);
+            count = bodies.len();
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        Ok((count, median(&mut found), median(&mut tracked)))
+    })?;
+    let cost = DispersedCost {
+        two_phase,
+        three_phase,
+        bodies,
+        bodies_ms,
+        tracking_ms,
+        output_in_steps: (bodies_ms + tracking_ms) * 1e-3 / step_s,
+    };
+    log(&format!(
+        "bubble_set_3 output, {} thread(s): {} bodies in {:.1} ms, tracked in {:.2} ms: {:.2} steps' time",
+        threads, cost.bodies, cost.bodies_ms, cost.tracking_ms, cost.output_in_steps
+    ));
+    Ok(cost)
+}
+
 fn pass_shares(counters: &crate::sph::solver::Counters) -> Vec<(String, f64)> {
     counters
         .shares()
@@ -219,26 +357,10 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     let mut rows = Vec::new();
     for &size in &opts.sizes {
         for &threads in &opts.threads {
-            let row = pool(threads).install(|| -> anyhow::Result<BenchRow> {
-                let mut sim = square_droplet(size);
-                let n = sim.particle_count();
-                sim.step()?; // warm-up: buffers reach their size
-                let steps = ((opts.work / n as f64).round() as u64).max(3);
-                let start = Instant::now();
-                for _ in 0..steps {
-                    sim.step()?;
-                }
-                let wall_s = start.elapsed().as_secs_f64();
-                Ok(BenchRow {
-                    case: "square_droplet".into(),
-                    particles: n,
-                    threads,
-                    steps,
-                    wall_s,
-                    particle_steps_per_s: (n as f64 * steps as f64) / wall_s,
-                    bytes_per_particle: sim.solver().heap_bytes() as f64 / n as f64,
-                    pass_shares: pass_shares(sim.solver().counters()),
-                })
+            let (row, _) = pool(threads).install(|| {
+                let sim = square_droplet(size);
+                let steps = ((opts.work / sim.particle_count() as f64).round() as u64).max(3);
+                time_steps("square_droplet", sim, threads, steps)
             })?;
             log(&format!(
                 "square_droplet {:>8} particles, {} thread(s): {:.3e} particle-steps/s, {:.0} B/particle",
@@ -332,7 +454,13 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     } else {
         (None, None)
     };
+    let dispersed = if opts.dispersed {
+        Some(dispersed(opts, log)?)
+    } else {
+        None
+    };
     Ok(BenchReport {
+        dispersed,
         square_droplet: rows,
         pysph_square: peer,
         node,

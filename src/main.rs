@@ -136,12 +136,17 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
-        /// Only 10^4 and 10^5 particles, no PySPH side-by-side, no node benchmarks.
+        /// Only 10^4 and 10^5 particles, no PySPH side-by-side, no node or bubble-set
+        /// benchmarks.
         #[arg(long)]
         quick: bool,
         /// Only the node benchmarks (publishing and recording overhead, iceoryx2 frames).
         #[arg(long)]
         node: bool,
+        /// Only the bubble-set benchmarks (80 000 particles, two against three phases, the
+        /// cost of finding and tracking the bodies per output).
+        #[arg(long)]
+        dispersed: bool,
     },
 }
 
@@ -204,7 +209,12 @@ fn dispatch(command: Command) -> Result<()> {
             color,
             width,
         } => render(&recording, time, &out, RenderOptions { color, width }),
-        Command::Bench { json, quick, node } => run_bench(json, quick, node),
+        Command::Bench {
+            json,
+            quick,
+            node,
+            dispersed,
+        } => run_bench(json, quick, node, dispersed),
     }
 }
 
@@ -514,17 +524,19 @@ fn render(recording: &Path, time: f64, out: &Path, options: RenderOptions) -> Re
     Ok(())
 }
 
-fn run_bench(json: bool, quick: bool, node_only: bool) -> Result<()> {
+fn run_bench(json: bool, quick: bool, node_only: bool, dispersed_only: bool) -> Result<()> {
     let mut opts = bench::BenchOptions::default();
     if quick {
         opts.sizes = vec![10_000, 100_000];
         opts.peer = false;
         opts.node = false;
+        opts.dispersed = false;
     }
-    if node_only {
+    if node_only || dispersed_only {
         opts.sizes.clear();
         opts.peer = false;
-        opts.node = true;
+        opts.node = node_only;
+        opts.dispersed = dispersed_only;
     }
     let report = bench::run(&opts, &mut |line| eprintln!("{line}"))?;
     if json {

@@ -5,10 +5,11 @@
 
 use bubbly::{Scene, Simulation};
 
-const SHIPPED: [&str; 8] = [
+const SHIPPED: [&str; 9] = [
     "square_droplet",
     "lens",
     "oil_droplet",
+    "three_oil_droplets",
     "hysing1",
     "rising_bubble",
     "two_bubbles_coaxial",
@@ -380,4 +381,24 @@ fn bodies_follow_the_phases_the_scene_names() {
             .to_string();
         assert!(e.contains(key), "{phases}: {e}");
     }
+}
+
+/// The random bubble set's coarse variant (paper 5.2.2) at its own resolution for 300 steps:
+/// its ten seeded bubbles all present, the density error small, no particle lost through the
+/// wall layers or the periodic sides (a step fails on its own for one that leaves).
+#[test]
+fn the_coarse_bubble_set_runs_its_first_steps() {
+    let mut sim = Simulation::new(load("bubble_set_coarse", &[]).unwrap()).unwrap();
+    let bubbles = |sim: &Simulation| {
+        let gas = sim.phase_index("gas").unwrap();
+        sim.bodies().iter().filter(|b| b.phase == gas).count()
+    };
+    let start = bubbles(&sim);
+    assert!(start >= 10, "{start} gas bodies at the start");
+    for _ in 0..300 {
+        sim.step().unwrap();
+    }
+    assert_eq!(bubbles(&sim), start);
+    let d = sim.diagnostics();
+    assert!(d.max_density_error < 0.05, "{}", d.max_density_error);
 }
