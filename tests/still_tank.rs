@@ -8,7 +8,6 @@
 // `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
-use bubbly::analysis::bodies::dispersed_bodies;
 use bubbly::{Scene, Simulation};
 
 /// Water 32 mm deep and 20 mm wide in a no-slip box, Δx = 0.4 mm (4000 particles), at rest
@@ -107,9 +106,9 @@ fn the_oil_droplet_rises_past_where_it_used_to_stop() {
     )
     .unwrap();
     let mut sim = Simulation::new(scene).unwrap();
-    let start = dispersed_bodies(sim.solver(), 2)[0].centroid.y as f64;
+    let start = sim.bodies()[0].centroid.y as f64;
     sim.advance_to(0.06).unwrap();
-    let bodies = dispersed_bodies(sim.solver(), 2);
+    let bodies = sim.bodies();
     assert_eq!(bodies.len(), 1);
     let risen = bodies[0].centroid.y as f64 - start;
     assert!(risen > 0.001, "rose {risen} m");

@@ -4,7 +4,6 @@
 // `as f64` marks where the solver's float type (src/real.rs) meets f64.
 #![allow(clippy::unnecessary_cast)]
 
-use bubbly::analysis::bodies::dispersed_bodies;
 use bubbly::analysis::tracking::{EventKind, Tracker};
 use bubbly::msgs::RosMessage;
 use bubbly::msgs::types::{BodyEvent, Contours};
@@ -78,7 +77,7 @@ output_interval = 0.01
 #[test]
 fn a_disc_measures_its_area_and_circularity() {
     let sim = Simulation::new(two_droplets(0.2, 0.0)).unwrap();
-    let bodies = dispersed_bodies(sim.solver(), 2);
+    let bodies = sim.bodies();
     assert_eq!(bodies.len(), 2, "{bodies:?}");
     for b in &bodies {
         let area = b.area as f64 / (std::f64::consts::PI * 0.01);
@@ -97,7 +96,7 @@ fn a_disc_measures_its_area_and_circularity() {
 fn colliding_droplets_coalesce_into_the_older_id() {
     let mut sim = Simulation::new(two_droplets(0.02, 0.5)).unwrap();
     let mut tracker = Tracker::default();
-    let (first, _) = tracker.update(0.0, &dispersed_bodies(sim.solver(), 2));
+    let (first, _) = tracker.update(0.0, &sim.bodies());
     assert_eq!(first.len(), 2);
     let older = *first.iter().min().unwrap();
     let mut events = Vec::new();
@@ -105,7 +104,7 @@ fn colliding_droplets_coalesce_into_the_older_id() {
     for k in 1..=15 {
         let t = 0.01 * k as f64;
         sim.advance_to(t).unwrap();
-        let (tracked, new) = tracker.update(t, &dispersed_bodies(sim.solver(), 2));
+        let (tracked, new) = tracker.update(t, &sim.bodies());
         events.extend(new);
         last = tracked;
     }

@@ -52,13 +52,8 @@ pub fn dispersed_phases(solver: &Solver, phase_count: usize) -> Vec<u8> {
         .collect()
 }
 
-/// The bodies of every dispersed phase, largest first; loops under two particle areas are
-/// indicator noise and dropped.
-pub fn dispersed_bodies(solver: &Solver, phase_count: usize) -> Vec<Body> {
-    bodies_of_phases(solver, &dispersed_phases(solver, phase_count))
-}
-
-/// The bodies of `phases`, largest first; loops under two particle areas are dropped.
+/// The bodies of `phases`, largest first; loops under two particle areas are indicator noise
+/// and dropped. [`Simulation::bodies`](crate::Simulation::bodies) picks the phases.
 pub fn bodies_of_phases(solver: &Solver, phases: &[u8]) -> Vec<Body> {
     let dx = solver.config().dx;
     let mut all: Vec<Body> = phases

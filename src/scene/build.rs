@@ -551,16 +551,16 @@ impl Scene {
         } else {
             background as f64
         };
-        let top = seen - 0.5 * density * -g.acceleration[1] * height;
+        let head = density * -g.acceleration[1] * height;
+        let top = seen - 0.5 * head;
         let cell_reynolds = sound_speed as f64 * dx * density / viscosity.max(f64::MIN_POSITIVE);
         if lidded && top < 0.0 && cell_reynolds > 100.0 {
             tracing::warn!(
                 "{}: the pressure gradient sees about {top:.0} Pa under the top wall, where a \
                  liquid this thin (c Δx / ν = {cell_reynolds:.0}) goes tensile; set \
                  eos.background_in = \"momentum\", eos.background_pressure to about ρ g H \
-                 ({:.0} Pa) and gravity.hydrostatic_ghosts = true",
+                 ({head:.0} Pa) and gravity.hydrostatic_ghosts = true",
                 self.name,
-                2.0 * (seen - top)
             );
         }
     }
