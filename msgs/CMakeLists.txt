@@ -15,6 +15,9 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/HeaterCommand.msg"
   "msg/HeaterZone.msg"
   "msg/InflowCommand.msg"
+  "msg/InletFlow.msg"
+  "msg/OutletCommand.msg"
+  "msg/OutletFlow.msg"
   "msg/StepRequest.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )

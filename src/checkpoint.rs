@@ -16,6 +16,7 @@ use crate::command::Controls;
 use crate::real::Real;
 use crate::sph::fields::{ColumnData, FieldType};
 use crate::sph::particles::{Particles, SavedState};
+use crate::sph::physics::openings::OpeningsState;
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -75,6 +76,9 @@ struct Header {
     /// `(name, type)` of each saved column, in body order.
     columns: Vec<(String, String)>,
     controls: Controls,
+    /// The inlets' and outlets' running state (absent in a closed box).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    openings: Option<OpeningsState>,
     /// The caller's own state (e.g. a validation case's samples so far).
     extra: toml::Value,
 }
@@ -94,6 +98,7 @@ impl Checkpoint {
         clock: (f64, u64, f64),
         controls: &Controls,
         particles: &Particles,
+        openings: Option<&OpeningsState>,
         extra: toml::Value,
     ) -> Self {
         let (time, step, last_dt) = clock;
@@ -115,6 +120,7 @@ impl Checkpoint {
                     .map(|(name, data)| (name.clone(), data.ty().name().to_string()))
                     .collect(),
                 controls: controls.clone(),
+                openings: openings.cloned(),
                 extra,
             },
             state,
@@ -139,6 +145,11 @@ impl Checkpoint {
     /// The saved controls.
     pub(crate) fn controls(&self) -> &Controls {
         &self.header.controls
+    }
+
+    /// The saved inlet and outlet state.
+    pub(crate) fn openings(&self) -> Option<&OpeningsState> {
+        self.header.openings.as_ref()
     }
 
     /// The caller's own state.
@@ -310,6 +321,7 @@ mod tests {
             (0.0, 0, 0.0),
             &Controls::default(),
             &particles,
+            None,
             extra,
         )
     }

@@ -1,12 +1,12 @@
-//! Commands a controller sends to a running simulation (heater and inflow set points), their
-//! validation against the scene, and the control state they drive.
+//! Commands a controller sends to a running simulation (heater, inflow and outlet set
+//! points), their validation against the scene, and the control state they drive.
 //!
-//! Commands only change set points here; the thermal module (and later the inflow one) turns
+//! Commands only change set points here; the thermal module and the inlets and outlets turn
 //! them into physics through [`Controls::set_points`]: heater temperatures follow their ramps
 //! in simulation time.
 
-use crate::scene::Scene;
-use crate::sph::solver::{InletSetPoint, SetPoints};
+use crate::scene::{MIN_DROPLET_CELLS, Scene};
+use crate::sph::solver::{InletSetPoint, OutletSetPoint, SetPoints};
 use std::collections::BTreeMap;
 use thiserror::Error;
 
@@ -33,7 +33,24 @@ pub enum Command {
         /// Diameter of the dispersed droplets or bubbles in m.
         droplet_diameter: f64,
     },
+    /// Set an outlet: a valve's opening or flow rate, or a pressure outlet's pressure.
+    Outlet {
+        /// Outlet name, as in the scene's `[outlet.NAME]`.
+        outlet: String,
+        /// What `value` sets: [`OUTLET_OPENING`], [`OUTLET_FLOW_RATE`] or
+        /// [`OUTLET_PRESSURE`] (the message's constants).
+        mode: u8,
+        /// Opening in [0, 1], flow rate in m²/s or pressure in Pa.
+        value: f64,
+    },
 }
+
+/// [`Command::Outlet`]'s `mode`: a valve's opening.
+pub const OUTLET_OPENING: u8 = 0;
+/// [`Command::Outlet`]'s `mode`: a valve's flow rate.
+pub const OUTLET_FLOW_RATE: u8 = 1;
+/// [`Command::Outlet`]'s `mode`: a pressure outlet's pressure.
+pub const OUTLET_PRESSURE: u8 = 2;
 
 /// Volume fractions of an inflow.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -105,18 +122,47 @@ pub struct InletState {
     pub velocity: f64,
     /// Volume fractions.
     pub fractions: PhaseFractions,
-    /// Dispersed droplet or bubble diameter in m (0 until a command sets it).
+    /// Dispersed droplet or bubble diameter in m (the scene's until a command sets it).
     pub droplet_diameter: f64,
 }
 
-/// The set points of every heater zone and inlet.
+/// An outlet's state: a valve's opening, or a pressure outlet's pressure.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OutletState {
+    /// Valve opening in [0, 1] (NaN for a pressure outlet).
+    pub opening: f64,
+    /// Flow rate at full opening in m²/s (NaN for a pressure outlet).
+    pub max_flow_rate: f64,
+    /// Pressure in Pa (NaN for a valve).
+    pub pressure: f64,
+}
+
+impl OutletState {
+    /// True for a valve, false for a pressure outlet.
+    pub fn is_valve(&self) -> bool {
+        !self.max_flow_rate.is_nan()
+    }
+
+    /// A valve's flow rate now, opening × max flow rate, in m²/s (NaN for a pressure
+    /// outlet).
+    pub fn flow_rate(&self) -> f64 {
+        self.opening * self.max_flow_rate
+    }
+}
+
+/// The set points of every heater zone, inlet and outlet.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Controls {
     /// Heater zones by name.
     pub heaters: BTreeMap<String, HeaterState>,
     /// Inlets by name.
     pub inlets: BTreeMap<String, InletState>,
+    /// Outlets by name.
+    #[serde(default)]
+    pub outlets: BTreeMap<String, OutletState>,
 }
+
+const FRACTION_FIELDS: [&str; 3] = ["oil_fraction", "water_fraction", "gas_fraction"];
 
 fn check(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<(), CommandError> {
     if value.is_finite() && value >= lo && value <= hi {
@@ -162,20 +208,39 @@ impl Controls {
             .inlet
             .iter()
             .map(|(name, i)| {
-                let fractions = PhaseFractions {
-                    oil: 0.0,
-                    water: 1.0,
-                    gas: 0.0,
-                };
+                let [oil, water, gas] = scene.inflow_fractions(i);
                 let state = InletState {
                     velocity: i.velocity,
-                    fractions,
-                    droplet_diameter: 0.0,
+                    fractions: PhaseFractions { oil, water, gas },
+                    droplet_diameter: i.droplet_diameter,
                 };
                 (name.clone(), state)
             })
             .collect();
-        Controls { heaters, inlets }
+        let outlets = scene
+            .outlet
+            .iter()
+            .map(|(name, o)| {
+                let state = match o.max_flow_rate {
+                    Some(q) => OutletState {
+                        opening: o.opening,
+                        max_flow_rate: q,
+                        pressure: f64::NAN,
+                    },
+                    None => OutletState {
+                        opening: f64::NAN,
+                        max_flow_rate: f64::NAN,
+                        pressure: o.pressure.expect("validated"),
+                    },
+                };
+                (name.clone(), state)
+            })
+            .collect();
+        Controls {
+            heaters,
+            inlets,
+            outlets,
+        }
     }
 
     /// Checks a command against the scene: known names, finite values within range.
@@ -217,12 +282,53 @@ impl Controls {
                         allowed: "must be 1 (within 1e-6)".into(),
                     });
                 }
-                check(
-                    "droplet_diameter",
-                    *droplet_diameter,
-                    f64::MIN_POSITIVE,
-                    f64::MAX,
-                )
+                let roles = scene.inflow_roles(spec);
+                let given = [fractions.oil, fractions.water, fractions.gas];
+                for ((field, f), role) in FRACTION_FIELDS.iter().zip(given).zip(roles) {
+                    if f > 0.0 && role.is_none() {
+                        return Err(CommandError::OutOfRange {
+                            field,
+                            value: f,
+                            allowed: format!("must be 0: inlet {inlet} names no phase for it"),
+                        });
+                    }
+                }
+                // One phase only needs no droplets; a mixture's must span a few particles.
+                let dispersed = given.iter().all(|&f| f < 1.0);
+                let smallest = if dispersed {
+                    MIN_DROPLET_CELLS * scene.numerics.dx
+                } else {
+                    f64::MIN_POSITIVE
+                };
+                check("droplet_diameter", *droplet_diameter, smallest, f64::MAX)
+            }
+            Command::Outlet {
+                outlet,
+                mode,
+                value,
+            } => {
+                let spec = lookup(&scene.outlet, outlet, "outlet")?;
+                let wrong = |allowed: &str| CommandError::OutOfRange {
+                    field: "mode",
+                    value: *mode as f64,
+                    allowed: format!("outlet {outlet} {allowed}"),
+                };
+                match (*mode, spec.max_flow_rate) {
+                    (OUTLET_OPENING, Some(_)) => check("value (opening)", *value, 0.0, 1.0),
+                    (OUTLET_FLOW_RATE, Some(q)) => check("value (flow_rate)", *value, 0.0, q),
+                    (OUTLET_PRESSURE, None) => {
+                        check("value (pressure)", *value, f64::MIN, f64::MAX)
+                    }
+                    (OUTLET_OPENING | OUTLET_FLOW_RATE, None) => {
+                        Err(wrong("is a pressure outlet: mode must be 2 (PRESSURE)"))
+                    }
+                    (OUTLET_PRESSURE, Some(_)) => Err(wrong(
+                        "is a valve: mode must be 0 (OPENING) or 1 (FLOW_RATE)",
+                    )),
+                    _ => Err(wrong(
+                        "takes mode 0 (OPENING), 1 (FLOW_RATE) or 2 (PRESSURE)",
+                    )),
+                }
             }
         }
     }
@@ -257,6 +363,19 @@ impl Controls {
                     };
                 }
             }
+            Command::Outlet {
+                outlet,
+                mode,
+                value,
+            } => {
+                if let Some(o) = self.outlets.get_mut(&outlet) {
+                    match mode {
+                        OUTLET_OPENING => o.opening = value,
+                        OUTLET_FLOW_RATE => o.opening = value / o.max_flow_rate,
+                        _ => o.pressure = value,
+                    }
+                }
+            }
         }
     }
 
@@ -272,6 +391,14 @@ impl Controls {
                     velocity: i.velocity,
                     fractions: [i.fractions.oil, i.fractions.water, i.fractions.gas],
                     droplet_diameter: i.droplet_diameter,
+                })
+                .collect(),
+            outlet: self
+                .outlets
+                .values()
+                .map(|o| OutletSetPoint {
+                    opening: o.opening,
+                    pressure: o.pressure,
                 })
                 .collect(),
         }

@@ -69,7 +69,7 @@ impl Simulation {
         // The restored state is evaluated with the saved set points (heater zones' walls).
         sim.solver.set_set_points(sim.controls.set_points());
         sim.solver
-            .restore(&checkpoint.state, checkpoint.clock())
+            .restore(&checkpoint.state, checkpoint.clock(), checkpoint.openings())
             .map_err(|e| CheckpointError::Invalid {
                 path: path.to_path_buf(),
                 reason: e.to_string(),
@@ -84,6 +84,7 @@ impl Simulation {
             self.solver.clock(),
             &self.controls,
             self.solver.particles(),
+            self.solver.openings_state(),
             extra,
         )
     }

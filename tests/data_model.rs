@@ -208,7 +208,7 @@ fn each_step_reports_the_limit_that_bound_it() {
 }
 
 #[test]
-fn a_command_for_a_zone_no_module_acts_on_says_so() {
+fn commands_for_what_a_scene_lacks_are_refused_and_an_inlet_acts() {
     let sim =
         Simulation::new(Scene::load("config/scenes/hysing1.toml".as_ref(), &[]).unwrap()).unwrap();
     let heat = Command::Heater {
@@ -223,9 +223,9 @@ fn a_command_for_a_zone_no_module_acts_on_says_so() {
             zone: "bottom_wall".into()
         }
     );
-    let inflow = Command::Inflow {
-        inlet: "bottom".into(),
-        velocity: 0.1,
+    let inflow = |inlet: &str| Command::Inflow {
+        inlet: inlet.into(),
+        velocity: 0.01,
         fractions: bubbly::command::PhaseFractions {
             oil: 0.0,
             water: 1.0,
@@ -233,9 +233,11 @@ fn a_command_for_a_zone_no_module_acts_on_says_so() {
         },
         droplet_diameter: 0.001,
     };
-    sim.check(&inflow).unwrap();
-    let reason = sim
-        .no_effect_reason(&inflow)
-        .expect("no inflow module in hysing1");
-    assert!(reason.contains("bottom"), "{reason}");
+    // hysing1 has no inlet; the channel's inlet acts on what it is sent.
+    let e = sim.check(&inflow("feed")).unwrap_err();
+    assert!(e.to_string().contains("unknown inlet"), "{e}");
+    let channel =
+        Simulation::new(Scene::load("config/scenes/channel.toml".as_ref(), &[]).unwrap()).unwrap();
+    channel.check(&inflow("feed")).unwrap();
+    assert_eq!(channel.no_effect_reason(&inflow("feed")), None);
 }

@@ -133,6 +133,16 @@ fn bubbly_run(node: &Path, mcap: &Path, end_time: f64) -> String {
     )
 }
 
+/// The bubbly command for the channel scene (an inlet "feed", 1600 particles) to `end_time`.
+fn channel_run(node: &Path, mcap: &Path, end_time: f64) -> String {
+    format!(
+        "{} run config/scenes/channel.toml --set numerics.end_time={end_time} --node {} --out {}",
+        env!("CARGO_BIN_EXE_bubbly"),
+        node.display(),
+        mcap.display()
+    )
+}
+
 /// `decode_mcap.py`'s summary of a recording (both third-party readers, every message).
 fn decode_with_peers(py: &Path, mcap: &Path, extra: &[&str]) -> serde_json::Value {
     let out = Command::new(py)
@@ -194,7 +204,7 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
     let started = std::time::Instant::now();
     in_loopback_netns(&format!(
         "{peer} & P=$!; {}; S=$?; wait $P || exit 1; exit $S",
-        bubbly_run(&node, &mcap, 0.6)
+        channel_run(&node, &mcap, 0.6)
     ));
     // Realtime pacing at a factor 0.1: 0.6 s simulated take at least 6 s.
     assert!(started.elapsed().as_secs_f64() >= 6.0);
@@ -219,7 +229,7 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
             .iter()
             .map(|f| f.as_str().unwrap())
             .collect();
-        assert_eq!(fields, heated_cloud_fields());
+        assert_eq!(fields, bubbly::cosim::convert::BASE_CLOUD_FIELDS);
         // What went over Zenoh is byte for byte what the MCAP file holds at that time.
         let stamp = c["stamp_ns"].as_u64().unwrap();
         let copy = recorded
@@ -263,7 +273,7 @@ fn zenoh_peer_gets_particles_and_its_inflow_commands_are_applied() {
     let inflow = &summary["channels"]["/bubbly/inflow"];
     assert_eq!(inflow["schema"], "bubbly_msgs/msg/InflowCommand");
     assert_eq!(inflow["metadata"]["direction"], "in");
-    assert_eq!(inflow["first"]["inlet"], "bottom");
+    assert_eq!(inflow["first"]["inlet"], "feed");
     assert_eq!(
         summary["channels"]["/bubbly/inflow/rejected"]["rosbags_count"],
         1
@@ -472,8 +482,9 @@ fn foxglove_client_sees_every_channel_and_gets_metrics() {
     for m in peer["messages"].as_array().unwrap() {
         assert_eq!(m["head"], "00010000", "CDR little-endian encapsulation");
         // 108 bytes before heat; the heated scene adds four f64 and one HeaterZone
-        // ("bottom_wall" and three f64): 188.
-        assert_eq!(m["length"], 188);
+        // ("bottom_wall" and three f64): 188; then the empty inlet and outlet lists, a
+        // 4-byte count each: 196.
+        assert_eq!(m["length"], 196);
     }
 }
 

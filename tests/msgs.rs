@@ -48,6 +48,9 @@ fn bubbly_msgs_match_their_msg_files() {
         (HeaterCommand::TYPE_NAME, HeaterCommand::DEFINITION.text),
         (HeaterZone::TYPE_NAME, HeaterZone::DEFINITION.text),
         (InflowCommand::TYPE_NAME, InflowCommand::DEFINITION.text),
+        (InletFlow::TYPE_NAME, InletFlow::DEFINITION.text),
+        (OutletCommand::TYPE_NAME, OutletCommand::DEFINITION.text),
+        (OutletFlow::TYPE_NAME, OutletFlow::DEFINITION.text),
         (
             SeparatorMetrics::TYPE_NAME,
             SeparatorMetrics::DEFINITION.text,
@@ -78,6 +81,9 @@ fn bubbly_msgs_match_their_msg_files() {
     check_fields::<HeaterCommand>();
     check_fields::<HeaterZone>();
     check_fields::<InflowCommand>();
+    check_fields::<InletFlow>();
+    check_fields::<OutletCommand>();
+    check_fields::<OutletFlow>();
     check_fields::<SeparatorMetrics>();
     check_fields::<SolverStatus>();
     check_fields::<StepRequest>();
@@ -189,6 +195,9 @@ fn type_hashes_match_published_jazzy_hashes() {
         HeaterCommand::type_hash(),
         HeaterZone::type_hash(),
         InflowCommand::type_hash(),
+        InletFlow::type_hash(),
+        OutletCommand::type_hash(),
+        OutletFlow::type_hash(),
         StepRequest::type_hash(),
     ];
     for (k, a) in own.iter().enumerate() {

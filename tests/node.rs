@@ -26,6 +26,29 @@ fn node_of(name: &str, node_toml: &str, end_time: f64) -> CoSim {
     CoSim::new(Simulation::new(scene).unwrap(), config)
 }
 
+/// The channel scene (an inlet "feed" for water only, a pressure outlet "drain", 1600
+/// particles) to `end_time`, under `node_toml`.
+fn channel_node_with(node_toml: &str, end_time: f64) -> CoSim {
+    let overrides = [format!("numerics.end_time={end_time}")];
+    let scene = Scene::load("config/scenes/channel.toml".as_ref(), &overrides).unwrap();
+    let config = NodeConfig::parse(node_toml, "test").unwrap();
+    CoSim::new(Simulation::new(scene).unwrap(), config)
+}
+
+fn channel_node(end_time: f64) -> CoSim {
+    channel_node_with("", end_time)
+}
+
+fn outlet(name: &str, mode: u8, value: f64) -> Vec<u8> {
+    OutletCommand {
+        outlet: name.into(),
+        mode,
+        value,
+        ..Default::default()
+    }
+    .to_cdr()
+}
+
 fn stamped(t: f64) -> Header {
     Header {
         stamp: Time::from_seconds(t),
@@ -131,19 +154,7 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
     n.step().unwrap();
     n.drain().for_each(drop);
     let now = n.simulation().time();
-    let inflow = |gas: f64, diameter: f64| {
-        InflowCommand {
-            inlet: "bottom".into(),
-            velocity: 0.1,
-            oil_fraction: 0.0,
-            water_fraction: 1.0 - gas,
-            gas_fraction: gas,
-            droplet_diameter: diameter,
-            ..Default::default()
-        }
-        .to_cdr()
-    };
-    let cases: [(TopicKind, Vec<u8>, &str); 10] = [
+    let cases: [(TopicKind, Vec<u8>, &str); 7] = [
         (
             TopicKind::Heater,
             heater(0.0, "roof", 300.0),
@@ -179,18 +190,158 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
             heater(0.5, "bottom_wall", 300.0),
             "after the run's end",
         ),
+    ];
+    expect_rejections(&mut n, cases);
+    while n.step().unwrap() == StepOutcome::Stepped {}
+    assert_eq!(n.simulation().time(), 0.02);
+
+    // Inflow commands, on a scene with an inlet (water only).
+    let mut n = channel_node(0.02);
+    n.start();
+    n.step().unwrap();
+    n.drain().for_each(drop);
+    let inflow = |velocity: f64, gas: f64, diameter: f64| {
+        InflowCommand {
+            inlet: "feed".into(),
+            velocity,
+            oil_fraction: 0.0,
+            water_fraction: 1.0 - gas,
+            gas_fraction: gas,
+            droplet_diameter: diameter,
+            ..Default::default()
+        }
+        .to_cdr()
+    };
+    let cases: [(TopicKind, Vec<u8>, &str); 5] = [
         (
             TopicKind::Inflow,
-            inflow(0.3, -1.0),
+            inflow(0.01, 0.0, -1.0),
             "droplet_diameter = -1",
         ),
         (
             TopicKind::Inflow,
-            inflow(1.5, 0.001),
+            inflow(0.01, 1.5, 0.001),
             "water_fraction = -0.5",
+        ),
+        (
+            TopicKind::Inflow,
+            inflow(0.01, 0.3, 0.001),
+            "inlet feed names no phase for it",
+        ),
+        (
+            TopicKind::Inflow,
+            inflow(0.5, 0.0, 0.001),
+            "velocity = 0.5 is invalid: must lie in [0, 0.012]",
         ),
         (TopicKind::Inflow, vec![0, 1, 0, 0, 7], "CDR"),
     ];
+    expect_rejections(&mut n, cases);
+    n.receive(TopicKind::Inflow, &inflow(0.011, 0.0, 0.002));
+    let status = statuses(&n.drain().collect::<Vec<_>>()).pop().unwrap();
+    assert!(
+        status.last_command_accepted,
+        "{}",
+        status.last_command_detail
+    );
+    assert_eq!(n.simulation().controls().inlets["feed"].velocity, 0.011);
+
+    // Outlet commands: "drain" is a pressure outlet.
+    let cases: [(TopicKind, Vec<u8>, &str); 5] = [
+        (
+            TopicKind::Outlet,
+            outlet("weir", OutletCommand::PRESSURE, 0.0),
+            "unknown outlet \"weir\"",
+        ),
+        (
+            TopicKind::Outlet,
+            outlet("drain", OutletCommand::OPENING, 0.5),
+            "is a pressure outlet: mode must be 2 (PRESSURE)",
+        ),
+        (
+            TopicKind::Outlet,
+            outlet("drain", 7, 0.5),
+            "takes mode 0 (OPENING), 1 (FLOW_RATE) or 2 (PRESSURE)",
+        ),
+        (
+            TopicKind::Outlet,
+            outlet("drain", OutletCommand::PRESSURE, f64::NAN),
+            "value (pressure) = NaN",
+        ),
+        (TopicKind::Outlet, vec![0, 1, 0, 0, 7], "CDR"),
+    ];
+    expect_rejections(&mut n, cases);
+    n.receive(
+        TopicKind::Outlet,
+        &outlet("drain", OutletCommand::PRESSURE, 0.5),
+    );
+    let status = statuses(&n.drain().collect::<Vec<_>>()).pop().unwrap();
+    assert!(
+        status.last_command_accepted,
+        "{}",
+        status.last_command_detail
+    );
+    assert_eq!(n.simulation().controls().outlets["drain"].pressure, 0.5);
+    while n.step().unwrap() == StepOutcome::Stepped {}
+    assert_eq!(n.simulation().time(), 0.02);
+}
+
+#[test]
+fn the_metrics_carry_each_inlet_and_outlet_with_its_mass_flows() {
+    // The channel carries ρ U H = 0.1 kg/s per metre in; the plug start carries the same out
+    // at once.
+    let rates = "[rates]\nparticles = 0.0\ncontours = 0.0\nmetrics = 10.0\n";
+    let mut n = channel_node_with(rates, 0.5);
+    n.start();
+    let mut metrics = Vec::new();
+    loop {
+        for m in n.drain().filter(|m| m.topic == TopicKind::Metrics) {
+            metrics.push(SeparatorMetrics::from_cdr(&m.cdr).unwrap());
+        }
+        if n.step().unwrap() != StepOutcome::Stepped {
+            break;
+        }
+    }
+    for m in n.drain().filter(|m| m.topic == TopicKind::Metrics) {
+        metrics.push(SeparatorMetrics::from_cdr(&m.cdr).unwrap());
+    }
+    assert_eq!(metrics.len(), 6, "t = 0, 0.1, ..., 0.5");
+    let first = &metrics[0];
+    assert!(
+        first.inlets[0].mass_flow[0].is_nan(),
+        "no flow before a base"
+    );
+    let last = metrics.last().unwrap();
+    let (inlet, outlet) = (&last.inlets[0], &last.outlets[0]);
+    assert_eq!(
+        (inlet.name.as_str(), outlet.name.as_str()),
+        ("feed", "drain")
+    );
+    assert_eq!(inlet.phases, ["water"]);
+    assert_eq!((inlet.velocity, inlet.water_fraction), (0.01, 1.0));
+    assert_eq!(outlet.control, "pressure");
+    assert!(outlet.opening.is_nan() && outlet.pressure == 0.0);
+    // Whole rows come in (20 particles of 2.5e-4 kg/m each): the flow over 0.1 s is within
+    // a row of the steady 0.1 kg/s/m.
+    assert!(
+        (inlet.mass_flow[0] - 0.1).abs() <= 0.005 / 0.1 + 1e-9,
+        "{:?}",
+        inlet.mass_flow
+    );
+    assert!(
+        (outlet.mass_flow[0] - 0.1).abs() < 0.1 * 0.2,
+        "{:?}",
+        outlet.mass_flow
+    );
+    assert!(
+        (inlet.mass[0] - 0.05).abs() <= 0.005 + 1e-9,
+        "{:?}",
+        inlet.mass
+    );
+}
+
+/// Each case's message is rejected (or undecodable, for "CDR"), kept as received, and the
+/// status says why.
+fn expect_rejections<const N: usize>(n: &mut CoSim, cases: [(TopicKind, Vec<u8>, &str); N]) {
     for (topic, cdr, reason) in cases {
         n.receive(topic, &cdr);
         let out: Vec<Message> = n.drain().collect();
@@ -209,19 +360,6 @@ fn bad_commands_are_rejected_with_a_reason_and_the_run_goes_on() {
             status.last_command_detail
         );
     }
-    n.receive(TopicKind::Inflow, &inflow(0.25, 0.002));
-    let status = statuses(&n.drain().collect::<Vec<_>>()).pop().unwrap();
-    assert!(
-        status.last_command_accepted,
-        "{}",
-        status.last_command_detail
-    );
-    assert_eq!(
-        n.simulation().controls().inlets["bottom"].fractions.gas,
-        0.25
-    );
-    while n.step().unwrap() == StepOutcome::Stepped {}
-    assert_eq!(n.simulation().time(), 0.02);
 }
 
 #[test]

@@ -1,6 +1,6 @@
 # Metrics of the simulated vessel at one simulation time (header.stamp): one numeric field
-# each, so that plot tools can show them, and one named sub-message per heater zone (later:
-# per inlet and outlet), so that a plot picks a zone by name, e.g. in Foxglove
+# each, so that plot tools can show them, and one named sub-message per heater zone, inlet
+# and outlet, so that a plot picks one by name, e.g. in Foxglove
 # /bubbly/metrics.heaters[:]{name=="bottom"}.heat_flow. NaN where a metric has nothing to
 # measure.
 std_msgs/Header header
@@ -40,3 +40,7 @@ float64 solid_fraction
 float64 melted_mass
 # Heater zones, in name order.
 HeaterZone[] heaters
+# Inlets, in name order.
+InletFlow[] inlets
+# Outlets, in name order.
+OutletFlow[] outlets

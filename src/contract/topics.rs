@@ -29,13 +29,15 @@ pub enum TopicKind {
     Heater,
     /// `inflow` (in): bubbly_msgs/InflowCommand.
     Inflow,
+    /// `outlet` (in): bubbly_msgs/OutletCommand.
+    Outlet,
     /// `step` (in): bubbly_msgs/StepRequest.
     StepRequest,
 }
 
 impl TopicKind {
     /// Every topic, outputs first.
-    pub const ALL: [TopicKind; 10] = [
+    pub const ALL: [TopicKind; 11] = [
         TopicKind::Particles,
         TopicKind::Contours,
         TopicKind::Markers,
@@ -45,6 +47,7 @@ impl TopicKind {
         TopicKind::Clock,
         TopicKind::Heater,
         TopicKind::Inflow,
+        TopicKind::Outlet,
         TopicKind::StepRequest,
     ];
 
@@ -210,6 +213,7 @@ pub fn visit_topics(v: &mut impl TopicVisitor) {
     v.output::<Clock>(K::Clock, "/clock");
     v.input::<HeaterCommand>(K::Heater, "heater");
     v.input::<InflowCommand>(K::Inflow, "inflow");
+    v.input::<OutletCommand>(K::Outlet, "outlet");
     v.input::<StepRequest>(K::StepRequest, "step");
 }
 
@@ -220,6 +224,8 @@ pub enum Input {
     Heater(HeaterCommand),
     /// On `inflow`.
     Inflow(InflowCommand),
+    /// On `outlet`.
+    Outlet(OutletCommand),
     /// On `step`.
     StepRequest(StepRequest),
 }
@@ -243,6 +249,7 @@ macro_rules! input_messages {
 input_messages!(
     Heater(HeaterCommand),
     Inflow(InflowCommand),
+    Outlet(OutletCommand),
     StepRequest(StepRequest)
 );
 
@@ -297,6 +304,7 @@ impl Input {
         match self {
             Input::Heater(_) => TopicKind::Heater,
             Input::Inflow(_) => TopicKind::Inflow,
+            Input::Outlet(_) => TopicKind::Outlet,
             Input::StepRequest(_) => TopicKind::StepRequest,
         }
     }
@@ -306,6 +314,7 @@ impl Input {
         match self {
             Input::Heater(m) => m.to_cdr(),
             Input::Inflow(m) => m.to_cdr(),
+            Input::Outlet(m) => m.to_cdr(),
             Input::StepRequest(m) => m.to_cdr(),
         }
     }
@@ -339,7 +348,12 @@ mod tests {
         visit_topics(&mut check);
         assert_eq!(
             check.0,
-            [TopicKind::Heater, TopicKind::Inflow, TopicKind::StepRequest]
+            [
+                TopicKind::Heater,
+                TopicKind::Inflow,
+                TopicKind::Outlet,
+                TopicKind::StepRequest
+            ]
         );
     }
 }

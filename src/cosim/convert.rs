@@ -216,8 +216,95 @@ pub fn contour_markers(sim: &Simulation, contours: &Contours, line_width: f64) -
     MarkerArray { markers }
 }
 
-/// Separator metrics from the bodies and the global diagnostics.
-pub fn separator_metrics(sim: &Simulation, bodies: &[Body], frame_id: &str) -> SeparatorMetrics {
+/// The mass each inlet and outlet had let through, per phase, at one metrics message: the
+/// base of the next message's mass flows.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FlowMark {
+    /// Simulation time of the message.
+    pub time: f64,
+    /// Per inlet, per phase, in kg/m.
+    pub inlets: Vec<Vec<f64>>,
+    /// Per outlet, per phase, in kg/m.
+    pub outlets: Vec<Vec<f64>>,
+}
+
+impl FlowMark {
+    /// The masses through the openings now.
+    pub fn now(sim: &Simulation) -> FlowMark {
+        let state = sim.solver().openings_state();
+        FlowMark {
+            time: sim.time(),
+            inlets: state.map_or_else(Vec::new, |s| {
+                s.inlets.iter().map(|i| i.mass_in.clone()).collect()
+            }),
+            outlets: state.map_or_else(Vec::new, |s| {
+                s.outlets.iter().map(|o| o.mass_out.clone()).collect()
+            }),
+        }
+    }
+}
+
+/// Mass flow per phase from `before` to `now` (kg/s per metre; NaN without a base).
+fn mass_flow(now: &[f64], before: Option<&Vec<f64>>, dt: f64) -> Vec<f64> {
+    match before {
+        Some(b) if dt > 0.0 => now.iter().zip(b).map(|(n, b)| (n - b) / dt).collect(),
+        _ => vec![f64::NAN; now.len()],
+    }
+}
+
+/// Each inlet's set points and the mass it let in, in name order.
+fn inlets(sim: &Simulation, now: &FlowMark, before: Option<&FlowMark>) -> Vec<InletFlow> {
+    let dt = before.map_or(0.0, |b| now.time - b.time);
+    sim.controls()
+        .inlets
+        .iter()
+        .zip(&now.inlets)
+        .enumerate()
+        .map(|(k, ((name, i), mass))| InletFlow {
+            name: name.clone(),
+            velocity: i.velocity,
+            oil_fraction: i.fractions.oil,
+            water_fraction: i.fractions.water,
+            gas_fraction: i.fractions.gas,
+            droplet_diameter: i.droplet_diameter,
+            phases: sim.phase_names().to_vec(),
+            mass: mass.clone(),
+            mass_flow: mass_flow(mass, before.and_then(|b| b.inlets.get(k)), dt),
+        })
+        .collect()
+}
+
+/// Each outlet's setting and the mass it let out, in name order.
+fn outlets(sim: &Simulation, now: &FlowMark, before: Option<&FlowMark>) -> Vec<OutletFlow> {
+    let dt = before.map_or(0.0, |b| now.time - b.time);
+    sim.controls()
+        .outlets
+        .iter()
+        .zip(&now.outlets)
+        .enumerate()
+        .map(|(k, ((name, o), mass))| OutletFlow {
+            name: name.clone(),
+            control: if o.is_valve() { "valve" } else { "pressure" }.into(),
+            opening: o.opening,
+            flow_rate: o.flow_rate(),
+            pressure: o.pressure,
+            phases: sim.phase_names().to_vec(),
+            mass: mass.clone(),
+            mass_flow: mass_flow(mass, before.and_then(|b| b.outlets.get(k)), dt),
+        })
+        .collect()
+}
+
+/// Separator metrics from the bodies, the global diagnostics and the openings; `before` is
+/// the mark of the previous metrics message (the base of the mass flows). Returns this
+/// message's mark with it.
+pub fn separator_metrics(
+    sim: &Simulation,
+    bodies: &[Body],
+    frame_id: &str,
+    before: Option<&FlowMark>,
+) -> (SeparatorMetrics, FlowMark) {
+    let mark = FlowMark::now(sim);
     let d = sim.diagnostics();
     let heat = sim.heat_diagnostics();
     let heat = heat.as_ref();
@@ -236,7 +323,7 @@ pub fn separator_metrics(sim: &Simulation, bodies: &[Body], frame_id: &str) -> S
             bodies.iter().map(g).fold(init, f)
         }
     };
-    SeparatorMetrics {
+    let metrics = SeparatorMetrics {
         header: header(sim.time(), frame_id),
         body_count: bodies.len() as u32,
         largest_body_diameter: fold(0.0, f64::max, &|b| b.equivalent_diameter() as f64),
@@ -254,7 +341,10 @@ pub fn separator_metrics(sim: &Simulation, bodies: &[Body], frame_id: &str) -> S
         solid_fraction: heat.map_or(f64::NAN, |h| h.solid_fraction),
         melted_mass: heat.map_or(f64::NAN, |h| h.melted_mass),
         heaters: heaters(sim),
-    }
+        inlets: inlets(sim, &mark, before),
+        outlets: outlets(sim, &mark, before),
+    };
+    (metrics, mark)
 }
 
 /// Each heater zone's set point and temperature (from the controls) and heat flow (from the
@@ -363,6 +453,26 @@ pub fn command_message(at: Option<f64>, command: &Command) -> Input {
             gas_fraction: fractions.gas,
             droplet_diameter: *droplet_diameter,
         }),
+        Command::Outlet {
+            outlet,
+            mode,
+            value,
+        } => Input::Outlet(OutletCommand {
+            header,
+            outlet: outlet.clone(),
+            mode: *mode,
+            value: *value,
+        }),
+    }
+}
+
+impl From<&OutletCommand> for Command {
+    fn from(m: &OutletCommand) -> Command {
+        Command::Outlet {
+            outlet: m.outlet.clone(),
+            mode: m.mode,
+            value: m.value,
+        }
     }
 }
 

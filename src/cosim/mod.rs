@@ -104,6 +104,8 @@ pub struct CoSim {
     started: bool,
     /// The bodies' ids from contour output to contour output.
     tracker: Tracker,
+    /// What the openings had let through at the last metrics message.
+    flow_mark: Option<convert::FlowMark>,
 }
 
 /// What the node carries from step to step besides the simulation: saved in checkpoints, so
@@ -121,6 +123,10 @@ struct NodeState {
     /// The bodies of the last contour output, by id (empty in checkpoints from before it).
     #[serde(default)]
     tracker: Tracker,
+    /// The openings' masses at the last metrics message (absent before it, or in
+    /// checkpoints from before openings).
+    #[serde(default)]
+    flow_mark: Option<convert::FlowMark>,
 }
 
 /// Where the node's wall-clock time goes.
@@ -167,6 +173,7 @@ impl CoSim {
             timing: Timing::default(),
             started: false,
             tracker: Tracker::default(),
+            flow_mark: None,
             sim,
             config,
         };
@@ -191,6 +198,7 @@ impl CoSim {
             started: self.started,
             recording: recording.map(str::to_string),
             tracker: self.tracker.clone(),
+            flow_mark: self.flow_mark.clone(),
         };
         let mut extra = toml::map::Map::new();
         extra.insert(
@@ -229,6 +237,7 @@ impl CoSim {
         cosim.last_dt = state.last_dt;
         cosim.started = state.started;
         cosim.tracker = state.tracker;
+        cosim.flow_mark = state.flow_mark;
         Ok((cosim, state.recording))
     }
 
@@ -340,6 +349,9 @@ impl CoSim {
                 self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())
             }
             Input::Inflow(m) => {
+                self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())
+            }
+            Input::Outlet(m) => {
                 self.schedule_command(topic, convert::apply_time(&m.header), (&m).into())
             }
             Input::StepRequest(m) => self.extend_grant(m.until),
@@ -597,11 +609,13 @@ impl CoSim {
                     }
                 }
                 TopicKind::Metrics => {
-                    let m = convert::separator_metrics(
+                    let (m, mark) = convert::separator_metrics(
                         &self.sim,
                         bodies.as_deref().unwrap_or(&[]),
                         &frame_id,
+                        self.flow_mark.as_ref(),
                     );
+                    self.flow_mark = Some(mark);
                     self.push(kind, Direction::Out, &m);
                 }
                 TopicKind::Status => self.emit_status(),

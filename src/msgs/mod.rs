@@ -124,6 +124,9 @@ pub fn definition(name: &str) -> Option<MessageDef> {
         HeaterCommand::DEFINITION,
         HeaterZone::DEFINITION,
         InflowCommand::DEFINITION,
+        InletFlow::DEFINITION,
+        OutletCommand::DEFINITION,
+        OutletFlow::DEFINITION,
         StepRequest::DEFINITION,
         RosString::DEFINITION,
     ];

@@ -239,15 +239,34 @@ ros_message!(
 );
 
 ros_message!(
+    /// `bubbly_msgs/msg/InletFlow`: one inlet's set points and the mass that came in.
+    InletFlow = "bubbly_msgs/msg/InletFlow", bubbly!("InletFlow"),
+    {
+        name: String, velocity: f64, oil_fraction: f64, water_fraction: f64, gas_fraction: f64,
+        droplet_diameter: f64, phases: Vec<String>, mass: Vec<f64>, mass_flow: Vec<f64>,
+    }
+);
+
+ros_message!(
+    /// `bubbly_msgs/msg/OutletFlow`: one outlet's setting and the mass that left.
+    OutletFlow = "bubbly_msgs/msg/OutletFlow", bubbly!("OutletFlow"),
+    {
+        name: String, control: String, opening: f64, flow_rate: f64, pressure: f64,
+        phases: Vec<String>, mass: Vec<f64>, mass_flow: Vec<f64>,
+    }
+);
+
+ros_message!(
     /// `bubbly_msgs/msg/SeparatorMetrics`: scalar metrics, one numeric field each, and one
-    /// named sub-message per heater zone.
+    /// named sub-message per heater zone, inlet and outlet.
     SeparatorMetrics = "bubbly_msgs/msg/SeparatorMetrics", bubbly!("SeparatorMetrics"),
     {
         header: Header, body_count: u32, largest_body_diameter: f64, mean_rise_velocity: f64,
         max_rise_velocity: f64, dispersed_centroid_height: f64, min_circularity: f64,
         heavy_phase_level: f64, kinetic_energy: f64, max_speed: f64, max_density_error: f64,
         total_mass: f64, thermal_energy: f64, solid_mass: f64, solid_fraction: f64,
-        melted_mass: f64, heaters: Vec<HeaterZone>,
+        melted_mass: f64, heaters: Vec<HeaterZone>, inlets: Vec<InletFlow>,
+        outlets: Vec<OutletFlow>,
     }
 );
 
@@ -285,6 +304,21 @@ ros_message!(
         gas_fraction: f64, droplet_diameter: f64,
     }
 );
+
+ros_message!(
+    /// `bubbly_msgs/msg/OutletCommand`: sets an outlet's opening, flow rate or pressure.
+    OutletCommand = "bubbly_msgs/msg/OutletCommand", bubbly!("OutletCommand"),
+    { header: Header, outlet: String, mode: u8, value: f64 }
+);
+
+impl OutletCommand {
+    /// `mode`: `value` is a valve's opening in [0, 1].
+    pub const OPENING: u8 = 0;
+    /// `mode`: `value` is a valve's flow rate in m²/s.
+    pub const FLOW_RATE: u8 = 1;
+    /// `mode`: `value` is a pressure outlet's pressure in Pa.
+    pub const PRESSURE: u8 = 2;
+}
 
 ros_message!(
     /// `bubbly_msgs/msg/StepRequest`: lockstep grant to advance to `until`.

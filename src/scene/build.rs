@@ -1,6 +1,6 @@
 //! From a validated scene to a solver configuration and the initial particles.
 
-use super::{Body, Scene, SceneError, WallSlip};
+use super::{Body, Scene, SceneError, Side, WallSlip};
 use crate::real::{Real, Vec2, real, vec2};
 use crate::sph::boundary::{Boundaries, SideKind};
 use crate::sph::eos::{self, SoundSpeedInputs, Tait};
@@ -10,6 +10,10 @@ use crate::sph::particles::{Particles, PhaseProps};
 use crate::sph::physics::enthalpy::{Melting, ThermalLaw};
 use crate::sph::physics::heat::{HeaterZone, ThermalConfig, WallHeat, ZoneRegion};
 use crate::sph::physics::momentum::MomentumTerms;
+use crate::sph::physics::openings::{
+    InflowSetPoint, InletConfig, OpeningsConfig, OutletConfig, OutletControl, OutletSetPoint,
+    Segment,
+};
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::repulsion::{Repulsion, RepulsionPressure};
 use crate::sph::physics::shifting::Shifting;
@@ -249,6 +253,7 @@ impl Scene {
             reorder_interval: n.reorder_interval,
             walls: Walls::default(),
             heat: None,
+            openings: None,
         };
         let mut config = config;
         let phase_mass: Vec<Real> = config.phases.iter().map(|p| p.mass).collect();
@@ -314,10 +319,73 @@ impl Scene {
             thermal.initial_temperature = initial_temperature;
             config.heat = Some(thermal);
         }
+        config.openings = self.openings_config(&config, &phase_names);
         Ok(BuiltScene {
             config,
             particles,
             phase_names,
+        })
+    }
+
+    /// The inlets and outlets in name order, with zones one kernel support deep (a whole
+    /// number of rows); `None` without any.
+    fn openings_config(
+        &self,
+        config: &SolverConfig,
+        phase_names: &[String],
+    ) -> Option<OpeningsConfig> {
+        if self.inlet.is_empty() && self.outlet.is_empty() {
+            return None;
+        }
+        let segment = |side: Side, range: Option<[f64; 2]>| {
+            let r = range.unwrap_or(self.along(side));
+            Segment {
+                side: side.index(),
+                from: real(r[0]),
+                to: real(r[1]),
+            }
+        };
+        let phase = |name: &str| phase_names.iter().position(|p| p == name).map(|k| k as u8);
+        let inlets = self
+            .inlet
+            .iter()
+            .map(|(name, i)| InletConfig {
+                name: name.clone(),
+                segment: segment(i.side, i.range),
+                roles: self.inflow_roles(i).map(|r| r.and_then(phase)),
+                seed: i.seed,
+                initial: InflowSetPoint {
+                    velocity: i.velocity,
+                    fractions: self.inflow_fractions(i),
+                    droplet_diameter: i.droplet_diameter,
+                },
+            })
+            .collect();
+        let outlets = self
+            .outlet
+            .iter()
+            .map(|(name, o)| OutletConfig {
+                name: name.clone(),
+                segment: segment(o.side, o.range),
+                control: match o.max_flow_rate {
+                    None => OutletControl::Pressure,
+                    Some(q) => OutletControl::Valve {
+                        max_flow_rate: real(q),
+                    },
+                },
+                initial: OutletSetPoint {
+                    opening: o.opening,
+                    pressure: o.pressure.unwrap_or(f64::NAN),
+                },
+            })
+            .collect();
+        let dx = config.dx;
+        Some(OpeningsConfig {
+            inlets,
+            outlets,
+            depth: (config.kernel.support() / dx).ceil() * dx,
+            dx,
+            particle_mass: config.phases.iter().map(|p| p.mass).collect(),
         })
     }
 

@@ -12,6 +12,7 @@ mod validate;
 
 pub use build::BuiltScene;
 pub use pairs::PhasePairs;
+pub use validate::MIN_DROPLET_CELLS;
 
 use crate::sph::boundary::SideKind;
 use crate::sph::kernel::KernelKind;
@@ -111,9 +112,13 @@ pub struct Scene {
     /// `[heat]`.
     #[serde(default)]
     pub heater: BTreeMap<String, HeaterSpec>,
-    /// Inlets by name (`[inlet.left]`): the targets of inflow commands.
-    #[serde(default)]
+    /// Inlets by name (`[inlet.left]`): where fluid comes in, the targets of inflow
+    /// commands.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub inlet: BTreeMap<String, InletSpec>,
+    /// Outlets by name (`[outlet.water]`): where fluid leaves.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub outlet: BTreeMap<String, OutletSpec>,
     /// Which phases make the bubbles and droplets (`[bodies]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bodies: Option<BodiesSpec>,
@@ -222,17 +227,95 @@ pub struct HeaterSpec {
     pub max_ramp_rate: f64,
 }
 
-/// `[inlet.NAME]`: an inflow opening and the velocities a command may ask of it.
+/// `[inlet.NAME]`: an inflow opening on a side (or part of one), what it lets in at the
+/// start and the velocities a command may ask of it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InletSpec {
     /// The side it sits on.
     pub side: Side,
+    /// Only this part of the side, `[from, to]` along it (default: all of it).
+    pub range: Option<[f64; 2]>,
     /// Inflow velocity at the start in m/s.
     #[serde(default)]
     pub velocity: f64,
     /// Highest velocity a command may set in m/s.
     pub max_velocity: f64,
+    /// Which scene phase plays oil, water and gas in inflow commands (default: the densest
+    /// phase is water).
+    pub phases: Option<InflowRoles>,
+    /// Volume fractions at the start (default: all of the water role, or of the one role).
+    pub fractions: Option<InflowFractions>,
+    /// Diameter of the dispersed droplets and bubbles at the start, in m (needed when a
+    /// fraction other than the largest is above 0).
+    #[serde(default)]
+    pub droplet_diameter: f64,
+    /// Seed of the inflow's droplet generator.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// `phases = { oil = "...", water = "...", gas = "..." }` of an inlet: scene phase names.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InflowRoles {
+    /// The phase that plays oil.
+    pub oil: Option<String>,
+    /// The phase that plays water.
+    pub water: Option<String>,
+    /// The phase that plays gas.
+    pub gas: Option<String>,
+}
+
+impl InflowRoles {
+    /// `[oil, water, gas]`.
+    pub fn as_array(&self) -> [Option<&str>; 3] {
+        [&self.oil, &self.water, &self.gas].map(|r| r.as_deref())
+    }
+}
+
+/// `fractions = { oil = ..., water = ..., gas = ... }` of an inlet (missing ones are 0).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InflowFractions {
+    /// Oil volume fraction.
+    #[serde(default)]
+    pub oil: f64,
+    /// Water volume fraction.
+    #[serde(default)]
+    pub water: f64,
+    /// Gas volume fraction.
+    #[serde(default)]
+    pub gas: f64,
+}
+
+impl InflowFractions {
+    /// `[oil, water, gas]`.
+    pub fn as_array(&self) -> [f64; 3] {
+        [self.oil, self.water, self.gas]
+    }
+}
+
+/// `[outlet.NAME]`: an outflow opening on a side (or part of one), held at a pressure or
+/// metered by a valve.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutletSpec {
+    /// The side it sits on.
+    pub side: Side,
+    /// Only this part of the side, `[from, to]` along it (default: all of it).
+    pub range: Option<[f64; 2]>,
+    /// A pressure outlet: its buffer's pressure in Pa.
+    pub pressure: Option<f64>,
+    /// A valve: its flow rate when fully open, in m²/s (volume per metre of depth).
+    pub max_flow_rate: Option<f64>,
+    /// A valve's opening at the start, in [0, 1].
+    #[serde(default = "default_opening")]
+    pub opening: f64,
+}
+
+fn default_opening() -> f64 {
+    1.0
 }
 
 /// A side of the rectangular domain.

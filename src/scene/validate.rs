@@ -2,6 +2,7 @@
 
 use super::{Scene, SceneError};
 use crate::sph::boundary::SideKind;
+use crate::sph::physics::openings::ROLES;
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::surface_tension::{MAX_PHASES, phase_boundaries};
 
@@ -494,11 +495,171 @@ impl Scene {
                 "must be > 0 (inf allows any ramp)",
             )?;
         }
+        self.validate_openings(&c)
+    }
+
+    /// Inlets and outlets: on a wall side, inside it, apart from each other; an inlet's
+    /// roles name phases of the scene, its fractions sum to 1 over them and its droplets
+    /// span a few particles; an outlet is a pressure or a valve.
+    fn validate_openings(&self, c: &Checker) -> Result<(), SceneError> {
+        let b = &self.boundary;
+        let mut taken: Vec<(String, super::Side, [f64; 2])> = Vec::new();
+        let mut opening = |kind: &str, name: &str, side: super::Side, range: Option<[f64; 2]>| {
+            let key = |k: &str| format!("{kind}.{name}.{k}");
+            let side_kind = [b.left, b.right, b.bottom, b.top][side.index()];
+            c.require(
+                side_kind != SideKind::Periodic,
+                key("side"),
+                format!("{side:?}"),
+                "must be a wall side, not a periodic one",
+            )?;
+            let along = self.along(side);
+            let r = range.unwrap_or(along);
+            c.require(
+                r[1] > r[0] && r[0] >= along[0] && r[1] <= along[1],
+                key("range"),
+                fmt2(r),
+                &format!(
+                    "must be [from, to] with from < to inside the side, {}",
+                    fmt2(along)
+                ),
+            )?;
+            if let Some((other, _, _)) = taken
+                .iter()
+                .find(|(_, s, o)| *s == side && o[0] < r[1] && r[0] < o[1])
+            {
+                c.require(
+                    false,
+                    key("range"),
+                    fmt2(r),
+                    &format!("must not overlap {other} on the same side"),
+                )?;
+            }
+            taken.push((format!("{kind}.{name}"), side, r));
+            Ok(())
+        };
+        for (name, inlet) in &self.inlet {
+            opening("inlet", name, inlet.side, inlet.range)?;
+        }
+        for (name, outlet) in &self.outlet {
+            opening("outlet", name, outlet.side, outlet.range)?;
+        }
+        let dx = self.numerics.dx;
         for (name, inlet) in &self.inlet {
             let key = |k: &str| format!("inlet.{name}.{k}");
             c.positive(&key("max_velocity"), inlet.max_velocity)?;
             c.within(&key("velocity"), inlet.velocity, 0.0, inlet.max_velocity)?;
+            let roles = self.inflow_roles(inlet);
+            for (role, phase) in ROLES.iter().zip(&roles) {
+                if let Some(phase) = phase {
+                    c.require(
+                        self.phase.contains_key(*phase),
+                        key(&format!("phases.{role}")),
+                        phase,
+                        &format!("must be a phase of the scene: {:?}", self.phase_names()),
+                    )?;
+                }
+            }
+            c.require(
+                roles.iter().any(Option::is_some),
+                key("phases"),
+                "{}",
+                "must name the phase of at least one of oil, water, gas",
+            )?;
+            let fractions = self.inflow_fractions(inlet);
+            for ((role, f), phase) in ROLES.iter().zip(fractions).zip(&roles) {
+                let fkey = key(&format!("fractions.{role}"));
+                c.within(&fkey, f, 0.0, 1.0)?;
+                c.require(
+                    f == 0.0 || phase.is_some(),
+                    fkey,
+                    f,
+                    "must be 0: the inlet names no phase for this role",
+                )?;
+            }
+            let sum: f64 = fractions.iter().sum();
+            c.require(
+                (sum - 1.0).abs() <= 1e-6,
+                key("fractions"),
+                sum,
+                "must sum to 1 (within 1e-6)",
+            )?;
+            let largest = fractions.iter().copied().fold(0.0, f64::max);
+            let dispersed = fractions.iter().filter(|&&f| f > 0.0).count() > 1 || largest < 1.0;
+            if dispersed {
+                c.require(
+                    inlet.droplet_diameter >= MIN_DROPLET_CELLS * dx,
+                    key("droplet_diameter"),
+                    inlet.droplet_diameter,
+                    &format!(
+                        "must be at least {MIN_DROPLET_CELLS} particle spacings ({} m) for a \
+                         dispersed inflow",
+                        MIN_DROPLET_CELLS * dx
+                    ),
+                )?;
+            }
+        }
+        for (name, outlet) in &self.outlet {
+            let key = |k: &str| format!("outlet.{name}.{k}");
+            c.require(
+                outlet.pressure.is_some() != outlet.max_flow_rate.is_some(),
+                format!("outlet.{name}"),
+                "pressure and max_flow_rate",
+                "exactly one of pressure = P (a pressure outlet) or max_flow_rate = Q (a valve)",
+            )?;
+            if let Some(p) = outlet.pressure {
+                c.require(p.is_finite(), key("pressure"), p, "must be finite")?;
+            }
+            if let Some(q) = outlet.max_flow_rate {
+                c.positive(&key("max_flow_rate"), q)?;
+            }
+            c.within(&key("opening"), outlet.opening, 0.0, 1.0)?;
         }
         Ok(())
     }
+
+    /// `[from, to]` of the domain along `side`.
+    pub(crate) fn along(&self, side: super::Side) -> [f64; 2] {
+        let (lo, hi) = (self.domain.min, self.domain.max);
+        match side {
+            super::Side::Left | super::Side::Right => [lo[1], hi[1]],
+            super::Side::Bottom | super::Side::Top => [lo[0], hi[0]],
+        }
+    }
+
+    /// The scene phase of each of `[oil, water, gas]` at an inlet (default: the densest
+    /// phase is water).
+    pub fn inflow_roles<'a>(&'a self, inlet: &'a super::InletSpec) -> [Option<&'a str>; 3] {
+        match &inlet.phases {
+            Some(roles) => roles.as_array(),
+            None => {
+                let densest = self
+                    .phase
+                    .iter()
+                    .max_by(|a, b| a.1.density.total_cmp(&b.1.density))
+                    .map(|(name, _)| name.as_str());
+                [None, densest, None]
+            }
+        }
+    }
+
+    /// An inlet's fractions at the start (default: all of the water role, else of its
+    /// first role).
+    pub fn inflow_fractions(&self, inlet: &super::InletSpec) -> [f64; 3] {
+        if let Some(f) = inlet.fractions {
+            return f.as_array();
+        }
+        let roles = self.inflow_roles(inlet);
+        let role = if roles[1].is_some() {
+            1
+        } else {
+            roles.iter().position(Option::is_some).unwrap_or(1)
+        };
+        let mut f = [0.0; 3];
+        f[role] = 1.0;
+        f
+    }
 }
+
+/// Inflow droplets span at least this many particle spacings.
+pub const MIN_DROPLET_CELLS: f64 = 3.0;

@@ -591,6 +591,9 @@ pub enum StateMismatch {
         /// The saved next id.
         next_id: u32,
     },
+    /// No inlet and outlet state, or another number of them than the scene has.
+    #[error("its inlet and outlet state does not match the scene's inlets and outlets")]
+    Openings,
     /// A phase index the scene does not have.
     #[error("phase index {index}, but the scene has {phases} phases")]
     Phase {

@@ -21,6 +21,7 @@ use crate::sph::particles::{NewParticle, Particles, PhaseProps, SavedState, Stat
 use crate::sph::physics::density;
 use crate::sph::physics::heat::{Thermal, ThermalConfig};
 use crate::sph::physics::momentum::{self, MomentumTerms};
+use crate::sph::physics::openings::{Openings, OpeningsConfig, OpeningsReport, OpeningsState};
 use crate::sph::physics::pressure_gradient;
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
@@ -68,6 +69,8 @@ pub struct SolverConfig {
     pub max_density_error: Real,
     /// Reorder particles by cell every this many steps (0: never).
     pub reorder_interval: u64,
+    /// Inlets and outlets; `None` in a closed box.
+    pub openings: Option<OpeningsConfig>,
 }
 
 /// A particle that cannot be inserted: only fluid particles inside the domain and of a phase
@@ -108,18 +111,14 @@ pub struct SetPoints {
     pub heater_temperature: Vec<f64>,
     /// Inlet states.
     pub inlet: Vec<InletSetPoint>,
+    /// Outlet states.
+    pub outlet: Vec<OutletSetPoint>,
 }
 
 /// One inlet's set point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct InletSetPoint {
-    /// Inflow velocity in m/s.
-    pub velocity: f64,
-    /// Oil, water and gas volume fractions.
-    pub fractions: [f64; 3],
-    /// Dispersed droplet diameter in m.
-    pub droplet_diameter: f64,
-}
+pub use crate::sph::physics::openings::InflowSetPoint as InletSetPoint;
+/// One outlet's set point.
+pub use crate::sph::physics::openings::OutletSetPoint;
 
 /// One bound on the time step, named after the module that imposes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -160,6 +159,10 @@ pub enum Pass {
     Buoyancy,
     /// Heat: the enthalpy rate by conduction.
     Conduction,
+    /// Pressure outlets' buffers held at their pressure.
+    OutletPressure,
+    /// Inlets and outlets: buffers held, particles created and removed.
+    Openings,
     /// Heat: solid particles that have fully melted become fluid.
     Melting,
     /// Particle shifting.
@@ -178,14 +181,13 @@ impl Pass {
         self == Pass::Temperature
     }
 
-    /// True when the pass reads the inlet set points. None does yet: the inflow module adds
-    /// the first.
+    /// True when the pass reads the inlet set points.
     pub fn reads_inlets(self) -> bool {
-        false
+        self == Pass::Openings
     }
 
     /// Every stage, in counter order.
-    pub const ALL: [Pass; 17] = [
+    pub const ALL: [Pass; 19] = [
         Pass::Neighbours,
         Pass::NumberDensity,
         Pass::Eos,
@@ -198,6 +200,8 @@ impl Pass {
         Pass::Temperature,
         Pass::Buoyancy,
         Pass::Conduction,
+        Pass::OutletPressure,
+        Pass::Openings,
         Pass::Melting,
         Pass::Shifting,
         Pass::TransportVelocity,
@@ -220,6 +224,8 @@ impl Pass {
             Pass::Temperature => "temperature",
             Pass::Buoyancy => "buoyancy",
             Pass::Conduction => "conduction",
+            Pass::OutletPressure => "outlet_pressure",
+            Pass::Openings => "openings",
             Pass::Melting => "melting",
             Pass::Shifting => "shifting",
             Pass::TransportVelocity => "transport_velocity",
@@ -293,9 +299,10 @@ pub struct Diagnostics {
     pub kinetic_energy: f64,
     /// `max |v|`.
     pub max_speed: f64,
-    /// `max |ρ/ρ0 - 1|`.
+    /// `max |ρ/ρ0 - 1|` over the fluid (inlet and outlet buffers left out, as in the
+    /// health check).
     pub max_density_error: f64,
-    /// `Σ m`.
+    /// `Σ m` (fluid and buffers: the mass held).
     pub total_mass: f64,
     /// Number of real particles.
     pub particles: usize,
@@ -347,6 +354,9 @@ pub struct Solver {
     evaluated: bool,
     set_points: SetPoints,
     counters: Counters,
+    /// Inlets and outlets with their running state, when the scene has any.
+    openings: Option<Openings>,
+    last_openings: OpeningsReport,
 }
 
 impl Solver {
@@ -378,7 +388,14 @@ impl Solver {
             .as_mut()
             .map(|heat| Thermal::new(heat, boundaries, h, &mut particles));
         let fixed_limits = fixed_time_step_limits(&cfg, thermal.as_ref());
+        let openings = cfg.openings.clone().map(Openings::new);
+        if let Some(o) = &openings {
+            o.claim_initial_buffers(&mut particles, boundaries.lo, boundaries.hi);
+        }
         let mut passes = vec![Pass::NumberDensity, Pass::Eos];
+        if openings.as_ref().is_some_and(Openings::holds_pressure) {
+            passes.push(Pass::OutletPressure);
+        }
         if particles.n_wall > 0 {
             passes.push(Pass::WallState);
         }
@@ -398,6 +415,10 @@ impl Solver {
                 passes.push(Pass::Buoyancy);
             }
             passes.push(Pass::Conduction);
+        }
+        let mut set_points = SetPoints::default();
+        if let Some(o) = &openings {
+            (set_points.inlet, set_points.outlet) = o.initial_set_points();
         }
         let mut solver = Solver {
             cfg,
@@ -421,8 +442,10 @@ impl Solver {
             fixed_limits,
             max_sound_speed,
             evaluated: false,
-            set_points: SetPoints::default(),
+            set_points,
             counters: Counters::default(),
+            openings,
+            last_openings: OpeningsReport::default(),
         };
         // Initial pressures, so the first outputs and dt are meaningful.
         solver.refresh();
@@ -596,6 +619,16 @@ impl Solver {
             );
             self.counters.add(Pass::TransportVelocity, started);
         }
+        if self.openings.is_some() {
+            // Buffers move at their prescribed velocity only.
+            let kind = &self.particles.kind[..n];
+            if let Some(shifting) = &mut self.cfg.shifting {
+                hold_buffers(kind, &mut shifting.displacement);
+            }
+            if let Some(transport) = &mut self.transport {
+                hold_buffers(kind, transport);
+            }
+        }
         let started = Instant::now();
         let shift = self.cfg.shifting.as_ref().map(|s| &s.displacement[..]);
         let transport = self.transport.as_deref();
@@ -623,6 +656,7 @@ impl Solver {
         self.last_dt = dt;
         self.last_limit = limited_by;
         self.counters.steps += 1;
+        self.pass_openings(dt);
         self.check_kinematics()?;
         self.melt();
         self.refresh();
@@ -633,6 +667,33 @@ impl Solver {
             step: self.step,
             limited_by,
         })
+    }
+
+    /// Inflow and outflow of the step just taken: particles created at inlets, removed at
+    /// outlets, and buffers that change sides (before the domain check and the rebuild).
+    fn pass_openings(&mut self, dt: f64) {
+        let Some(openings) = &mut self.openings else {
+            return;
+        };
+        let started = Instant::now();
+        let b = self.cfg.boundaries;
+        let before = self.particles.n_fluid;
+        let (inflow, outflow) = (&self.set_points.inlet, &self.set_points.outlet);
+        let report = openings.advance(&mut self.particles, b.lo, b.hi, inflow, outflow, dt);
+        if report.created > 0
+            && let Some(thermal) = &self.thermal
+        {
+            // They arrive at the reference temperature (an inlet temperature comes later).
+            let n = self.particles.n_fluid;
+            let t = thermal.config().reference_temperature;
+            thermal.set_temperature(&mut self.particles, n - report.created..n, t);
+        }
+        debug_assert_eq!(
+            self.particles.n_fluid,
+            before + report.created - report.removed
+        );
+        self.last_openings = report;
+        self.counters.add(Pass::Openings, started);
     }
 
     /// Solid particles that have fully melted join the fluid (before the lists are rebuilt
@@ -680,6 +741,7 @@ impl Solver {
         &mut self,
         saved: &SavedState,
         clock: (f64, u64, f64),
+        openings: Option<&OpeningsState>,
     ) -> Result<(), StateMismatch> {
         let mut particles = self.particles.clone();
         particles.restore_state(saved)?;
@@ -704,6 +766,15 @@ impl Solver {
                 index: bad,
                 phases: self.cfg.phases.len(),
             });
+        }
+        if let Some(o) = &mut self.openings {
+            let saved = openings.ok_or(StateMismatch::Openings)?;
+            let same = saved.inlets.len() == o.config().inlets.len()
+                && saved.outlets.len() == o.config().outlets.len();
+            if !same {
+                return Err(StateMismatch::Openings);
+            }
+            o.restore(saved.clone());
         }
         self.particles = particles;
         (self.time, self.step, self.last_dt) = clock;
@@ -764,7 +835,12 @@ impl Solver {
     pub fn set_set_points(&mut self, set_points: SetPoints) {
         let heaters = set_points.heater_temperature != self.set_points.heater_temperature;
         let inlets = set_points.inlet != self.set_points.inlet;
-        if (heaters && self.reads_heaters()) || (inlets && self.reads_inlets()) {
+        // Outlet pressures are read by an evaluation pass.
+        let outlets = set_points.outlet != self.set_points.outlet;
+        if (heaters && self.reads_heaters())
+            || (inlets && self.reads_inlets())
+            || (outlets && self.openings.as_ref().is_some_and(Openings::holds_pressure))
+        {
             self.evaluated = false;
         }
         if let Some(thermal) = &mut self.thermal {
@@ -785,7 +861,24 @@ impl Solver {
 
     /// True when some pass of this scene acts on the inlet set points.
     pub fn reads_inlets(&self) -> bool {
-        self.passes.iter().any(|p| p.reads_inlets())
+        self.openings
+            .as_ref()
+            .is_some_and(|o| !o.config().inlets.is_empty())
+    }
+
+    /// The inlets and outlets with their running state, when the scene has any.
+    pub fn openings(&self) -> Option<&Openings> {
+        self.openings.as_ref()
+    }
+
+    /// What the openings did in the last step.
+    pub fn last_openings(&self) -> OpeningsReport {
+        self.last_openings
+    }
+
+    /// The openings' running state (for checkpoints; `None` in a closed box).
+    pub fn openings_state(&self) -> Option<&OpeningsState> {
+        self.openings.as_ref().map(Openings::state)
     }
 
     /// Sets the clock to `time` after a step that was shortened to end there, removing the
@@ -844,6 +937,12 @@ impl Solver {
             let started = Instant::now();
             self.run(pass);
             self.counters.add(pass, started);
+        }
+        if self.openings.is_some() {
+            let started = Instant::now();
+            let p = &self.particles;
+            hold_buffers(&p.kind[..p.n_fluid], &mut self.acc);
+            self.counters.add(Pass::Openings, started);
         }
     }
 
@@ -929,7 +1028,13 @@ impl Solver {
                 let thermal = self.thermal.as_mut().expect("the module is on");
                 thermal.conduct(p, &self.neighbours);
             }
+            Pass::OutletPressure => {
+                let b = self.cfg.boundaries;
+                let openings = self.openings.as_ref().expect("outlets are on");
+                openings.hold_outlet_pressure(p, b.lo, b.hi, &self.set_points.outlet);
+            }
             Pass::Neighbours
+            | Pass::Openings
             | Pass::Melting
             | Pass::Shifting
             | Pass::TransportVelocity
@@ -973,10 +1078,11 @@ impl Solver {
         let started = Instant::now();
         let p = &self.particles;
         let bound = self.cfg.max_density_error;
+        // Buffers are not bounded: an outlet's last rows close on their own mirror images.
         let bad = (0..p.n_fluid).into_par_iter().find_first(|&i| {
             !p.number_density[i].is_finite()
                 || !p.pressure[i].is_finite()
-                || self.density_error(i) > bound
+                || (self.density_error(i) > bound && p.kind[i] != ParticleKind::Buffer)
         });
         self.counters.add(Pass::Health, started);
         let Some(i) = bad else { return Ok(()) };
@@ -1028,7 +1134,9 @@ impl Solver {
                     let v = p.vel[i].length() as f64;
                     ke += 0.5 * mass * v * v;
                     vmax = vmax.max(v);
-                    err = err.max(self.density_error(i) as f64);
+                    if p.kind[i] != ParticleKind::Buffer {
+                        err = err.max(self.density_error(i) as f64);
+                    }
                     m += mass;
                 }
                 (ke, vmax, err, m)
@@ -1094,6 +1202,16 @@ impl Solver {
 
 /// The step limits that do not depend on the state, one per module that imposes one:
 /// gravity, surface tension, viscosity and heat diffusion (the tightest over the phases).
+/// Zeroes `values` (an acceleration or a displacement per fluid-run particle) of the buffer
+/// particles, which move at their opening's prescribed velocity only.
+fn hold_buffers(kind: &[ParticleKind], values: &mut [Vec2]) {
+    (kind, values).into_par_iter().for_each(|(k, v)| {
+        if *k == ParticleKind::Buffer {
+            *v = Vec2::ZERO;
+        }
+    });
+}
+
 fn fixed_time_step_limits(cfg: &SolverConfig, thermal: Option<&Thermal>) -> Vec<TimeStepLimit> {
     let h = cfg.kernel.h();
     let mut limits = Vec::new();

@@ -69,6 +69,31 @@ class HeaterZone(IdlStruct, typename="bubbly_msgs::msg::dds_::HeaterZone_"):
 
 
 @dataclass
+class InletFlow(IdlStruct, typename="bubbly_msgs::msg::dds_::InletFlow_"):
+    name: str
+    velocity: float64
+    oil_fraction: float64
+    water_fraction: float64
+    gas_fraction: float64
+    droplet_diameter: float64
+    phases: sequence[str]
+    mass: sequence[float64]
+    mass_flow: sequence[float64]
+
+
+@dataclass
+class OutletFlow(IdlStruct, typename="bubbly_msgs::msg::dds_::OutletFlow_"):
+    name: str
+    control: str
+    opening: float64
+    flow_rate: float64
+    pressure: float64
+    phases: sequence[str]
+    mass: sequence[float64]
+    mass_flow: sequence[float64]
+
+
+@dataclass
 class SeparatorMetrics(IdlStruct, typename="bubbly_msgs::msg::dds_::SeparatorMetrics_"):
     header: Header
     body_count: uint32
@@ -87,6 +112,8 @@ class SeparatorMetrics(IdlStruct, typename="bubbly_msgs::msg::dds_::SeparatorMet
     solid_fraction: float64
     melted_mass: float64
     heaters: sequence[HeaterZone]
+    inlets: sequence[InletFlow]
+    outlets: sequence[OutletFlow]
 
 
 @dataclass

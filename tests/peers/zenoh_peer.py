@@ -42,8 +42,8 @@ def main():
     def inflow(gas):
         msg = Inflow(
             header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""),
-            inlet="bottom",
-            velocity=0.2,
+            inlet="feed",
+            velocity=0.011,
             oil_fraction=0.0,
             water_fraction=1.0 - gas,
             gas_fraction=gas,
@@ -96,7 +96,7 @@ def main():
                 pub.put(b"\x00\x01\x00\x00\x07", attachment=att)
                 garbage_sent += 1
             else:
-                pub.put(inflow(1.5 if bad else 0.3), attachment=att)
+                pub.put(inflow(1.5 if bad else 0.0), attachment=att)
                 if bad:
                     rejected_sent += 1
                 else:

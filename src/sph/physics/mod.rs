@@ -6,6 +6,7 @@ pub mod density;
 pub mod enthalpy;
 pub mod heat;
 pub mod momentum;
+pub mod openings;
 pub mod pressure_gradient;
 pub mod repulsion;
 pub mod shifting;

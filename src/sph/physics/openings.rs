@@ -1,0 +1,717 @@
+//! Inlets and outlets: segments of the box's sides where fluid enters and leaves through
+//! buffer zones, as in DualSPHysics' and PySPH's inlet/outlet managers.
+//!
+//! Each opening owns a zone one kernel support deep (`depth`, a whole number of rows) along
+//! its segment. Its buffer particles (kind [`ParticleKind::Buffer`], kept in the fluid run)
+//! are moved at a prescribed velocity and take no acceleration; they give the fluid beside
+//! the zone a full kernel support, and the mirror ghosts across the side (the side stays a
+//! wall for the ghosts) give the buffer its own.
+//!
+//! - **Inlet**: the buffer moves inward at the commanded velocity. A buffer particle that
+//!   passes the zone's inner edge becomes fluid; each time the back row has moved one Δx, a
+//!   new row is created at the side. Its particles take their phases from the inflow
+//!   stream: droplets of the dispersed roles (oil, water, gas: the inlet names which scene
+//!   phase plays each) laid out ahead by a generator seeded per block, in the continuous
+//!   role (the largest fraction) elsewhere.
+//! - **Outlet**: a fluid particle that enters the zone becomes a buffer particle; one that
+//!   crosses the side is removed. A *pressure* outlet holds its buffer at a prescribed
+//!   pressure and lets each particle leave at the velocity it entered with; a *valve* moves
+//!   its buffer outward at `opening × max_flow_rate / length`.
+//!
+//! The stage runs after the corrector, before the domain check and the list rebuild, and
+//! keeps per phase the mass it created and removed: held − held₀ = in − out, to round-off.
+//! Everything it does is serial over the particles in index order, so the same on any
+//! number of threads; its state ([`OpeningsState`]) goes into checkpoints.
+
+use crate::real::{Real, Vec2};
+use crate::sph::fields::ParticleKind;
+use crate::sph::particles::{NewParticle, Particles};
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// Which inflow role (`[oil, water, gas]` in commands) a phase plays.
+pub const ROLES: [&str; 3] = ["oil", "water", "gas"];
+
+/// A segment of a box side: the side (`0..4` as `[left, right, bottom, top]`) and `(from,
+/// to)` along it (y for left and right, x for bottom and top).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Side index.
+    pub side: usize,
+    /// Start along the side in m.
+    pub from: Real,
+    /// End along the side in m.
+    pub to: Real,
+}
+
+impl Segment {
+    /// Unit normal into the domain.
+    pub fn inward(&self) -> Vec2 {
+        match self.side {
+            0 => Vec2::new(1.0, 0.0),
+            1 => Vec2::new(-1.0, 0.0),
+            2 => Vec2::new(0.0, 1.0),
+            _ => Vec2::new(0.0, -1.0),
+        }
+    }
+
+    /// `(s, t)` of `x`: distance inward from the side, coordinate along it.
+    fn local(&self, lo: Vec2, hi: Vec2, x: Vec2) -> (Real, Real) {
+        match self.side {
+            0 => (x.x - lo.x, x.y),
+            1 => (hi.x - x.x, x.y),
+            2 => (x.y - lo.y, x.x),
+            _ => (hi.y - x.y, x.x),
+        }
+    }
+
+    /// The point at `(s, t)`.
+    fn point(&self, lo: Vec2, hi: Vec2, s: Real, t: Real) -> Vec2 {
+        match self.side {
+            0 => Vec2::new(lo.x + s, t),
+            1 => Vec2::new(hi.x - s, t),
+            2 => Vec2::new(t, lo.y + s),
+            _ => Vec2::new(t, hi.y - s),
+        }
+    }
+
+    /// Length along the side in m.
+    pub fn length(&self) -> Real {
+        self.to - self.from
+    }
+
+    fn spans(&self, t: Real) -> bool {
+        t >= self.from && t <= self.to
+    }
+}
+
+/// An inlet's settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InletConfig {
+    /// Name from the scene (`[inlet.NAME]`).
+    pub name: String,
+    /// Where it sits.
+    pub segment: Segment,
+    /// The scene phase that plays each of `[oil, water, gas]`, where the scene has one.
+    pub roles: [Option<u8>; 3],
+    /// Seed of the droplet generator.
+    pub seed: u64,
+    /// The set point at the start (commands move it later).
+    pub initial: InflowSetPoint,
+}
+
+/// What an outlet's set point asks: a valve's opening, or a pressure outlet's pressure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutletSetPoint {
+    /// Valve opening in [0, 1] (unused by a pressure outlet).
+    pub opening: f64,
+    /// Pressure in Pa (unused by a valve).
+    pub pressure: f64,
+}
+
+/// How an outlet lets fluid out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OutletControl {
+    /// Its buffer is held at the set-point pressure; particles leave at the outward velocity
+    /// of the fluid upstream.
+    Pressure,
+    /// Its buffer moves outward at `opening × max_flow_rate / length`.
+    Valve {
+        /// Flow rate when fully open, in m²/s (volume per metre of depth).
+        max_flow_rate: Real,
+    },
+}
+
+/// An outlet's settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutletConfig {
+    /// Name from the scene (`[outlet.NAME]`).
+    pub name: String,
+    /// Where it sits.
+    pub segment: Segment,
+    /// Pressure or valve.
+    pub control: OutletControl,
+    /// The set point at the start (commands move it later).
+    pub initial: OutletSetPoint,
+}
+
+/// The openings of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpeningsConfig {
+    /// Inlets in name order (the order of the inlet set points).
+    pub inlets: Vec<InletConfig>,
+    /// Outlets in name order.
+    pub outlets: Vec<OutletConfig>,
+    /// Zone depth in m: a whole number of rows, at least one kernel support.
+    pub depth: Real,
+    /// Particle spacing Δx (rows and new particles' spacing).
+    pub dx: Real,
+    /// Mass of a new particle of each phase (ρ0 Δx²).
+    pub particle_mass: Vec<Real>,
+}
+
+/// One inflowing droplet or bubble, in stream coordinates: `q` upstream of the side (the
+/// stream enters at q = 0 and moves toward negative q as it goes in), `t` along it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StreamDroplet {
+    /// Centre upstream of the side, in m of stream.
+    pub q: f64,
+    /// Centre along the side in m.
+    pub t: f64,
+    /// Radius in m.
+    pub radius: f64,
+    /// Its scene phase.
+    pub phase: u8,
+}
+
+/// An inlet's running state.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct InletRun {
+    /// Distance of the last created row from the side, in m.
+    pub back: f64,
+    /// Rows created so far (row r sits at stream coordinate r Δx).
+    pub rows: u64,
+    /// Stream generated so far, in m (droplets are laid out this far ahead).
+    pub generated: f64,
+    /// Blocks generated so far (each seeds its own generator).
+    pub blocks: u64,
+    /// Droplets generated and not yet fully in.
+    pub droplets: Vec<StreamDroplet>,
+    /// Mass created per phase, in kg per metre of depth.
+    pub mass_in: Vec<f64>,
+}
+
+/// An outlet's running state.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OutletRun {
+    /// Mass removed per phase, in kg per metre of depth.
+    pub mass_out: Vec<f64>,
+}
+
+/// The openings' running state, saved in checkpoints.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OpeningsState {
+    /// Per inlet, in name order.
+    pub inlets: Vec<InletRun>,
+    /// Per outlet, in name order.
+    pub outlets: Vec<OutletRun>,
+}
+
+/// What an inlet's set point asks: normal velocity, `[oil, water, gas]` fractions and the
+/// dispersed droplets' diameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InflowSetPoint {
+    /// Velocity into the domain in m/s.
+    pub velocity: f64,
+    /// Volume fractions of `[oil, water, gas]`.
+    pub fractions: [f64; 3],
+    /// Diameter of the dispersed droplets and bubbles in m.
+    pub droplet_diameter: f64,
+}
+
+/// What one pass of the stage did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OpeningsReport {
+    /// Particles created at inlets.
+    pub created: usize,
+    /// Particles removed at outlets.
+    pub removed: usize,
+}
+
+/// The inlets and outlets of a scene, with their state.
+#[derive(Clone, Debug)]
+pub struct Openings {
+    cfg: OpeningsConfig,
+    state: OpeningsState,
+}
+
+/// Where a particle of the fluid run is, for the stage.
+#[derive(Clone, Copy, PartialEq)]
+enum Place {
+    Elsewhere,
+    Inlet(usize, Real),
+    Outlet(usize, Real),
+}
+
+impl Openings {
+    /// The openings at the start: nothing in or out yet.
+    pub fn new(cfg: OpeningsConfig) -> Self {
+        let phases = cfg.particle_mass.len();
+        let state = OpeningsState {
+            inlets: cfg
+                .inlets
+                .iter()
+                .map(|_| InletRun {
+                    back: 0.5 * cfg.dx as f64,
+                    mass_in: vec![0.0; phases],
+                    ..InletRun::default()
+                })
+                .collect(),
+            outlets: cfg
+                .outlets
+                .iter()
+                .map(|_| OutletRun {
+                    mass_out: vec![0.0; phases],
+                })
+                .collect(),
+        };
+        Openings { cfg, state }
+    }
+
+    /// Settings.
+    pub fn config(&self) -> &OpeningsConfig {
+        &self.cfg
+    }
+
+    /// Running state.
+    pub fn state(&self) -> &OpeningsState {
+        &self.state
+    }
+
+    /// Takes a saved running state (same scene).
+    pub fn restore(&mut self, state: OpeningsState) {
+        self.state = state;
+    }
+
+    /// The set points at the start, inlets and outlets in name order.
+    pub fn initial_set_points(&self) -> (Vec<InflowSetPoint>, Vec<OutletSetPoint>) {
+        (
+            self.cfg.inlets.iter().map(|i| i.initial).collect(),
+            self.cfg.outlets.iter().map(|o| o.initial).collect(),
+        )
+    }
+
+    /// Mass created at all inlets, per phase, in kg/m.
+    pub fn mass_in(&self) -> Vec<f64> {
+        sum_columns(self.state.inlets.iter().map(|i| &i.mass_in))
+    }
+
+    /// Mass removed at all outlets, per phase, in kg/m.
+    pub fn mass_out(&self) -> Vec<f64> {
+        sum_columns(self.state.outlets.iter().map(|o| &o.mass_out))
+    }
+
+    fn place(&self, lo: Vec2, hi: Vec2, x: Vec2) -> Place {
+        for (k, inlet) in self.cfg.inlets.iter().enumerate() {
+            let (s, t) = inlet.segment.local(lo, hi, x);
+            if inlet.segment.spans(t) && s <= 2.0 * self.cfg.depth {
+                return Place::Inlet(k, s);
+            }
+        }
+        for (k, outlet) in self.cfg.outlets.iter().enumerate() {
+            let (s, t) = outlet.segment.local(lo, hi, x);
+            if outlet.segment.spans(t) && s <= self.cfg.depth {
+                return Place::Outlet(k, s);
+            }
+        }
+        Place::Elsewhere
+    }
+
+    /// The velocity of a buffer particle of outlet `k` at `t` along it: a valve's, or at a
+    /// pressure outlet the outward velocity of the fluid just upstream at the same `t`
+    /// (`upstream`, one bin per Δx; no fluid there: `v`'s outward part). Only the outward
+    /// component: a tangential one would carry it into a wall beside the outlet, and
+    /// backflow is held at rest.
+    fn outlet_velocity(
+        &self,
+        k: usize,
+        t: Real,
+        v: Vec2,
+        upstream: &[(f64, u32)],
+        set_point: &OutletSetPoint,
+    ) -> Vec2 {
+        let outlet = &self.cfg.outlets[k];
+        let outward = -outlet.segment.inward();
+        match outlet.control {
+            OutletControl::Valve { .. } => self.valve_velocity(k, set_point.opening),
+            OutletControl::Pressure => {
+                let bin = self
+                    .bin(&outlet.segment, t)
+                    .min(upstream.len().saturating_sub(1));
+                let speed = match upstream.get(bin) {
+                    Some(&(sum, count)) if count > 0 => sum / count as f64,
+                    _ => v.dot(outward) as f64,
+                };
+                outward * (speed.max(0.0) as Real)
+            }
+        }
+    }
+
+    fn bin(&self, segment: &Segment, t: Real) -> usize {
+        ((t - segment.from) / self.cfg.dx).max(0.0) as usize
+    }
+
+    /// Per pressure outlet, per Δx along it: the summed outward velocity and the count of
+    /// the fluid particles within two rows upstream of its zone (empty for a valve).
+    fn upstream_profiles(&self, p: &Particles, lo: Vec2, hi: Vec2) -> Vec<Vec<(f64, u32)>> {
+        let (depth, dx) = (self.cfg.depth, self.cfg.dx);
+        self.cfg
+            .outlets
+            .iter()
+            .map(|outlet| {
+                if outlet.control != OutletControl::Pressure {
+                    return Vec::new();
+                }
+                let segment = &outlet.segment;
+                let bins = ((segment.length() / dx).ceil() as usize).max(1);
+                let mut profile = vec![(0.0, 0); bins];
+                let outward = -segment.inward();
+                for i in 0..p.n_fluid {
+                    let (s, t) = segment.local(lo, hi, p.pos[i]);
+                    if p.kind[i] == ParticleKind::Fluid
+                        && segment.spans(t)
+                        && s > depth
+                        && s <= depth + 2.0 * dx
+                    {
+                        let b = &mut profile[self.bin(segment, t).min(bins - 1)];
+                        b.0 += p.vel[i].dot(outward) as f64;
+                        b.1 += 1;
+                    }
+                }
+                profile
+            })
+            .collect()
+    }
+
+    fn valve_velocity(&self, k: usize, opening: f64) -> Vec2 {
+        let outlet = &self.cfg.outlets[k];
+        match outlet.control {
+            OutletControl::Valve { max_flow_rate } => {
+                let speed = opening as Real * max_flow_rate / outlet.segment.length();
+                -outlet.segment.inward() * speed
+            }
+            OutletControl::Pressure => Vec2::ZERO,
+        }
+    }
+
+    /// Marks the fluid particles inside an outlet zone or an inlet's zone at the start as
+    /// buffer particles, with their opening's velocity.
+    pub fn claim_initial_buffers(&self, p: &mut Particles, lo: Vec2, hi: Vec2) {
+        for i in 0..p.n_fluid {
+            match self.place(lo, hi, p.pos[i]) {
+                Place::Inlet(k, s) if s <= self.cfg.depth => {
+                    p.kind[i] = ParticleKind::Buffer;
+                    let inlet = &self.cfg.inlets[k];
+                    p.vel[i] = inlet.segment.inward() * inlet.initial.velocity as Real;
+                }
+                Place::Outlet(k, _) => {
+                    p.kind[i] = ParticleKind::Buffer;
+                    let opening = self.cfg.outlets[k].initial.opening;
+                    p.vel[i] = self.valve_velocity(k, opening);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Sets each pressure outlet's buffer to its set-point pressure (after the EOS, before
+    /// the ghosts copy it).
+    pub fn hold_outlet_pressure(
+        &self,
+        p: &mut Particles,
+        lo: Vec2,
+        hi: Vec2,
+        set_points: &[OutletSetPoint],
+    ) {
+        for i in 0..p.n_fluid {
+            if p.kind[i] != ParticleKind::Buffer {
+                continue;
+            }
+            if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i])
+                && self.cfg.outlets[k].control == OutletControl::Pressure
+            {
+                p.pressure[i] = set_points[k].pressure as Real;
+            }
+        }
+    }
+
+    /// True when some outlet holds a pressure (and so needs its evaluation pass).
+    pub fn holds_pressure(&self) -> bool {
+        self.cfg
+            .outlets
+            .iter()
+            .any(|o| o.control == OutletControl::Pressure)
+    }
+
+    /// One step's inflow and outflow over `dt`, on the particles after the corrector
+    /// (ghosts are cleared when anything changes; the caller rebuilds the lists).
+    pub fn advance(
+        &mut self,
+        p: &mut Particles,
+        lo: Vec2,
+        hi: Vec2,
+        inflow: &[InflowSetPoint],
+        outflow: &[OutletSetPoint],
+        dt: f64,
+    ) -> OpeningsReport {
+        let mut report = OpeningsReport::default();
+        let depth = self.cfg.depth;
+        let mut gone = Vec::new();
+        let mut changed = false;
+        let upstream = self.upstream_profiles(p, lo, hi);
+        for i in 0..p.n_fluid {
+            let place = self.place(lo, hi, p.pos[i]);
+            match (p.kind[i], place) {
+                (ParticleKind::Buffer, Place::Inlet(k, s)) => {
+                    if s > depth {
+                        p.kind[i] = ParticleKind::Fluid;
+                        changed = true;
+                    } else {
+                        let speed = inflow[k].velocity as Real;
+                        p.vel[i] = self.cfg.inlets[k].segment.inward() * speed;
+                    }
+                }
+                (ParticleKind::Fluid, Place::Outlet(k, _)) => {
+                    p.kind[i] = ParticleKind::Buffer;
+                    let t = self.cfg.outlets[k].segment.local(lo, hi, p.pos[i]).1;
+                    p.vel[i] = self.outlet_velocity(k, t, p.vel[i], &upstream[k], &outflow[k]);
+                    changed = true;
+                }
+                (ParticleKind::Buffer, Place::Outlet(k, s)) => {
+                    if s < 0.0 {
+                        let phase = p.phase[i] as usize;
+                        self.state.outlets[k].mass_out[phase] += p.mass[i] as f64;
+                        gone.push(i);
+                    } else {
+                        let t = self.cfg.outlets[k].segment.local(lo, hi, p.pos[i]).1;
+                        let v = self.outlet_velocity(k, t, p.vel[i], &upstream[k], &outflow[k]);
+                        p.vel[i] = v;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let mut new = Vec::new();
+        for (k, set_point) in inflow.iter().enumerate() {
+            self.feed(k, lo, hi, set_point, dt, &mut new);
+        }
+        if changed || !gone.is_empty() || !new.is_empty() {
+            p.clear_ghosts();
+        }
+        if !gone.is_empty() {
+            report.removed = gone.len();
+            p.remove(&gone);
+        }
+        if !new.is_empty() {
+            report.created = new.len();
+            p.insert(&new);
+        }
+        report
+    }
+
+    /// Moves inlet `k`'s back row by `u dt` and creates the rows that opens up behind it.
+    fn feed(
+        &mut self,
+        k: usize,
+        lo: Vec2,
+        hi: Vec2,
+        set_point: &InflowSetPoint,
+        dt: f64,
+        new: &mut Vec<NewParticle>,
+    ) {
+        let dx = self.cfg.dx as f64;
+        let segment = self.cfg.inlets[k].segment;
+        let inward = segment.inward();
+        let columns = ((segment.length() as f64 / dx).round() as usize).max(1);
+        let spacing = segment.length() as f64 / columns as f64;
+        self.state.inlets[k].back += set_point.velocity * dt;
+        while self.state.inlets[k].back >= 1.5 * dx {
+            let s = self.state.inlets[k].back - dx;
+            let q = self.state.inlets[k].rows as f64 * dx;
+            self.generate_ahead(k, q + dx, set_point);
+            for j in 0..columns {
+                let t = segment.from as f64 + (j as f64 + 0.5) * spacing;
+                let phase = self.stream_phase(k, q, t, set_point);
+                let mass = self.cfg.particle_mass[phase as usize];
+                self.state.inlets[k].mass_in[phase as usize] += mass as f64;
+                new.push(NewParticle {
+                    kind: ParticleKind::Buffer,
+                    phase,
+                    mass,
+                    pos: segment.point(lo, hi, s as Real, t as Real),
+                    vel: inward * set_point.velocity as Real,
+                });
+            }
+            let run = &mut self.state.inlets[k];
+            run.back = s;
+            run.rows += 1;
+            let passed = q - dx;
+            run.droplets.retain(|d| d.q + d.radius >= passed);
+        }
+    }
+
+    /// The continuous role's phase: the role with the largest fraction that the scene has.
+    fn continuous_phase(&self, k: usize, set_point: &InflowSetPoint) -> u8 {
+        let roles = &self.cfg.inlets[k].roles;
+        (0..3)
+            .filter(|&r| roles[r].is_some())
+            .max_by(|&a, &b| set_point.fractions[a].total_cmp(&set_point.fractions[b]))
+            .and_then(|r| roles[r])
+            .expect("an inlet has at least one role")
+    }
+
+    fn stream_phase(&self, k: usize, q: f64, t: f64, set_point: &InflowSetPoint) -> u8 {
+        let run = &self.state.inlets[k];
+        run.droplets
+            .iter()
+            .find(|d| (d.q - q).powi(2) + (d.t - t).powi(2) <= d.radius * d.radius)
+            .map_or_else(|| self.continuous_phase(k, set_point), |d| d.phase)
+    }
+
+    /// Lays out droplets block by block until the stream is generated past `q`. Each block
+    /// is as long as ten droplets (at least ten rows) and draws its droplets from a
+    /// generator seeded by the inlet's seed and the block number, so a resumed run lays
+    /// out the same ones. Placement is random and sequential: a droplet is kept where it
+    /// clears every other by one Δx, until each dispersed role's area reaches its fraction
+    /// or a thousand tries per droplet have failed.
+    fn generate_ahead(&mut self, k: usize, q: f64, set_point: &InflowSetPoint) {
+        let dx = self.cfg.dx as f64;
+        let inlet = &self.cfg.inlets[k];
+        let (from, to) = (inlet.segment.from as f64, inlet.segment.to as f64);
+        let radius = 0.5 * set_point.droplet_diameter;
+        let continuous = self.continuous_phase(k, set_point);
+        while self.state.inlets[k].generated < q + 2.0 * radius + dx {
+            let run = &mut self.state.inlets[k];
+            let length = (20.0 * radius).max(10.0 * dx);
+            let start = run.generated;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+                inlet.seed ^ run.blocks.wrapping_mul(0x9E37_79B9_7F4A_7C15),
+            );
+            let fits = radius > 0.0 && to - from > 2.0 * radius;
+            for role in 0..3 {
+                let Some(phase) = inlet.roles[role] else {
+                    continue;
+                };
+                if phase == continuous || !fits || set_point.fractions[role] <= 0.0 {
+                    continue;
+                }
+                let area = std::f64::consts::PI * radius * radius;
+                let wanted = (set_point.fractions[role] * length * (to - from) / area).round();
+                let mut placed = 0.0;
+                let mut tries = 0;
+                while placed < wanted && tries < 1000 * (wanted as usize).max(1) {
+                    tries += 1;
+                    let c = StreamDroplet {
+                        q: start + rng.random_range(0.0..length),
+                        t: rng.random_range(from + radius..to - radius),
+                        radius,
+                        phase,
+                    };
+                    let clear = run.droplets.iter().all(|d| {
+                        let gap = d.radius + c.radius + dx;
+                        (d.q - c.q).powi(2) + (d.t - c.t).powi(2) >= gap * gap
+                    });
+                    if clear {
+                        run.droplets.push(c);
+                        placed += 1.0;
+                    }
+                }
+            }
+            run.generated = start + length;
+            run.blocks += 1;
+        }
+    }
+}
+
+fn sum_columns<'a>(columns: impl Iterator<Item = &'a Vec<f64>>) -> Vec<f64> {
+    let mut total: Vec<f64> = Vec::new();
+    for c in columns {
+        total.resize(c.len().max(total.len()), 0.0);
+        for (t, v) in total.iter_mut().zip(c) {
+            *t += v;
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inlet(dx: Real) -> Openings {
+        Openings::new(OpeningsConfig {
+            inlets: vec![InletConfig {
+                name: "feed".into(),
+                segment: Segment {
+                    side: 0,
+                    from: 0.0,
+                    to: 0.01,
+                },
+                roles: [Some(1), Some(0), Some(2)],
+                seed: 3,
+                initial: InflowSetPoint {
+                    velocity: 0.0,
+                    fractions: [0.0, 1.0, 0.0],
+                    droplet_diameter: 0.0,
+                },
+            }],
+            outlets: Vec::new(),
+            depth: 5.0 * dx,
+            dx,
+            particle_mass: vec![1.0, 0.8, 0.001],
+        })
+    }
+
+    #[test]
+    fn the_stream_holds_each_dispersed_fraction_of_its_area() {
+        let mut o = inlet(2.5e-4);
+        let set_point = InflowSetPoint {
+            velocity: 0.01,
+            fractions: [0.15, 0.8, 0.05],
+            droplet_diameter: 0.001,
+        };
+        o.generate_ahead(0, 0.2, &set_point);
+        let run = &o.state.inlets[0];
+        let area = |phase: u8| {
+            run.droplets
+                .iter()
+                .filter(|d| d.phase == phase)
+                .map(|d| std::f64::consts::PI * d.radius * d.radius)
+                .sum::<f64>()
+                / (run.generated * 0.01)
+        };
+        let (oil, gas) = (area(1), area(2));
+        assert!((oil - 0.15).abs() < 0.003, "oil {oil}");
+        assert!((gas - 0.05).abs() < 0.003, "gas {gas}");
+        // No droplet overlaps another or leaves the segment.
+        for (k, a) in run.droplets.iter().enumerate() {
+            assert!(a.t - a.radius >= 0.0 && a.t + a.radius <= 0.01);
+            for b in &run.droplets[k + 1..] {
+                let d = ((a.q - b.q).powi(2) + (a.t - b.t).powi(2)).sqrt();
+                assert!(d >= a.radius + b.radius + 2.5e-4 * 0.999);
+            }
+        }
+        // The same seed lays out the same stream.
+        let mut again = inlet(2.5e-4);
+        again.generate_ahead(0, 0.2, &set_point);
+        assert_eq!(again.state, o.state);
+    }
+
+    #[test]
+    fn an_inlet_creates_a_row_per_dx_of_inflow_and_counts_its_mass() {
+        let dx = 2.5e-4;
+        let mut o = inlet(dx);
+        let mut p = Particles::default();
+        let set_point = InflowSetPoint {
+            velocity: 0.01,
+            fractions: [0.0, 1.0, 0.0],
+            droplet_diameter: 0.0,
+        };
+        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
+        // 10 rows' worth of inflow in 100 steps.
+        for _ in 0..100 {
+            o.advance(
+                &mut p,
+                lo,
+                hi,
+                &[set_point],
+                &[],
+                (10.0 * dx / 0.01) / 100.0,
+            );
+        }
+        assert_eq!(o.state.inlets[0].rows, 10);
+        assert_eq!(p.n_fluid, 10 * 40);
+        assert!(p.phase.iter().all(|&ph| ph == 0), "all water");
+        assert!((o.mass_in()[0] - 400.0).abs() < 1e-9);
+    }
+}

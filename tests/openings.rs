@@ -1,0 +1,250 @@
+//! Inlets and outlets: the channel scene develops plane Poiseuille flow with a steady
+//! particle count, mass is accounted for to round-off, and runs with a changing count stay
+//! thread-independent and resumable.
+
+// `as f64` casts keep the file building with the f32 `Real`.
+#![allow(clippy::unnecessary_cast)]
+
+use bubbly::checkpoint::Checkpoint;
+use bubbly::sph::fields::ParticleKind;
+use bubbly::{Scene, Simulation};
+
+fn channel_scene(overrides: &[&str]) -> Scene {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scene::load("config/scenes/channel.toml".as_ref(), &overrides).unwrap()
+}
+
+fn channel(overrides: &[&str]) -> Simulation {
+    Simulation::new(channel_scene(overrides)).unwrap()
+}
+
+/// The channel, half as long, fed at 0.02 m/s with water and 20 % oil droplets of 1 mm (no
+/// surface tension: the droplets are marked regions of the stream), coarser, so that the
+/// stream is well in and the outlet busy within a few hundred steps. At twice the speed
+/// the gradient needs a positive pressure (P_b 5 Pa, the outlet at P_b): with P < 0 a
+/// particle beside the no-slip wall is drawn to its own mirror image and leaves through it.
+const MIXTURE: [&str; 16] = [
+    "eos.background_pressure=5.0",
+    "eos.background_in=\"momentum\"",
+    "outlet.drain.pressure=5.0",
+    "domain.max=[0.02, 0.01]",
+    "body.0.rectangle.max=[0.02, 0.01]",
+    "phase.oil.density=800.0",
+    "phase.oil.viscosity=0.02",
+    "inlet.feed.phases.water=\"water\"",
+    "inlet.feed.phases.oil=\"oil\"",
+    "inlet.feed.fractions.water=0.8",
+    "inlet.feed.fractions.oil=0.2",
+    "inlet.feed.droplet_diameter=0.001",
+    "inlet.feed.velocity=0.02",
+    "inlet.feed.max_velocity=0.04",
+    "body.0.velocity=[0.02, 0.0]",
+    "numerics.dx=0.00025",
+];
+
+/// Each real particle's id, kind, phase, position and velocity bits, in index order.
+fn state(sim: &Simulation) -> Vec<(u32, u8, u8, [u64; 4])> {
+    let p = sim.solver().particles();
+    (0..p.n_real())
+        .map(|i| {
+            let (x, v) = (p.pos[i], p.vel[i]);
+            let bits = [x.x, x.y, v.x, v.y].map(|c| (c as f64).to_bits());
+            (p.id[i], p.kind[i] as u8, p.phase[i], bits)
+        })
+        .collect()
+}
+
+/// Fluid mass held, and the mass created and removed so far (kg per metre of depth).
+fn balance(sim: &Simulation) -> (f64, f64, f64) {
+    let openings = sim.solver().openings().expect("the channel has openings");
+    let held = sim.diagnostics().total_mass;
+    let sum = |v: Vec<f64>| v.iter().sum::<f64>();
+    (held, sum(openings.mass_in()), sum(openings.mass_out()))
+}
+
+/// Mean x velocity of the fluid particles in the band `x0..x1`, in `bins` rows across the
+/// channel, and the mean over all of them.
+fn profile(sim: &Simulation, x0: f64, x1: f64, bins: usize) -> (Vec<f64>, f64) {
+    let p = sim.solver().particles();
+    let h = 0.01;
+    let mut sum = vec![0.0; bins];
+    let mut count = vec![0usize; bins];
+    for i in 0..p.n_fluid {
+        let x = p.pos[i];
+        if p.kind[i] == ParticleKind::Fluid && (x0..x1).contains(&(x.x as f64)) {
+            let k = ((x.y as f64 / h * bins as f64) as usize).min(bins - 1);
+            sum[k] += p.vel[i].x as f64;
+            count[k] += 1;
+        }
+    }
+    let mean: Vec<f64> = sum.iter().zip(&count).map(|(s, &c)| s / c as f64).collect();
+    let all = sum.iter().sum::<f64>() / count.iter().sum::<usize>() as f64;
+    (mean, all)
+}
+
+#[test]
+fn the_channel_develops_poiseuille_flow_with_a_steady_count_and_exact_mass_balance() {
+    let mut sim = channel(&[]);
+    let (held0, _, _) = balance(&sim);
+    sim.advance_to(1.0).unwrap();
+    let n_mid = sim.particle_count();
+    sim.advance_to(1.5).unwrap();
+    let n_end = sim.particle_count();
+    let (held, mass_in, mass_out) = balance(&sim);
+    let (u, mean) = profile(&sim, 0.02, 0.03, 10);
+    let u_in = 0.01;
+    let worst = u
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            let y = (k as f64 + 0.5) / 10.0;
+            let exact = 6.0 * u_in * y * (1.0 - y);
+            ((v - exact) / (1.5 * u_in)).abs()
+        })
+        .fold(0.0, f64::max);
+    eprintln!(
+        "count {n_mid} -> {n_end}, mean u {mean:.5}, worst profile error {worst:.4} of the peak, \
+         held {held:.6e} held0 {held0:.6e} in {mass_in:.6e} out {mass_out:.6e}, \
+         imbalance {:.3e}",
+        held - held0 - (mass_in - mass_out)
+    );
+    eprintln!("profile {u:?}");
+    assert!(
+        (held - held0 - (mass_in - mass_out)).abs() <= 1e-9 * held,
+        "mass in − out ≠ change of mass held"
+    );
+    assert!(mass_out > 0.0, "nothing left through the outlet");
+    assert!(
+        worst < 0.05,
+        "profile off the parabola by {worst} of the peak"
+    );
+    assert!(((mean - u_in) / u_in).abs() < 0.03, "mean velocity {mean}");
+    let drift = (n_end as f64 - n_mid as f64).abs() / n_mid as f64;
+    assert!(drift < 0.01, "particle count {n_mid} -> {n_end}");
+}
+
+/// Mass that left through the outlets per second between two times.
+fn outflow(sim: &mut Simulation, from: f64, to: f64) -> f64 {
+    sim.advance_to(from).unwrap();
+    let (_, _, out0) = balance(sim);
+    sim.advance_to(to).unwrap();
+    let (_, _, out1) = balance(sim);
+    (out1 - out0) / (to - from)
+}
+
+#[test]
+fn a_step_in_inflow_raises_the_outflow_once_the_channel_has_answered() {
+    let mut sim = channel(&[]);
+    let before = outflow(&mut sim, 0.5, 1.0);
+    sim.apply(bubbly::Command::Inflow {
+        inlet: "feed".into(),
+        velocity: 0.012,
+        fractions: bubbly::command::PhaseFractions {
+            oil: 0.0,
+            water: 1.0,
+            gas: 0.0,
+        },
+        droplet_diameter: 0.001,
+    })
+    .unwrap();
+    let after = outflow(&mut sim, 1.5, 2.0);
+    eprintln!("outflow {before:.5} -> {after:.5} kg/s/m");
+    // ρ U H: 0.1 and 0.12 kg/s/m; the outflow counts whole particles (2.5e-4 kg/m each).
+    assert!((before - 0.1).abs() < 0.005, "{before}");
+    assert!((after - 0.12).abs() < 0.006, "{after}");
+}
+
+#[test]
+fn a_valve_lets_out_its_opening_times_its_flow_rate() {
+    // The drain as a valve for exactly the inflow (U H = 1e-4 m²/s): the outflow follows
+    // the valve, not the inflow, when it is closed to 90 % (the water held then compresses
+    // by about 0.5 % over the 0.2 s measured).
+    let text = std::fs::read_to_string("config/scenes/channel.toml").unwrap();
+    let text = text.replace("pressure = 0.0", "max_flow_rate = 1e-4");
+    let dir = std::env::temp_dir().join(format!("bubbly-valve-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("channel_valve.toml");
+    std::fs::write(&path, text).unwrap();
+    let mut sim = Simulation::new(Scene::load(&path, &[]).unwrap()).unwrap();
+    let open = outflow(&mut sim, 0.5, 1.0);
+    sim.apply(bubbly::Command::Outlet {
+        outlet: "drain".into(),
+        mode: bubbly::command::OUTLET_OPENING,
+        value: 0.9,
+    })
+    .unwrap();
+    let closing = outflow(&mut sim, 1.05, 1.25);
+    eprintln!("valve outflow {open:.5} -> {closing:.5} kg/s/m");
+    assert!((open - 0.1).abs() < 0.005, "{open}");
+    assert!((closing - 0.09).abs() < 0.0045, "{closing}");
+}
+
+#[test]
+fn a_mixed_inflow_runs_the_same_on_one_and_two_threads_and_brings_its_fractions() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut sim = channel(&MIXTURE);
+            for _ in 0..1000 {
+                sim.step().unwrap();
+            }
+            sim
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(
+        state(&one),
+        state(&two),
+        "1 and 2 threads agree bit for bit"
+    );
+    let openings = one.solver().openings().unwrap();
+    assert_eq!(openings.state(), two.solver().openings().unwrap().state());
+    // The oil share of the mass created (oil particles are 0.8 as heavy).
+    let oil = one.phase_index("oil").unwrap() as usize;
+    let water = one.phase_index("water").unwrap() as usize;
+    let mass_in = openings.mass_in();
+    let volume_oil = mass_in[oil] / 800.0;
+    let volume_water = mass_in[water] / 1000.0;
+    let share = volume_oil / (volume_oil + volume_water);
+    eprintln!(
+        "oil volume share of the inflow {share:.3} over {} rows",
+        openings.state().inlets[0].rows
+    );
+    // About ten droplets came in: the share is that of a small sample (the generator's own
+    // accuracy is its unit test's).
+    assert!((share - 0.2).abs() < 0.08, "oil share {share}");
+}
+
+#[test]
+fn a_run_with_inflow_and_outflow_resumes_bit_identically() {
+    let mut straight = channel(&MIXTURE);
+    for _ in 0..300 {
+        straight.step().unwrap();
+    }
+    let dir = std::env::temp_dir().join(format!("bubbly-openings-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("channel.ck");
+    straight
+        .checkpoint(toml::Value::Table(Default::default()))
+        .write(&path)
+        .unwrap();
+    let checkpoint = Checkpoint::read(&path).unwrap();
+    let mut resumed = Simulation::resume(channel_scene(&MIXTURE), &checkpoint, &path).unwrap();
+    for _ in 0..300 {
+        straight.step().unwrap();
+        resumed.step().unwrap();
+    }
+    assert_eq!(state(&resumed), state(&straight));
+    let (a, b) = (
+        straight.solver().openings().unwrap(),
+        resumed.solver().openings().unwrap(),
+    );
+    assert_eq!(a.state(), b.state());
+    assert!(
+        a.state().outlets[0].mass_out.iter().sum::<f64>() > 0.0,
+        "the outlet let fluid out"
+    );
+}
