@@ -5,7 +5,7 @@
 //! them into physics through [`Controls::set_points`]: heater temperatures follow their ramps
 //! in simulation time.
 
-use crate::scene::{MIN_DROPLET_CELLS, Scene};
+use crate::scene::{MAX_DISPERSED_FRACTION, MIN_DROPLET_CELLS, Scene};
 use crate::sph::solver::{InletSetPoint, OutletSetPoint, SetPoints};
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -293,14 +293,27 @@ impl Controls {
                         });
                     }
                 }
-                // One phase only needs no droplets; a mixture's must span a few particles.
-                let dispersed = given.iter().all(|&f| f < 1.0);
-                let smallest = if dispersed {
-                    MIN_DROPLET_CELLS * scene.numerics.dx
-                } else {
-                    f64::MIN_POSITIVE
-                };
-                check("droplet_diameter", *droplet_diameter, smallest, f64::MAX)
+                // One phase only needs no droplets; a mixture's must span a few particles,
+                // fit the inlet and pack.
+                let largest = given.iter().copied().fold(0.0, f64::max);
+                if largest >= 1.0 {
+                    return check("droplet_diameter", *droplet_diameter, 0.0, f64::MAX);
+                }
+                if 1.0 - largest > MAX_DISPERSED_FRACTION {
+                    return Err(CommandError::OutOfRange {
+                        field: "dispersed fractions (all but the largest)",
+                        value: 1.0 - largest,
+                        allowed: format!("must sum to at most {MAX_DISPERSED_FRACTION}"),
+                    });
+                }
+                let along = scene.along(spec.side);
+                let length = spec.range.unwrap_or(along);
+                check(
+                    "droplet_diameter",
+                    *droplet_diameter,
+                    MIN_DROPLET_CELLS * scene.numerics.dx,
+                    (length[1] - length[0]) * (1.0 - 1e-9),
+                )
             }
             Command::Outlet {
                 outlet,

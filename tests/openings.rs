@@ -123,6 +123,56 @@ fn the_channel_develops_poiseuille_flow_with_a_steady_count_and_exact_mass_balan
     assert!(drift < 0.01, "particle count {n_mid} -> {n_end}");
 }
 
+#[test]
+fn an_unchanged_outlet_set_point_does_not_redo_the_evaluation() {
+    // Regression: a pressure outlet's unused opening is NaN, and NaN != NaN made every step
+    // evaluate the state twice.
+    let mut sim = channel(&[]);
+    for _ in 0..50 {
+        sim.step().unwrap();
+    }
+    let c = sim.solver().counters();
+    assert_eq!(
+        c.list_builds,
+        51 + c.skin_rebuilds,
+        "one list build per step"
+    );
+}
+
+#[test]
+fn openings_whose_zones_meet_or_leave_the_lattice_are_refused() {
+    let error = |overrides: &[&str]| {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let scene = Scene::load("config/scenes/channel.toml".as_ref(), &overrides).unwrap();
+        scene
+            .build()
+            .map(|_| ())
+            .expect_err("should fail")
+            .to_string()
+    };
+    // A bottom outlet reaching the left inlet's zone (2 × 2.5 mm deep) at the corner.
+    let e = error(&[
+        "outlet.drain.side=\"bottom\"",
+        "outlet.drain.range=[0.004, 0.01]",
+    ]);
+    assert!(
+        e.contains("outlet.drain.range") && e.contains("inlet.feed"),
+        "{e}"
+    );
+    let e = error(&["outlet.drain.range=[0.0012, 0.0075]"]);
+    assert!(
+        e.contains("outlet.drain.range") && e.contains("lattice"),
+        "{e}"
+    );
+    let e = error(&["numerics.jitter=0.1"]);
+    assert!(e.contains("numerics.jitter"), "{e}");
+    let e = error(&[
+        "domain.max=[0.006, 0.01]",
+        "body.0.rectangle.max=[0.006, 0.01]",
+    ]);
+    assert!(e.contains("must not meet"), "{e}");
+}
+
 /// Mass that left through the outlets per second between two times.
 fn outflow(sim: &mut Simulation, from: f64, to: f64) -> f64 {
     sim.advance_to(from).unwrap();

@@ -5,11 +5,13 @@
 
 use bubbly::{Scene, Simulation};
 
-const SHIPPED: [&str; 9] = [
+const SHIPPED: [&str; 11] = [
     "square_droplet",
     "lens",
     "oil_droplet",
     "three_oil_droplets",
+    "bubble_through_oil_1",
+    "bubble_through_oil_2",
     "hysing1",
     "rising_bubble",
     "two_bubbles_coaxial",

@@ -319,7 +319,7 @@ impl Scene {
             thermal.initial_temperature = initial_temperature;
             config.heat = Some(thermal);
         }
-        config.openings = self.openings_config(&config, &phase_names);
+        config.openings = self.openings_config(&config, &phase_names)?;
         Ok(BuiltScene {
             config,
             particles,
@@ -333,10 +333,11 @@ impl Scene {
         &self,
         config: &SolverConfig,
         phase_names: &[String],
-    ) -> Option<OpeningsConfig> {
+    ) -> Result<Option<OpeningsConfig>, SceneError> {
         if self.inlet.is_empty() && self.outlet.is_empty() {
-            return None;
+            return Ok(None);
         }
+        self.check_opening_zones(config)?;
         let segment = |side: Side, range: Option<[f64; 2]>| {
             let r = range.unwrap_or(self.along(side));
             Segment {
@@ -373,20 +374,106 @@ impl Scene {
                         max_flow_rate: real(q),
                     },
                 },
+                // As the controls hold it: the field a control does not use is NaN.
                 initial: OutletSetPoint {
-                    opening: o.opening,
+                    opening: o.max_flow_rate.map_or(f64::NAN, |_| o.opening),
                     pressure: o.pressure.unwrap_or(f64::NAN),
                 },
             })
             .collect();
-        let dx = config.dx;
-        Some(OpeningsConfig {
+        Ok(Some(OpeningsConfig {
             inlets,
             outlets,
-            depth: (config.kernel.support() / dx).ceil() * dx,
-            dx,
+            depth: opening_depth(config),
+            dx: config.dx,
             particle_mass: config.phases.iter().map(|p| p.mass).collect(),
-        })
+        }))
+    }
+
+    /// Openings make their rows on the particle lattice, so their ranges start and end on
+    /// it and the lattice is not jittered; their zones (an inlet's two depths, where its
+    /// buffer is followed, an outlet's one) fit in the domain and meet no other zone, at a
+    /// corner or across the domain.
+    fn check_opening_zones(&self, config: &SolverConfig) -> Result<(), SceneError> {
+        let invalid = |key: String, value: String, allowed: String| SceneError::Invalid {
+            file: self.name.clone(),
+            key,
+            value,
+            allowed,
+        };
+        if self.numerics.jitter > 0.0 {
+            return Err(invalid(
+                "numerics.jitter".into(),
+                self.numerics.jitter.to_string(),
+                "must be 0 in a scene with inlets or outlets (they make rows on the lattice)"
+                    .into(),
+            ));
+        }
+        let (dx, depth) = (config.dx as f64, opening_depth(config) as f64);
+        let (lo, hi) = (self.domain.min, self.domain.max);
+        let mut zones: Vec<(String, [f64; 4])> = Vec::new();
+        let openings = self
+            .inlet
+            .iter()
+            .map(|(n, i)| (format!("inlet.{n}"), i.side, i.range, 2.0 * depth))
+            .chain(
+                self.outlet
+                    .iter()
+                    .map(|(n, o)| (format!("outlet.{n}"), o.side, o.range, depth)),
+            );
+        for (name, side, range, band) in openings {
+            let along = self.along(side);
+            let r = range.unwrap_or(along);
+            let on_lattice = |x: f64| {
+                let cells = (x - along[0]) / dx;
+                (cells - cells.round()).abs() < 1e-6
+            };
+            if !(on_lattice(r[0]) && on_lattice(r[1])) {
+                return Err(invalid(
+                    format!("{name}.range"),
+                    format!("[{}, {}]", r[0], r[1]),
+                    format!(
+                        "must start and end on the particle lattice, whole steps of Δx = {dx} \
+                         from {}",
+                        along[0]
+                    ),
+                ));
+            }
+            // [x0, x1, y0, y1] of the zone.
+            let zone = match side {
+                Side::Left => [lo[0], lo[0] + band, r[0], r[1]],
+                Side::Right => [hi[0] - band, hi[0], r[0], r[1]],
+                Side::Bottom => [r[0], r[1], lo[1], lo[1] + band],
+                Side::Top => [r[0], r[1], hi[1] - band, hi[1]],
+            };
+            let normal = match side {
+                Side::Left | Side::Right => hi[0] - lo[0],
+                Side::Bottom | Side::Top => hi[1] - lo[1],
+            };
+            if band >= normal {
+                return Err(invalid(
+                    format!("{name}.side"),
+                    format!("{side:?}"),
+                    format!("its zone, {band} m deep, must fit inside the domain ({normal} m)"),
+                ));
+            }
+            let tol = 1e-9 * dx;
+            let meets = |a: &[f64; 4], b: &[f64; 4]| {
+                a[0] < b[1] - tol && b[0] < a[1] - tol && a[2] < b[3] - tol && b[2] < a[3] - tol
+            };
+            if let Some((other, _)) = zones.iter().find(|(_, z)| meets(z, &zone)) {
+                return Err(invalid(
+                    format!("{name}.range"),
+                    format!("[{}, {}]", r[0], r[1]),
+                    format!(
+                        "its zone ({band} m deep) must not meet the zone of {other} (an inlet's \
+                         zone counts two depths of {depth} m)"
+                    ),
+                ));
+            }
+            zones.push((name, zone));
+        }
+        Ok(())
     }
 
     /// Random displacements of up to `numerics.jitter × Δx` per axis, from `numerics.seed`.
@@ -691,4 +778,9 @@ fn compress_hydrostatically(p: &mut Particles, cfg: &SolverConfig, dx: Real, g: 
         }
         stack(0.5 * (a + b), Some(&mut p.pos));
     }
+}
+
+/// The depth of an opening's zone: the kernel support rounded up to whole rows.
+fn opening_depth(config: &SolverConfig) -> Real {
+    (config.kernel.support() / config.dx).ceil() * config.dx
 }

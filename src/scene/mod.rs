@@ -12,7 +12,7 @@ mod validate;
 
 pub use build::BuiltScene;
 pub use pairs::PhasePairs;
-pub use validate::MIN_DROPLET_CELLS;
+pub use validate::{MAX_DISPERSED_FRACTION, MIN_DROPLET_CELLS};
 
 use crate::sph::boundary::SideKind;
 use crate::sph::kernel::KernelKind;

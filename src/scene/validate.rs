@@ -587,6 +587,28 @@ impl Scene {
             let largest = fractions.iter().copied().fold(0.0, f64::max);
             let dispersed = fractions.iter().filter(|&&f| f > 0.0).count() > 1 || largest < 1.0;
             if dispersed {
+                let length = inlet.range.map_or_else(
+                    || {
+                        let a = self.along(inlet.side);
+                        a[1] - a[0]
+                    },
+                    |r| r[1] - r[0],
+                );
+                c.require(
+                    1.0 - largest <= MAX_DISPERSED_FRACTION,
+                    key("fractions"),
+                    1.0 - largest,
+                    &format!(
+                        "the dispersed roles (all but the largest) must sum to at most \
+                         {MAX_DISPERSED_FRACTION}: droplets a Δx apart pack no denser"
+                    ),
+                )?;
+                c.require(
+                    inlet.droplet_diameter < length,
+                    key("droplet_diameter"),
+                    inlet.droplet_diameter,
+                    &format!("must be smaller than the inlet ({length} m)"),
+                )?;
                 c.require(
                     inlet.droplet_diameter >= MIN_DROPLET_CELLS * dx,
                     key("droplet_diameter"),
@@ -619,7 +641,7 @@ impl Scene {
     }
 
     /// `[from, to]` of the domain along `side`.
-    pub(crate) fn along(&self, side: super::Side) -> [f64; 2] {
+    pub fn along(&self, side: super::Side) -> [f64; 2] {
         let (lo, hi) = (self.domain.min, self.domain.max);
         match side {
             super::Side::Left | super::Side::Right => [lo[1], hi[1]],
@@ -663,3 +685,6 @@ impl Scene {
 
 /// Inflow droplets span at least this many particle spacings.
 pub const MIN_DROPLET_CELLS: f64 = 3.0;
+
+/// The largest share of an inflow its dispersed droplets may take.
+pub const MAX_DISPERSED_FRACTION: f64 = 0.4;

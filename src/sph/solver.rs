@@ -181,11 +181,6 @@ impl Pass {
         self == Pass::Temperature
     }
 
-    /// True when the pass reads the inlet set points.
-    pub fn reads_inlets(self) -> bool {
-        self == Pass::Openings
-    }
-
     /// Every stage, in counter order.
     pub const ALL: [Pass; 19] = [
         Pass::Neighbours,
@@ -1200,8 +1195,6 @@ impl Solver {
     }
 }
 
-/// The step limits that do not depend on the state, one per module that imposes one:
-/// gravity, surface tension, viscosity and heat diffusion (the tightest over the phases).
 /// Zeroes `values` (an acceleration or a displacement per fluid-run particle) of the buffer
 /// particles, which move at their opening's prescribed velocity only.
 fn hold_buffers(kind: &[ParticleKind], values: &mut [Vec2]) {
@@ -1212,6 +1205,8 @@ fn hold_buffers(kind: &[ParticleKind], values: &mut [Vec2]) {
     });
 }
 
+/// The step limits that do not depend on the state, one per module that imposes one:
+/// gravity, surface tension, viscosity and heat diffusion (the tightest over the phases).
 fn fixed_time_step_limits(cfg: &SolverConfig, thermal: Option<&Thermal>) -> Vec<TimeStepLimit> {
     let h = cfg.kernel.h();
     let mut limits = Vec::new();

@@ -13,10 +13,15 @@
 //!   stream: droplets of the dispersed roles (oil, water, gas: the inlet names which scene
 //!   phase plays each) laid out ahead by a generator seeded per block, in the continuous
 //!   role (the largest fraction) elsewhere.
+//!   A fluid particle that drifts into an inlet's zone joins its buffer.
 //! - **Outlet**: a fluid particle that enters the zone becomes a buffer particle; one that
 //!   crosses the side is removed. A *pressure* outlet holds its buffer at a prescribed
-//!   pressure and lets each particle leave at the velocity it entered with; a *valve* moves
-//!   its buffer outward at `opening × max_flow_rate / length`.
+//!   pressure and moves each buffer particle outward at the outward velocity of the fluid
+//!   just upstream of it; a *valve* moves its buffer outward at
+//!   `opening × max_flow_rate / length`.
+//!
+//! Not handled yet: gravity at an opening (inflow is made at ρ0, with no hydrostatic head,
+//! and a pressure outlet holds one pressure over its whole segment).
 //!
 //! The stage runs after the corrector, before the domain check and the list rebuild, and
 //! keeps per phase the mass it created and removed: held − held₀ = in − out, to round-off.
@@ -101,12 +106,21 @@ pub struct InletConfig {
 }
 
 /// What an outlet's set point asks: a valve's opening, or a pressure outlet's pressure.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct OutletSetPoint {
-    /// Valve opening in [0, 1] (unused by a pressure outlet).
+    /// Valve opening in [0, 1] (NaN, unused, for a pressure outlet).
     pub opening: f64,
-    /// Pressure in Pa (unused by a valve).
+    /// Pressure in Pa (NaN, unused, for a valve).
     pub pressure: f64,
+}
+
+/// Bit for bit: the unused field is NaN, and an unchanged set point must compare equal
+/// (a change makes the solver evaluate the state again).
+impl PartialEq for OutletSetPoint {
+    fn eq(&self, other: &Self) -> bool {
+        self.opening.to_bits() == other.opening.to_bits()
+            && self.pressure.to_bits() == other.pressure.to_bits()
+    }
 }
 
 /// How an outlet lets fluid out.
@@ -169,6 +183,9 @@ pub struct StreamDroplet {
 pub struct InletRun {
     /// Distance of the last created row from the side, in m.
     pub back: f64,
+    /// The velocity the buffer moves at in the coming step (the set point of the step
+    /// before: a change reaches the buffer one step after it arrives).
+    pub velocity: f64,
     /// Rows created so far (row r sits at stream coordinate r Δx).
     pub rows: u64,
     /// Stream generated so far, in m (droplets are laid out this far ahead).
@@ -241,8 +258,9 @@ impl Openings {
             inlets: cfg
                 .inlets
                 .iter()
-                .map(|_| InletRun {
+                .map(|i| InletRun {
                     back: 0.5 * cfg.dx as f64,
+                    velocity: i.initial.velocity,
                     mass_in: vec![0.0; phases],
                     ..InletRun::default()
                 })
@@ -291,10 +309,18 @@ impl Openings {
         sum_columns(self.state.outlets.iter().map(|o| &o.mass_out))
     }
 
-    fn place(&self, lo: Vec2, hi: Vec2, x: Vec2) -> Place {
+    /// Which zone `x` lies in. An inlet's buffer particles are its own for two zone depths
+    /// (so that one that passed the inner edge is seen and released); everything else
+    /// belongs to a zone only within its depth.
+    fn place(&self, lo: Vec2, hi: Vec2, x: Vec2, kind: ParticleKind) -> Place {
+        let reach = if kind == ParticleKind::Buffer {
+            2.0
+        } else {
+            1.0
+        } * self.cfg.depth;
         for (k, inlet) in self.cfg.inlets.iter().enumerate() {
             let (s, t) = inlet.segment.local(lo, hi, x);
-            if inlet.segment.spans(t) && s <= 2.0 * self.cfg.depth {
+            if inlet.segment.spans(t) && s <= reach {
                 return Place::Inlet(k, s);
             }
         }
@@ -388,8 +414,8 @@ impl Openings {
     /// buffer particles, with their opening's velocity.
     pub fn claim_initial_buffers(&self, p: &mut Particles, lo: Vec2, hi: Vec2) {
         for i in 0..p.n_fluid {
-            match self.place(lo, hi, p.pos[i]) {
-                Place::Inlet(k, s) if s <= self.cfg.depth => {
+            match self.place(lo, hi, p.pos[i], p.kind[i]) {
+                Place::Inlet(k, _) => {
                     p.kind[i] = ParticleKind::Buffer;
                     let inlet = &self.cfg.inlets[k];
                     p.vel[i] = inlet.segment.inward() * inlet.initial.velocity as Real;
@@ -417,7 +443,7 @@ impl Openings {
             if p.kind[i] != ParticleKind::Buffer {
                 continue;
             }
-            if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i])
+            if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i], p.kind[i])
                 && self.cfg.outlets[k].control == OutletControl::Pressure
             {
                 p.pressure[i] = set_points[k].pressure as Real;
@@ -450,16 +476,18 @@ impl Openings {
         let mut changed = false;
         let upstream = self.upstream_profiles(p, lo, hi);
         for i in 0..p.n_fluid {
-            let place = self.place(lo, hi, p.pos[i]);
+            let place = self.place(lo, hi, p.pos[i], p.kind[i]);
             match (p.kind[i], place) {
-                (ParticleKind::Buffer, Place::Inlet(k, s)) => {
-                    if s > depth {
-                        p.kind[i] = ParticleKind::Fluid;
-                        changed = true;
-                    } else {
-                        let speed = inflow[k].velocity as Real;
-                        p.vel[i] = self.cfg.inlets[k].segment.inward() * speed;
-                    }
+                (ParticleKind::Buffer, Place::Inlet(_, s)) if s > depth => {
+                    p.kind[i] = ParticleKind::Fluid;
+                    changed = true;
+                }
+                (kind, Place::Inlet(k, _)) => {
+                    // Fluid pushed back into the zone joins the buffer.
+                    changed |= kind != ParticleKind::Buffer;
+                    p.kind[i] = ParticleKind::Buffer;
+                    let speed = inflow[k].velocity as Real;
+                    p.vel[i] = self.cfg.inlets[k].segment.inward() * speed;
                 }
                 (ParticleKind::Fluid, Place::Outlet(k, _)) => {
                     p.kind[i] = ParticleKind::Buffer;
@@ -514,7 +542,11 @@ impl Openings {
         let inward = segment.inward();
         let columns = ((segment.length() as f64 / dx).round() as usize).max(1);
         let spacing = segment.length() as f64 / columns as f64;
-        self.state.inlets[k].back += set_point.velocity * dt;
+        // The buffer moved at the velocity it was given last step; from now on it moves
+        // at the set point's.
+        let run = &mut self.state.inlets[k];
+        run.back += run.velocity * dt;
+        run.velocity = set_point.velocity;
         while self.state.inlets[k].back >= 1.5 * dx {
             let s = self.state.inlets[k].back - dx;
             let q = self.state.inlets[k].rows as f64 * dx;
@@ -574,8 +606,10 @@ impl Openings {
             let run = &mut self.state.inlets[k];
             let length = (20.0 * radius).max(10.0 * dx);
             let start = run.generated;
+            // Per inlet and block: two inlets with the same seed lay out different streams.
+            let block = run.blocks.wrapping_add((k as u64) << 40);
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-                inlet.seed ^ run.blocks.wrapping_mul(0x9E37_79B9_7F4A_7C15),
+                inlet.seed ^ block.wrapping_mul(0x9E37_79B9_7F4A_7C15),
             );
             let fits = radius > 0.0 && to - from > 2.0 * radius;
             for role in 0..3 {
@@ -688,6 +722,68 @@ mod tests {
     }
 
     #[test]
+    fn each_side_makes_its_rows_at_the_side_and_moves_them_inward() {
+        let dx: Real = 2.5e-4;
+        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
+        for side in 0..4 {
+            let mut o = inlet(dx);
+            o.cfg.inlets[0].segment = Segment {
+                side,
+                from: 0.0025,
+                to: 0.005,
+            };
+            let mut p = Particles::default();
+            let set_point = InflowSetPoint {
+                velocity: 0.01,
+                fractions: [0.0, 1.0, 0.0],
+                droplet_diameter: 0.0,
+            };
+            o.state.inlets[0].velocity = 0.01;
+            // One Δx of inflow: one row, half a Δx from the side, ten columns.
+            o.advance(&mut p, lo, hi, &[set_point], &[], dx as f64 / 0.01);
+            assert_eq!(p.n_fluid, 10, "side {side}");
+            let inward = o.cfg.inlets[0].segment.inward();
+            for i in 0..p.n_fluid {
+                let (s, t) = o.cfg.inlets[0].segment.local(lo, hi, p.pos[i]);
+                assert!((s - 0.5 * dx).abs() < 1e-9, "side {side}: s = {s}");
+                assert!((0.0025..0.005).contains(&t), "side {side}: t = {t}");
+                assert_eq!(p.vel[i], inward * 0.01);
+                assert_eq!(p.kind[i], ParticleKind::Buffer);
+            }
+        }
+    }
+
+    #[test]
+    fn fluid_pushed_into_an_inlet_zone_joins_its_buffer() {
+        let dx: Real = 2.5e-4;
+        let mut o = inlet(dx);
+        let mut p = Particles::default();
+        p.insert(&[NewParticle {
+            kind: ParticleKind::Fluid,
+            phase: 0,
+            mass: 1.0,
+            pos: Vec2::new(3.0 * dx, 0.005),
+            vel: Vec2::new(-0.001, 0.0),
+        }]);
+        let set_point = InflowSetPoint {
+            velocity: 0.01,
+            fractions: [0.0, 1.0, 0.0],
+            droplet_diameter: 0.0,
+        };
+        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
+        o.advance(&mut p, lo, hi, &[set_point], &[], 1e-6);
+        assert_eq!(p.kind[0], ParticleKind::Buffer);
+        assert_eq!(p.vel[0], Vec2::new(0.01, 0.0));
+        // Past the zone it is fluid again, and a fluid particle beyond one depth is left
+        // alone even within the two depths where the inlet follows its buffer.
+        p.pos[0].x = 6.0 * dx;
+        o.advance(&mut p, lo, hi, &[set_point], &[], 1e-6);
+        assert_eq!(p.kind[0], ParticleKind::Fluid);
+        o.advance(&mut p, lo, hi, &[set_point], &[], 1e-6);
+        assert_eq!(p.kind[0], ParticleKind::Fluid);
+    }
+
+    #[test]
     fn an_inlet_creates_a_row_per_dx_of_inflow_and_counts_its_mass() {
         let dx = 2.5e-4;
         let mut o = inlet(dx);
@@ -698,6 +794,7 @@ mod tests {
             droplet_diameter: 0.0,
         };
         let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
+        o.state.inlets[0].velocity = 0.01;
         // 10 rows' worth of inflow in 100 steps.
         for _ in 0..100 {
             o.advance(
