@@ -306,13 +306,12 @@ impl Controls {
                         allowed: format!("must sum to at most {MAX_DISPERSED_FRACTION}"),
                     });
                 }
-                let along = scene.along(spec.side);
-                let length = spec.range.unwrap_or(along);
+                let span = scene.span(spec.side, spec.range);
                 check(
                     "droplet_diameter",
                     *droplet_diameter,
                     MIN_DROPLET_CELLS * scene.numerics.dx,
-                    (length[1] - length[0]) * (1.0 - 1e-9),
+                    (span[1] - span[0]) * (1.0 - 1e-9),
                 )
             }
             Command::Outlet {

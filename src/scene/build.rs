@@ -339,7 +339,7 @@ impl Scene {
         }
         self.check_opening_zones(config)?;
         let segment = |side: Side, range: Option<[f64; 2]>| {
-            let r = range.unwrap_or(self.along(side));
+            let r = self.span(side, range);
             Segment {
                 side: side.index(),
                 from: real(r[0]),
@@ -422,8 +422,7 @@ impl Scene {
                     .map(|(n, o)| (format!("outlet.{n}"), o.side, o.range, depth)),
             );
         for (name, side, range, band) in openings {
-            let along = self.along(side);
-            let r = range.unwrap_or(along);
+            let (along, r) = (self.along(side), self.span(side, range));
             let on_lattice = |x: f64| {
                 let cells = (x - along[0]) / dx;
                 (cells - cells.round()).abs() < 1e-6

@@ -502,9 +502,10 @@ impl Scene {
     /// roles name phases of the scene, its fractions sum to 1 over them and its droplets
     /// span a few particles; an outlet is a pressure or a valve.
     fn validate_openings(&self, c: &Checker) -> Result<(), SceneError> {
+        // Zones that meet (on one side or at a corner) are refused when the scene is built,
+        // where the zone depth is known.
         let b = &self.boundary;
-        let mut taken: Vec<(String, super::Side, [f64; 2])> = Vec::new();
-        let mut opening = |kind: &str, name: &str, side: super::Side, range: Option<[f64; 2]>| {
+        let opening = |kind: &str, name: &str, side: super::Side, range: Option<[f64; 2]>| {
             let key = |k: &str| format!("{kind}.{name}.{k}");
             let side_kind = [b.left, b.right, b.bottom, b.top][side.index()];
             c.require(
@@ -513,8 +514,7 @@ impl Scene {
                 format!("{side:?}"),
                 "must be a wall side, not a periodic one",
             )?;
-            let along = self.along(side);
-            let r = range.unwrap_or(along);
+            let (along, r) = (self.along(side), self.span(side, range));
             c.require(
                 r[1] > r[0] && r[0] >= along[0] && r[1] <= along[1],
                 key("range"),
@@ -523,20 +523,7 @@ impl Scene {
                     "must be [from, to] with from < to inside the side, {}",
                     fmt2(along)
                 ),
-            )?;
-            if let Some((other, _, _)) = taken
-                .iter()
-                .find(|(_, s, o)| *s == side && o[0] < r[1] && r[0] < o[1])
-            {
-                c.require(
-                    false,
-                    key("range"),
-                    fmt2(r),
-                    &format!("must not overlap {other} on the same side"),
-                )?;
-            }
-            taken.push((format!("{kind}.{name}"), side, r));
-            Ok(())
+            )
         };
         for (name, inlet) in &self.inlet {
             opening("inlet", name, inlet.side, inlet.range)?;
@@ -587,13 +574,8 @@ impl Scene {
             let largest = fractions.iter().copied().fold(0.0, f64::max);
             let dispersed = fractions.iter().filter(|&&f| f > 0.0).count() > 1 || largest < 1.0;
             if dispersed {
-                let length = inlet.range.map_or_else(
-                    || {
-                        let a = self.along(inlet.side);
-                        a[1] - a[0]
-                    },
-                    |r| r[1] - r[0],
-                );
+                let span = self.span(inlet.side, inlet.range);
+                let length = span[1] - span[0];
                 c.require(
                     1.0 - largest <= MAX_DISPERSED_FRACTION,
                     key("fractions"),
@@ -647,6 +629,11 @@ impl Scene {
             super::Side::Left | super::Side::Right => [lo[1], hi[1]],
             super::Side::Bottom | super::Side::Top => [lo[0], hi[0]],
         }
+    }
+
+    /// `[from, to]` of an opening on `side`: its `range`, or the whole side.
+    pub fn span(&self, side: super::Side, range: Option<[f64; 2]>) -> [f64; 2] {
+        range.unwrap_or(self.along(side))
     }
 
     /// The scene phase of each of `[oil, water, gas]` at an inlet (default: the densest
