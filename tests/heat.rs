@@ -247,3 +247,33 @@ fn coarse_cavity_convects() {
     assert!(hot > 1.3 && cold > 1.3, "{rows:?}");
     assert!((hot - cold).abs() < 0.3 * hot, "{rows:?}");
 }
+
+#[test]
+fn a_zone_holds_a_named_wall_and_unknown_or_repeated_names_are_refused() {
+    let walls = "\n[[wall]]\nname = \"block\"\nrectangle = { min = [0.4, 0.4], max = [0.6, 0.6] }\n\
+                 \n[[wall]]\nname = \"other\"\nrectangle = { min = [0.0, 0.0], max = [0.2, 0.2] }\n";
+    let zone = |wall: &str| {
+        format!(
+            "{walls}\n[heater.block]\nwall = \"{wall}\"\ntemperature = 400.0\nmax_temperature = 500.0\n"
+        )
+    };
+    let mut sim = box_with(&zone("block"), &[]);
+    sim.advance_to(10.0).unwrap();
+    let near = temperature_at(&sim, |x, y| (x - 0.5).abs() < 0.2 && (y - 0.5).abs() < 0.2);
+    let far = temperature_at(&sim, |x, y| x < 0.3 && y < 0.3);
+    assert!(
+        near > far + 1.0,
+        "around the block {near}, the other wall {far}"
+    );
+    let refused = |text: String| {
+        let text = std::fs::read_to_string("config/scenes/adiabatic_box.toml").unwrap() + &text;
+        Scene::parse(&text, "box", &[]).err().unwrap().to_string()
+    };
+    let unknown = refused(zone("weir"));
+    assert!(
+        unknown.contains("heater.block.wall") && unknown.contains("block"),
+        "{unknown}"
+    );
+    let twice = refused(zone("block").replace("\"other\"", "\"block\""));
+    assert!(twice.contains("wall.1.name"), "{twice}");
+}

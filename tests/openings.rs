@@ -298,3 +298,71 @@ fn a_run_with_inflow_and_outflow_resumes_bit_identically() {
         "the outlet let fluid out"
     );
 }
+
+/// A pressure outlet on the right side of a water column at rest holds its set point at the
+/// middle of its segment and the hydrostatic head above and below it, so that the column
+/// beside it is not drawn out at the bottom and pushed in at the top.
+#[test]
+fn a_pressure_outlet_on_a_vertical_side_holds_the_hydrostatic_head() {
+    let text = r#"
+name = "column"
+[domain]
+min = [0.0, 0.0]
+max = [0.01, 0.02]
+[boundary]
+left = "no_slip"
+right = "no_slip"
+bottom = "no_slip"
+top = "no_slip"
+[phase.water]
+density = 1000.0
+viscosity = 0.001
+[[body]]
+phase = "water"
+rectangle = { min = [0.0, 0.0], max = [0.01, 0.02] }
+[outlet.side]
+side = "right"
+pressure = 100.0
+[gravity]
+acceleration = [0.0, -9.81]
+[eos]
+background_pressure = 100.0
+[characteristic]
+velocity = 0.01
+length = 0.02
+[numerics]
+dx = 0.0005
+kernel = "gaussian"
+end_time = 1.0
+output_interval = 0.1
+"#;
+    let sim = Simulation::new(Scene::parse(text, "column", &[]).unwrap()).unwrap();
+    let p = sim.solver().particles();
+    let buffers: Vec<usize> = (0..p.n_fluid)
+        .filter(|&i| p.kind[i] == ParticleKind::Buffer)
+        .collect();
+    assert_eq!(buffers.len(), 5 * 40);
+    for &i in &buffers {
+        let y = p.pos[i].y as f64;
+        let expected = 100.0 + p.density(i) as f64 * 9.81 * (0.01 - y);
+        let got = p.pressure[i] as f64;
+        assert!(
+            (got - expected).abs() < 1e-3,
+            "at y = {y}: {got} against {expected}"
+        );
+    }
+    // The closed column starts compressed hydrostatically about its middle, at P_b there:
+    // the fluid's own pressure runs on into the buffer within a few per cent of the head.
+    let [fluid_bottom, buffer_bottom] = [ParticleKind::Fluid, ParticleKind::Buffer].map(|kind| {
+        let v: Vec<f64> = (0..p.n_fluid)
+            .filter(|&i| p.kind[i] == kind && (p.pos[i].y as f64) < 0.001)
+            .filter(|&i| (p.pos[i].x as f64 - 0.0075).abs() < 0.0011)
+            .map(|i| p.pressure[i] as f64)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    });
+    assert!(
+        (fluid_bottom - buffer_bottom).abs() < 0.03 * (buffer_bottom - 100.0),
+        "bottom row: fluid {fluid_bottom}, buffer {buffer_bottom}"
+    );
+}

@@ -333,3 +333,58 @@ output_interval = 0.1
     let mean_top = top_row.iter().sum::<f64>() / top_row.len() as f64;
     assert!(mean_top > 0.9 * U && mean_top < U, "{mean_top}");
 }
+
+/// A plate three particles thick between water moving up on its left and water at rest on
+/// its right: each face extrapolates from its own side (no-slip: `-v̄`), not from the mean
+/// of both, which a plate thinner than two kernel supports would otherwise take.
+#[test]
+fn a_thin_plate_takes_each_sides_velocity_not_their_mean() {
+    let text = r#"
+name = "plate"
+[domain]
+min = [0.0, 0.0]
+max = [0.02, 0.01]
+[boundary]
+left = "free_slip"
+right = "free_slip"
+bottom = "free_slip"
+top = "free_slip"
+[phase.water]
+density = 1000.0
+viscosity = 0.001
+[[body]]
+phase = "water"
+rectangle = { min = [0.0, 0.0], max = [0.02, 0.01] }
+[[body]]
+phase = "water"
+rectangle = { min = [0.0, 0.0], max = [0.0095, 0.01] }
+velocity = [0.0, 0.01]
+[[wall]]
+name = "plate"
+rectangle = { min = [0.0095, 0.0], max = [0.011, 0.01] }
+[characteristic]
+velocity = 0.01
+length = 0.01
+[numerics]
+dx = 0.0005
+kernel = "gaussian"
+end_time = 1.0
+output_interval = 0.1
+"#;
+    let mut sim = Simulation::new(Scene::parse(text, "plate", &[]).unwrap()).unwrap();
+    sim.step().unwrap();
+    let p = sim.solver().particles();
+    assert_eq!(p.n_wall, 3 * 20);
+    // Mean vertical velocity of the plate's column at x.
+    let column = |x: f64| {
+        let v: Vec<f64> = (p.n_fluid..p.n_real())
+            .filter(|&i| (p.pos[i].x as f64 - x).abs() < 1e-6)
+            .map(|i| p.vel[i].y as f64)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let (left, middle, right) = (column(0.00975), column(0.01025), column(0.01075));
+    assert!((left + 0.01).abs() < 5e-4, "left face: {left}");
+    assert!(right.abs() < 5e-4, "right face: {right}");
+    assert!(middle < -1e-3 && middle > -9e-3, "middle: {middle}");
+}

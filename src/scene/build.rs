@@ -298,6 +298,7 @@ impl Scene {
             config.walls.velocity.push(vec2(spec.velocity));
             config.walls.no_slip.push(spec.slip == WallSlip::NoSlip);
         }
+        config.walls.facing = self.wall_facing(&wall_points, dx, config.kernel.support());
         if let Some(heat) = self.heat_on() {
             let mut thermal = self.thermal_config(heat, &phase_names)?;
             let wall_heat: Vec<WallHeat> = self.wall_heat(&thermal, &wall_points)?;
@@ -470,6 +471,31 @@ impl Scene {
                     ),
                 ));
             }
+            let (nx, ny) = (
+                ((zone[1] - zone[0]) / dx).round(),
+                ((zone[3] - zone[2]) / dx).round(),
+            );
+            let cells = (0..nx as usize).flat_map(|i| (0..ny as usize).map(move |j| (i, j)));
+            let centre = |(i, j): (usize, usize)| {
+                [
+                    zone[0] + (i as f64 + 0.5) * dx,
+                    zone[2] + (j as f64 + 0.5) * dx,
+                ]
+            };
+            if let Some(k) = cells
+                .map(centre)
+                .find_map(|p| self.wall.iter().position(|w| w.contains(p)))
+            {
+                let wall = self.wall[k].name.clone().unwrap_or_else(|| k.to_string());
+                return Err(invalid(
+                    format!("{name}.range"),
+                    format!("[{}, {}]", r[0], r[1]),
+                    format!(
+                        "its zone ({band} m deep) must be open fluid: wall {wall} reaches into \
+                         it"
+                    ),
+                ));
+            }
             zones.push((name, zone));
         }
         Ok(())
@@ -548,18 +574,21 @@ impl Scene {
     }
 
     /// What holds each wall particle: the first zone (in name order) whose `walls`
-    /// rectangle contains it, else its `[[wall]]`'s temperature, else nothing (adiabatic).
-    /// A zone that covers no wall particle is an error.
+    /// rectangle contains it or whose `wall` names its `[[wall]]`, else its `[[wall]]`'s
+    /// temperature, else nothing (adiabatic). A rectangle that covers no wall particle is an
+    /// error.
     fn wall_heat(
         &self,
         thermal: &ThermalConfig,
         wall_points: &[([f64; 2], usize)],
     ) -> Result<Vec<WallHeat>, SceneError> {
-        let zone_walls: Vec<Option<&super::Rectangle>> =
-            self.heater.values().map(|h| h.walls.as_ref()).collect();
-        for ((name, _), r) in self.heater.iter().zip(&zone_walls) {
-            if let Some(r) = r
-                && !wall_points.iter().any(|(p, _)| r.contains(*p))
+        let covers = |h: &super::HeaterSpec, p: [f64; 2], k: usize| {
+            h.walls.as_ref().is_some_and(|r| r.contains(p))
+                || h.wall.is_some() && h.wall == self.wall[k].name
+        };
+        for (name, h) in &self.heater {
+            if let Some(r) = &h.walls
+                && !wall_points.iter().any(|&(p, k)| covers(h, p, k))
             {
                 return Err(SceneError::Invalid {
                     file: self.name.clone(),
@@ -569,13 +598,11 @@ impl Scene {
                 });
             }
         }
-        debug_assert_eq!(zone_walls.len(), thermal.zones.len());
+        debug_assert_eq!(self.heater.len(), thermal.zones.len());
         Ok(wall_points
             .iter()
             .map(|&(p, k)| {
-                let zone = zone_walls
-                    .iter()
-                    .position(|r| r.is_some_and(|r| r.contains(p)));
+                let zone = self.heater.values().position(|h| covers(h, p, k));
                 match (zone, self.wall[k].temperature) {
                     (Some(z), _) => WallHeat::Zone(z as u16),
                     (None, Some(t)) => WallHeat::Fixed(real(t)),
@@ -583,6 +610,64 @@ impl Scene {
                 }
             })
             .collect())
+    }
+
+    /// Each wall point's unit direction towards the open lattice space within `reach` (one
+    /// kernel support), weighted by closeness; zero where it has none or the open space lies
+    /// evenly around it (the middle row of a plate). Periodic sides wrap; beyond a mirror
+    /// side nothing is open.
+    fn wall_facing(&self, wall_points: &[([f64; 2], usize)], dx: f64, reach: Real) -> Vec<Vec2> {
+        let lo = self.domain.min;
+        let nx = ((self.domain.max[0] - lo[0]) / dx).round() as i64;
+        let ny = ((self.domain.max[1] - lo[1]) / dx).round() as i64;
+        let cell = |p: [f64; 2]| {
+            (
+                ((p[0] - lo[0]) / dx - 0.5).round() as i64,
+                ((p[1] - lo[1]) / dx - 0.5).round() as i64,
+            )
+        };
+        let walled: std::collections::HashSet<(i64, i64)> =
+            wall_points.iter().map(|&(p, _)| cell(p)).collect();
+        let b = &self.boundary;
+        let wrap = |i: i64, n: i64, periodic: bool| match (0..n).contains(&i) {
+            true => Some(i),
+            false if periodic => Some(i.rem_euclid(n)),
+            false => None,
+        };
+        let (wrap_x, wrap_y) = (b.left == SideKind::Periodic, b.bottom == SideKind::Periodic);
+        let reach = reach as f64 / dx;
+        let k = reach.floor() as i64;
+        wall_points
+            .iter()
+            .map(|&(p, _)| {
+                let (ix, iy) = cell(p);
+                let (mut sum, mut weight) = ([0.0f64; 2], 0.0);
+                for dy in -k..=k {
+                    for dx_ in -k..=k {
+                        let d = ((dx_ * dx_ + dy * dy) as f64).sqrt();
+                        if d == 0.0 || d >= reach {
+                            continue;
+                        }
+                        let open = wrap(ix + dx_, nx, wrap_x)
+                            .zip(wrap(iy + dy, ny, wrap_y))
+                            .is_some_and(|q| !walled.contains(&q));
+                        if open {
+                            let w = reach - d;
+                            sum[0] += w * dx_ as f64 / d;
+                            sum[1] += w * dy as f64 / d;
+                            weight += w;
+                        }
+                    }
+                }
+                let length = sum[0].hypot(sum[1]);
+                // A tenth of the weight: below it the open space surrounds the point.
+                if weight == 0.0 || length < 0.1 * weight {
+                    Vec2::ZERO
+                } else {
+                    vec2([sum[0] / length, sum[1] / length])
+                }
+            })
+            .collect()
     }
 
     /// Lattice points at cell centres, each taking the phase of the last body containing it,

@@ -215,6 +215,8 @@ pub struct HeaterSpec {
     pub range: Option<[f64; 2]>,
     /// Or: the `[[wall]]` particles inside this rectangle.
     pub walls: Option<Rectangle>,
+    /// Or: the particles of the `[[wall]]` with this name.
+    pub wall: Option<String>,
     /// Temperature at the start in K.
     pub temperature: f64,
     /// Lowest temperature a command may set in K.
@@ -425,6 +427,8 @@ pub struct Body {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
+    /// Name by which heater zones refer to it (`heater.NAME.wall`); unique among the walls.
+    pub name: Option<String>,
     /// Axis-aligned rectangle (layers, lines, internal walls).
     pub rectangle: Option<Rectangle>,
     /// Closed polygon `[[x, y], ...]` (counter-clockwise or not).
@@ -832,6 +836,11 @@ impl Scene {
         };
         scene.validate(file)?;
         Ok(scene)
+    }
+
+    /// The names of the named `[[wall]]`s, in order.
+    pub fn wall_names(&self) -> Vec<&str> {
+        self.wall.iter().filter_map(|w| w.name.as_deref()).collect()
     }
 
     /// The phase names in phase-index order.

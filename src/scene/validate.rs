@@ -283,6 +283,24 @@ impl Scene {
         }
 
         for (k, wall) in self.wall.iter().enumerate() {
+            if let Some(name) = &wall.name {
+                let valid = !name.is_empty()
+                    && name
+                        .chars()
+                        .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
+                c.require(
+                    valid,
+                    format!("wall.{k}.name"),
+                    format!("\"{name}\""),
+                    "letters, digits, '_' and '-', not empty",
+                )?;
+                c.require(
+                    self.wall[..k].iter().all(|w| w.name.as_ref() != Some(name)),
+                    format!("wall.{k}.name"),
+                    format!("\"{name}\""),
+                    "must be unique among the walls",
+                )?;
+            }
             if let Some(phase) = &wall.phase {
                 c.require(
                     self.phase.contains_key(phase),
@@ -448,13 +466,22 @@ impl Scene {
                 "a zone",
                 "needs [heat]: without the thermal module no heater acts on anything",
             )?;
+            let regions = [h.side.is_some(), h.walls.is_some(), h.wall.is_some()];
             c.require(
-                h.side.is_some() != h.walls.is_some(),
+                regions.iter().filter(|&&r| r).count() == 1,
                 format!("heater.{name}"),
-                "side and walls",
-                "exactly one of side = \"bottom\" (a box side) or walls = { min, max } \
-                 (the [[wall]] particles inside)",
+                "side, walls, wall",
+                "exactly one of side = \"bottom\" (a box side), walls = { min, max } \
+                 (the [[wall]] particles inside) or wall = \"NAME\" (a named [[wall]])",
             )?;
+            if let Some(wall) = &h.wall {
+                c.require(
+                    self.wall.iter().any(|w| w.name.as_ref() == Some(wall)),
+                    key("wall"),
+                    format!("\"{wall}\""),
+                    &format!("must name a [[wall]]: one of {:?}", self.wall_names()),
+                )?;
+            }
             if let Some(side) = h.side {
                 let kind = [b.left, b.right, b.bottom, b.top][side.index()];
                 c.require(

@@ -21,7 +21,9 @@ use crate::sph::particles::{NewParticle, Particles, PhaseProps, SavedState, Stat
 use crate::sph::physics::density;
 use crate::sph::physics::heat::{Thermal, ThermalConfig};
 use crate::sph::physics::momentum::{self, MomentumTerms};
-use crate::sph::physics::openings::{Openings, OpeningsConfig, OpeningsReport, OpeningsState};
+use crate::sph::physics::openings::{
+    FluidAround, Openings, OpeningsConfig, OpeningsReport, OpeningsState,
+};
 use crate::sph::physics::pressure_gradient;
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
@@ -159,8 +161,8 @@ pub enum Pass {
     Buoyancy,
     /// Heat: the enthalpy rate by conduction.
     Conduction,
-    /// Pressure outlets' buffers held at their pressure.
-    OutletPressure,
+    /// Inlets and outlets: buffers' pressures, held or extrapolated with the head.
+    BufferPressure,
     /// Inlets and outlets: buffers held, particles created and removed.
     Openings,
     /// Heat: solid particles that have fully melted become fluid.
@@ -195,7 +197,7 @@ impl Pass {
         Pass::Temperature,
         Pass::Buoyancy,
         Pass::Conduction,
-        Pass::OutletPressure,
+        Pass::BufferPressure,
         Pass::Openings,
         Pass::Melting,
         Pass::Shifting,
@@ -219,7 +221,7 @@ impl Pass {
             Pass::Temperature => "temperature",
             Pass::Buoyancy => "buoyancy",
             Pass::Conduction => "conduction",
-            Pass::OutletPressure => "outlet_pressure",
+            Pass::BufferPressure => "buffer_pressure",
             Pass::Openings => "openings",
             Pass::Melting => "melting",
             Pass::Shifting => "shifting",
@@ -388,8 +390,8 @@ impl Solver {
             o.claim_initial_buffers(&mut particles, boundaries.lo, boundaries.hi);
         }
         let mut passes = vec![Pass::NumberDensity, Pass::Eos];
-        if openings.as_ref().is_some_and(Openings::holds_pressure) {
-            passes.push(Pass::OutletPressure);
+        if openings.is_some() {
+            passes.push(Pass::BufferPressure);
         }
         if particles.n_wall > 0 {
             passes.push(Pass::WallState);
@@ -1023,10 +1025,16 @@ impl Solver {
                 let thermal = self.thermal.as_mut().expect("the module is on");
                 thermal.conduct(p, &self.neighbours);
             }
-            Pass::OutletPressure => {
+            Pass::BufferPressure => {
                 let b = self.cfg.boundaries;
-                let openings = self.openings.as_ref().expect("outlets are on");
-                openings.hold_outlet_pressure(p, b.lo, b.hi, &self.set_points.outlet);
+                let openings = self.openings.as_ref().expect("openings are on");
+                let fluid = FluidAround {
+                    neighbours: &self.neighbours,
+                    kernel: &self.cfg.kernel,
+                    eos: &self.cfg.eos,
+                    gravity: self.cfg.momentum.gravity,
+                };
+                openings.set_buffer_pressure(p, &fluid, (b.lo, b.hi), &self.set_points.outlet);
             }
             Pass::Neighbours
             | Pass::Openings

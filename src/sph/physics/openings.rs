@@ -20,18 +20,25 @@
 //!   just upstream of it; a *valve* moves its buffer outward at
 //!   `opening × max_flow_rate / length`.
 //!
-//! Not handled yet: gravity at an opening (inflow is made at ρ0, with no hydrostatic head,
-//! and a pressure outlet holds one pressure over its whole segment).
+//! Gravity runs through the openings: inlet and valve buffers take the pressure of the
+//! fluid beside them with the hydrostatic head, a pressure outlet its set point at the
+//! segment's middle plus the head (`set_buffer_pressure`). New inflow particles are made at
+//! the rest density.
 //!
 //! The stage runs after the corrector, before the domain check and the list rebuild, and
 //! keeps per phase the mass it created and removed: held − held₀ = in − out, to round-off.
-//! Everything it does is serial over the particles in index order, so the same on any
-//! number of threads; its state ([`OpeningsState`]) goes into checkpoints.
+//! Its creating and removing is serial over the particles in index order (the buffers'
+//! pressures are independent per particle), so the same on any number of threads; its state ([`OpeningsState`]) goes into checkpoints.
 
 use crate::real::{Real, Vec2};
+use crate::sph::eos::Tait;
 use crate::sph::fields::ParticleKind;
+use crate::sph::kernel::Kernel;
+use crate::sph::neighbours::NeighbourList;
 use crate::sph::particles::{NewParticle, Particles};
+use crate::sph::physics::walls::extrapolate;
 use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Which inflow role (`[oil, water, gas]` in commands) a phase plays.
@@ -88,6 +95,18 @@ impl Segment {
     fn spans(&self, t: Real) -> bool {
         t >= self.from && t <= self.to
     }
+}
+
+/// What the buffers' pressure extrapolation reads of this evaluation.
+pub struct FluidAround<'a> {
+    /// Neighbour lists of this evaluation.
+    pub neighbours: &'a NeighbourList,
+    /// The smoothing kernel.
+    pub kernel: &'a Kernel,
+    /// Each phase's EOS (for its background pressure, the floor).
+    pub eos: &'a [Tait],
+    /// Body acceleration (the hydrostatic head).
+    pub gravity: Vec2,
 }
 
 /// An inlet's settings.
@@ -430,28 +449,48 @@ impl Openings {
         }
     }
 
-    /// Sets each pressure outlet's buffer to its set-point pressure (after the EOS, before
-    /// the ghosts copy it).
-    pub fn hold_outlet_pressure(
+    /// Sets the buffers' pressures (after the EOS, before the walls and ghosts read them).
+    /// A pressure outlet's buffer holds the set point at the middle of its segment plus the
+    /// hydrostatic head `ρ g · (x − x_mid)`, so that a vertical outlet holds a water column
+    /// too. Inlet and valve buffers, which prescribe a velocity, take the pressure of the
+    /// fluid beside them, extrapolated with the body force as the walls do (Adami et al.
+    /// 2012), so that gravity's head runs on through them; never below the background, and
+    /// from their own EOS where no fluid is near.
+    pub fn set_buffer_pressure(
         &self,
         p: &mut Particles,
-        lo: Vec2,
-        hi: Vec2,
+        fluid: &FluidAround,
+        (lo, hi): (Vec2, Vec2),
         set_points: &[OutletSetPoint],
     ) {
-        for i in 0..p.n_fluid {
-            if p.kind[i] != ParticleKind::Buffer {
-                continue;
-            }
-            if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i], p.kind[i])
-                && self.cfg.outlets[k].control == OutletControl::Pressure
-            {
-                p.pressure[i] = set_points[k].pressure as Real;
-            }
+        let buffers: Vec<usize> = (0..p.n_fluid)
+            .filter(|&i| p.kind[i] == ParticleKind::Buffer)
+            .collect();
+        let pressures: Vec<Real> = buffers
+            .par_iter()
+            .map(|&i| {
+                if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i], p.kind[i]) {
+                    let segment = &self.cfg.outlets[k].segment;
+                    if self.cfg.outlets[k].control == OutletControl::Pressure {
+                        let middle = segment.point(lo, hi, 0.0, 0.5 * (segment.from + segment.to));
+                        let head = p.density(i) * fluid.gravity.dot(p.pos[i] - middle);
+                        return set_points[k].pressure as Real + head;
+                    }
+                }
+                // The buffers themselves do not count: they carry no pressure of their own.
+                let beside = |j: usize, _: Vec2, _: Real| p.kind[j] != ParticleKind::Buffer;
+                match extrapolate(p, fluid.neighbours, fluid.kernel, fluid.gravity, i, beside) {
+                    Some(e) => e.pressure.max(fluid.eos[p.phase[i] as usize].background()),
+                    None => p.pressure[i],
+                }
+            })
+            .collect();
+        for (i, pressure) in buffers.into_iter().zip(pressures) {
+            p.pressure[i] = pressure;
         }
     }
 
-    /// True when some outlet holds a pressure (and so needs its evaluation pass).
+    /// True when some outlet holds a pressure (a set point that an evaluation pass reads).
     pub fn holds_pressure(&self) -> bool {
         self.cfg
             .outlets

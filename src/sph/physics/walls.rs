@@ -4,6 +4,12 @@
 //! the density its phase's EOS gives that pressure, and the velocity the fluid sees:
 //! `2 v_w - v̄` for no-slip, `v̄` for free-slip, `v̄ = Σ_f v_f W_wf / Σ_f W_wf`. The fluid
 //! then treats wall particles as ordinary neighbours in every sum.
+//!
+//! A wall particle extrapolates from the fluid on its own side only. Inside a plate thinner
+//! than two kernel supports (a weir, a baffle) a particle would otherwise average the two
+//! sides' pressures and velocities, and the fluid on one side would feel the other's head.
+//! Each wall particle faces the nearest open lattice space (`facing`, set at build from the
+//! lattice); fluid more than 120° away from that direction is behind the wall and not summed.
 
 use crate::real::{Real, Vec2};
 use crate::sph::eos::Tait;
@@ -18,7 +24,14 @@ pub struct Walls {
     pub velocity: Vec<Vec2>,
     /// True for no-slip, false for free-slip.
     pub no_slip: Vec<bool>,
+    /// Unit direction towards the open space the particle borders, or zero where it borders
+    /// none or open space lies evenly around it (then every fluid neighbour counts).
+    pub facing: Vec<Vec2>,
 }
+
+/// Fluid whose direction from a wall particle makes a cosine below this with the particle's
+/// facing lies behind the wall (120°: a plate's corner sees both faces it joins).
+const BEHIND_COS: Real = -0.5;
 
 impl Walls {
     /// Number of wall particles described.
@@ -47,24 +60,14 @@ impl Walls {
         let state: Vec<(Real, Real, Vec2)> = (n..n_real)
             .into_par_iter()
             .map(|a| {
-                let (mut sw, mut sp, mut srho, mut sv) = (0.0, 0.0, Vec2::ZERO, Vec2::ZERO);
-                for &j in nl.of(a) {
-                    let j = j as usize;
-                    if j >= n {
-                        continue; // walls and ghosts
-                    }
-                    let r = p.pos[a] - p.pos[j];
-                    let w = kernel.w(r.length());
-                    sw += w;
-                    sp += p.pressure[j] * w;
-                    srho += p.density(j) * r * w;
-                    sv += p.vel[j] * w;
-                }
+                let facing = self.facing.get(a - n).copied().unwrap_or(Vec2::ZERO);
+                // r points from the fluid to the wall: behind when r follows the facing.
+                let seen =
+                    |_: usize, r: Vec2, distance: Real| -r.dot(facing) >= BEHIND_COS * distance;
                 let tait = &eos[p.phase[a] as usize];
-                let (pressure, mean_velocity) = if sw > 0.0 {
-                    ((sp + gravity.dot(srho)) / sw, sv / sw)
-                } else {
-                    (tait.background(), Vec2::ZERO)
+                let (pressure, mean_velocity) = match extrapolate(p, nl, kernel, gravity, a, seen) {
+                    Some(fluid) => (fluid.pressure, fluid.velocity),
+                    None => (tait.background(), Vec2::ZERO),
                 };
                 let pressure = pressure.max(tait.background());
                 // Solids (after the walls) are no-slip and at rest.
@@ -87,4 +90,47 @@ impl Walls {
             p.vel[n + k] = vel;
         }
     }
+}
+
+/// The fluid state extrapolated to a wall or buffer particle.
+pub struct Extrapolated {
+    /// Pressure at `a`.
+    pub pressure: Real,
+    /// Mean fluid velocity around `a`.
+    pub velocity: Vec2,
+}
+
+/// What particle `a` takes from the real fluid around it (the fluid run's particles that
+/// `counts(j, r_a − r_j, |r_a − r_j|)` admits), after Adami, Hu & Adams (2012): the
+/// kernel-weighted pressure with the body-force head, `(Σ P_f W + g · Σ ρ_f (r_a − r_f) W) /
+/// Σ W`, and the mean velocity; `None` where no such fluid is within the support.
+pub fn extrapolate(
+    p: &Particles,
+    nl: &NeighbourList,
+    kernel: &Kernel,
+    gravity: Vec2,
+    a: usize,
+    counts: impl Fn(usize, Vec2, Real) -> bool,
+) -> Option<Extrapolated> {
+    let (mut sw, mut sp, mut srho, mut sv) = (0.0, 0.0, Vec2::ZERO, Vec2::ZERO);
+    for &j in nl.of(a) {
+        let j = j as usize;
+        if j >= p.n_fluid {
+            continue; // walls and ghosts
+        }
+        let r = p.pos[a] - p.pos[j];
+        let distance = r.length();
+        if !counts(j, r, distance) {
+            continue;
+        }
+        let w = kernel.w(distance);
+        sw += w;
+        sp += p.pressure[j] * w;
+        srho += p.density(j) * r * w;
+        sv += p.vel[j] * w;
+    }
+    (sw > 0.0).then(|| Extrapolated {
+        pressure: (sp + gravity.dot(srho)) / sw,
+        velocity: sv / sw,
+    })
 }
