@@ -388,3 +388,60 @@ output_interval = 0.1
     assert!(right.abs() < 5e-4, "right face: {right}");
     assert!(middle < -1e-3 && middle > -9e-3, "middle: {middle}");
 }
+
+/// Gas (40 kg/m³, ratio 25 to water) at rest in a box lined with wall particles, under
+/// gravity, started uniform. The box's mean pressure is P_b, so its upper half lies below
+/// it: walls floored at P_b instead of 0 pushed harder than the gas there, and the motion
+/// grew from 0.04 m/s at t = 0.1 to 0.22 m/s at 0.3 (0.3 at 0.4). With the floor at 0 the
+/// start's ringing stays near 0.03 m/s.
+#[test]
+fn gas_in_a_box_of_wall_particles_stays_at_rest() {
+    let text = r#"
+name = "gas_box"
+[domain]
+min = [0.0, 0.0]
+max = [0.1, 0.1]
+[boundary]
+left = "free_slip"
+right = "free_slip"
+bottom = "free_slip"
+top = "free_slip"
+[phase.gas]
+density = 40.0
+viscosity = 0.0005
+eos_exponent = 1.4
+[phase.water]
+density = 1000.0
+viscosity = 0.005
+[[body]]
+phase = "gas"
+rectangle = { min = [0.0, 0.0], max = [0.1, 0.1] }
+[[wall]]
+rectangle = { min = [0.0, 0.0], max = [0.1, 0.01] }
+[[wall]]
+rectangle = { min = [0.0, 0.09], max = [0.1, 0.1] }
+[[wall]]
+rectangle = { min = [0.0, 0.01], max = [0.01, 0.09] }
+[[wall]]
+rectangle = { min = [0.09, 0.01], max = [0.1, 0.09] }
+[characteristic]
+velocity = 0.3
+length = 0.046
+[eos]
+background_pressure = 1000.0
+background_in = "momentum"
+[gravity]
+acceleration = [0.0, -9.81]
+[numerics]
+dx = 0.002
+h_over_dx = 1.4
+kernel = "gaussian"
+cfl = 0.25
+end_time = 0.3
+output_interval = 0.1
+"#;
+    let mut sim = Simulation::new(Scene::parse(text, "gas_box", &[]).unwrap()).unwrap();
+    sim.advance_to(0.3).unwrap();
+    let max_speed = sim.diagnostics().max_speed;
+    assert!(max_speed < 0.1, "max speed {max_speed} m/s");
+}

@@ -1031,7 +1031,6 @@ impl Solver {
                 let fluid = FluidAround {
                     neighbours: &self.neighbours,
                     kernel: &self.cfg.kernel,
-                    eos: &self.cfg.eos,
                     gravity: self.cfg.momentum.gravity,
                 };
                 openings.set_buffer_pressure(p, &fluid, (b.lo, b.hi), &self.set_points.outlet);

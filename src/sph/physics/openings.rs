@@ -31,7 +31,6 @@
 //! pressures are independent per particle), so the same on any number of threads; its state ([`OpeningsState`]) goes into checkpoints.
 
 use crate::real::{Real, Vec2};
-use crate::sph::eos::Tait;
 use crate::sph::fields::ParticleKind;
 use crate::sph::kernel::Kernel;
 use crate::sph::neighbours::NeighbourList;
@@ -103,8 +102,6 @@ pub struct FluidAround<'a> {
     pub neighbours: &'a NeighbourList,
     /// The smoothing kernel.
     pub kernel: &'a Kernel,
-    /// Each phase's EOS (for its background pressure, the floor).
-    pub eos: &'a [Tait],
     /// Body acceleration (the hydrostatic head).
     pub gravity: Vec2,
 }
@@ -454,8 +451,8 @@ impl Openings {
     /// hydrostatic head `ρ g · (x − x_mid)`, so that a vertical outlet holds a water column
     /// too. Inlet and valve buffers, which prescribe a velocity, take the pressure of the
     /// fluid beside them, extrapolated with the body force as the walls do (Adami et al.
-    /// 2012), so that gravity's head runs on through them; never below the background, and
-    /// from their own EOS where no fluid is near.
+    /// 2012), so that gravity's head runs on through them; never below zero, and from
+    /// their own EOS where no fluid is near.
     pub fn set_buffer_pressure(
         &self,
         p: &mut Particles,
@@ -480,7 +477,7 @@ impl Openings {
                 // The buffers themselves do not count: they carry no pressure of their own.
                 let beside = |j: usize, _: Vec2, _: Real| p.kind[j] != ParticleKind::Buffer;
                 match extrapolate(p, fluid.neighbours, fluid.kernel, fluid.gravity, i, beside) {
-                    Some(e) => e.pressure.max(fluid.eos[p.phase[i] as usize].background()),
+                    Some(e) => e.pressure.max(0.0),
                     None => p.pressure[i],
                 }
             })

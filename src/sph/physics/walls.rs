@@ -46,7 +46,12 @@ impl Walls {
 
     /// Sets pressure, number density and velocity of every wall particle from the fluid
     /// pressures and velocities of this evaluation (real fluid neighbours only; the wall's
-    /// pressure never falls below the background, so walls do not pull the fluid).
+    /// pressure never falls below zero, so walls do not pull the fluid).
+    ///
+    /// The floor is zero, not the background `P_b`: in a closed box the mean pressure is
+    /// `P_b`, so the upper half lies below it, and walls floored at `P_b` pushed harder
+    /// than the fluid there. In a gas box lined with walls that fed a motion that grew from
+    /// 0.04 to 0.3 m/s in 0.4 s (regression test `tests/walls.rs`).
     pub fn update(
         &self,
         p: &mut Particles,
@@ -69,7 +74,7 @@ impl Walls {
                     Some(fluid) => (fluid.pressure, fluid.velocity),
                     None => (tait.background(), Vec2::ZERO),
                 };
-                let pressure = pressure.max(tait.background());
+                let pressure = pressure.max(0.0);
                 // Solids (after the walls) are no-slip and at rest.
                 let k = a - n;
                 let (no_slip, velocity) = match self.no_slip.get(k) {
