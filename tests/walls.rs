@@ -445,3 +445,78 @@ output_interval = 0.1
     let max_speed = sim.diagnostics().max_speed;
     assert!(max_speed < 0.1, "max speed {max_speed} m/s");
 }
+
+/// Known problem (issue 16, separator vessel): oil 20 mm deep under gas (40 kg/m³) in a box
+/// lined with wall particles, started uniform, gains motion: the fastest particle goes from
+/// 0.12 m/s at t = 0.1 to 1.05 m/s at 0.3 (0.36 without surface tension). The same pocket
+/// with mirror sides and no wall particles stays at 0.07 m/s, and gas alone against the
+/// walls stays calm (the test above). Run with `cargo test --release -- --ignored`.
+#[test]
+#[ignore = "known problem: liquid and gas against wall particles gain motion (docs/validation.md)"]
+fn oil_under_gas_in_a_box_of_wall_particles_stays_at_rest() {
+    let text = r#"
+name = "pocket"
+[domain]
+min = [0.0, 0.0]
+max = [0.09, 0.1]
+[boundary]
+left = "free_slip"
+right = "free_slip"
+bottom = "free_slip"
+top = "free_slip"
+[phase.gas]
+density = 40.0
+viscosity = 0.0005
+eos_exponent = 1.4
+[phase.oil]
+density = 850.0
+viscosity = 0.01
+[phase.water]
+density = 1000.0
+viscosity = 0.005
+[[body]]
+phase = "gas"
+rectangle = { min = [0.0, 0.0], max = [0.09, 0.1] }
+[[body]]
+phase = "oil"
+rectangle = { min = [0.0, 0.0], max = [0.09, 0.03] }
+[[wall]]
+rectangle = { min = [0.0, 0.0], max = [0.09, 0.01] }
+[[wall]]
+rectangle = { min = [0.0, 0.09], max = [0.09, 0.1] }
+[[wall]]
+rectangle = { min = [0.0, 0.01], max = [0.01, 0.09] }
+[[wall]]
+rectangle = { min = [0.08, 0.01], max = [0.09, 0.09] }
+[bodies]
+phases = ["gas"]
+[characteristic]
+velocity = 0.3
+length = 0.046
+radius = 0.003
+[eos]
+background_pressure = 1000.0
+background_in = "momentum"
+[gravity]
+acceleration = [0.0, -9.81]
+[surface_tension]
+model = "csf"
+[surface_tension.pairs]
+water.oil = 0.03
+water.gas = 0.07
+oil.gas = 0.025
+[repulsion]
+coefficient = 0.02
+[numerics]
+dx = 0.002
+h_over_dx = 1.4
+kernel = "gaussian"
+cfl = 0.25
+end_time = 0.3
+output_interval = 0.1
+"#;
+    let mut sim = Simulation::new(Scene::parse(text, "pocket", &[]).unwrap()).unwrap();
+    sim.advance_to(0.3).unwrap();
+    let max_speed = sim.diagnostics().max_speed;
+    assert!(max_speed < 0.2, "max speed {max_speed} m/s");
+}
