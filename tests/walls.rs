@@ -449,8 +449,9 @@ output_interval = 0.1
 /// Known problem (issue 16, separator vessel): oil 20 mm deep under gas (40 kg/m³) in a box
 /// lined with wall particles, started uniform, gains motion: the fastest particle goes from
 /// 0.12 m/s at t = 0.1 to 1.05 m/s at 0.3 (0.36 without surface tension). The same pocket
-/// with mirror sides and no wall particles stays at 0.07 m/s, and gas alone against the
-/// walls stays calm (the test above). Run with `cargo test --release -- --ignored`.
+/// with mirror sides and no wall particles stays at 0.07 m/s, with periodic sides (no wall
+/// meets the interface) at 0.08 m/s, and gas alone against the walls stays calm (the test
+/// above): it is the contact line on the wall particles. Run with `cargo test --release -- --ignored`.
 #[test]
 #[ignore = "known problem: liquid and gas against wall particles gain motion (docs/validation.md)"]
 fn oil_under_gas_in_a_box_of_wall_particles_stays_at_rest() {
