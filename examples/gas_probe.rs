@@ -62,7 +62,7 @@ fn probe(sim: &Simulation, gas: u8) {
     let rest = cfg.phases[gas as usize].rest_density;
     let accel = |terms: &MomentumTerms| {
         let mut acc = vec![Vec2::ZERO; n];
-        momentum::accelerations(p, nl, &cfg.kernel, terms, None, &mut acc);
+        momentum::accelerations(p, nl, &cfg.kernel, terms, None, None, &mut acc);
         acc
     };
     let bare = MomentumTerms {

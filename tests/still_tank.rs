@@ -113,3 +113,71 @@ fn the_oil_droplet_rises_past_where_it_used_to_stop() {
     let risen = bodies[0].centroid.y as f64 - start;
     assert!(risen > 0.001, "rose {risen} m");
 }
+
+/// Regression: water 30 mm deep under gas (40 kg/m³, ratio 25) in a 60 × 40 mm box with
+/// free-slip mirror sides and hydrostatic ghosts (580 particles). A water particle at the
+/// interface crossed the right side at t = 0.295 s and stopped the run. A particle that
+/// crosses a mirror side is now reflected back (measured: one, by t = 0.4 s, the fastest
+/// particle below 0.13 m/s); the run summary counts them. The crossing itself hangs on the
+/// trajectory, so the test asserts the run, not the count (`tests` in `sph::boundary`
+/// check the reflection).
+#[test]
+fn a_particle_that_crosses_a_mirror_side_is_turned_back() {
+    let text = r#"
+name = "water_under_gas"
+[domain]
+min = [0.0, 0.0]
+max = [0.06, 0.04]
+[boundary]
+left = "free_slip"
+right = "free_slip"
+bottom = "free_slip"
+top = "free_slip"
+[phase.water]
+density = 1000.0
+viscosity = 0.005
+[phase.gas]
+density = 40.0
+viscosity = 0.0005
+eos_exponent = 1.4
+[[body]]
+phase = "gas"
+rectangle = { min = [0.0, 0.0], max = [0.06, 0.04] }
+[[body]]
+phase = "water"
+rectangle = { min = [0.0, 0.0], max = [0.06, 0.03] }
+[characteristic]
+velocity = 0.3
+length = 0.03
+radius = 0.003
+[eos]
+background_pressure = 1000.0
+background_in = "momentum"
+[gravity]
+acceleration = [0.0, -9.81]
+hydrostatic_ghosts = true
+[surface_tension]
+model = "csf"
+coefficient = 0.07
+[repulsion]
+coefficient = 0.02
+[numerics]
+dx = 0.002
+h_over_dx = 1.4
+kernel = "gaussian"
+cfl = 0.25
+end_time = 0.4
+output_interval = 0.1
+"#;
+    let mut sim = Simulation::new(Scene::parse(text, "water_under_gas", &[]).unwrap()).unwrap();
+    // Outputs every 10 ms, as `bubbly run` took them when the crossing was measured (the
+    // step lengths land on them, and the crossing depends on the trajectory).
+    for k in 1..=40 {
+        sim.advance_to(0.01 * k as f64).unwrap();
+    }
+    let reflected = sim.solver().counters().mirror_reflections;
+    eprintln!("{reflected} particles reflected at the mirror sides");
+    assert!(reflected <= 10, "{reflected} reflections");
+    let speed = sim.diagnostics().max_speed;
+    assert!(speed < 0.2, "max speed {speed} m/s");
+}

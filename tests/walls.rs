@@ -448,12 +448,16 @@ output_interval = 0.1
 
 /// Known problem (issue 16, separator vessel): oil 20 mm deep under gas (40 kg/m³) in a box
 /// lined with wall particles, started uniform, gains motion: the fastest particle goes from
-/// 0.12 m/s at t = 0.1 to 1.05 m/s at 0.3 (0.36 without surface tension). The same pocket
-/// with mirror sides and no wall particles stays at 0.07 m/s, with periodic sides (no wall
-/// meets the interface) at 0.08 m/s, and gas alone against the walls stays calm (the test
-/// above): it is the contact line on the wall particles. Run with `cargo test --release -- --ignored`.
+/// about 0.08 m/s at t = 0.2 to 2 m/s at 0.3, kinetic energy doubling every 20 ms from
+/// t = 0.2. It is not the contact line: with periodic sides and wall particles at the floor
+/// only it grows too (kinetic energy 1e-4 J/m at t = 0.15 to 3.4e-3 at 0.39), as an
+/// acoustic mode of the oil over the floor wall (±1000 Pa by t = 0.4), with or without
+/// surface tension. Oil alone in the lined box stays bounded; with mirror floor and lid and
+/// hydrostatic ghosts instead of wall particles the pocket stays at 0.04 to 0.1 m/s to
+/// t = 0.4. Each phase seeing the wall's pressure of its own fluid (2026-12-17) did not
+/// change it. Run with `cargo test --release -- --ignored`.
 #[test]
-#[ignore = "known problem: liquid and gas against wall particles gain motion (docs/validation.md)"]
+#[ignore = "known problem: oil under gas over wall particles gains motion (docs/validation.md)"]
 fn oil_under_gas_in_a_box_of_wall_particles_stays_at_rest() {
     let text = r#"
 name = "pocket"

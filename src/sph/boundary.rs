@@ -142,6 +142,36 @@ impl Boundaries {
         }
     }
 
+    /// Reflects fluid particles that crossed a mirror side by at most `reach` back inside
+    /// (position mirrored across the side, normal velocity reversed) and returns how many.
+    ///
+    /// A mirror ghost pushes its source with `∇W` at twice the distance to the side, which
+    /// vanishes as the particle reaches it: a fast particle can cross. A wall would turn it
+    /// back, so the side does. Further out than `reach` is a blow-up, left to the health
+    /// check.
+    pub fn reflect_at_mirrors(&self, pos: &mut [Vec2], vel: &mut [Vec2], reach: Real) -> usize {
+        let mut reflected = 0;
+        for axis in 0..2 {
+            if self.periodic(axis) {
+                continue;
+            }
+            let (lo, hi) = (self.lo[axis], self.hi[axis]);
+            for (x, v) in pos.iter_mut().zip(vel.iter_mut()) {
+                let side = if x[axis] < lo && lo - x[axis] <= reach {
+                    lo
+                } else if x[axis] > hi && x[axis] - hi <= reach {
+                    hi
+                } else {
+                    continue;
+                };
+                x[axis] = 2.0 * side - x[axis];
+                v[axis] = -v[axis];
+                reflected += 1;
+            }
+        }
+        reflected
+    }
+
     /// The sides (`0..4` as `[left, right, bottom, top]`) that ghost `map` is mirrored
     /// across: at most one per axis (two at a corner).
     pub fn mirror_sides(&self, map: &GhostMap) -> [Option<usize>; 2] {
@@ -217,6 +247,37 @@ mod tests {
             want.sort();
             assert_eq!(got, want, "particle {i}");
         }
+    }
+
+    /// A particle just past a mirror side comes back mirrored with its normal velocity
+    /// reversed; one past a periodic side or beyond the reach is left alone.
+    #[test]
+    fn particles_past_a_mirror_side_are_reflected() {
+        let b = Boundaries {
+            lo: Vec2::ZERO,
+            hi: Vec2::ONE,
+            sides: [
+                SideKind::Periodic,
+                SideKind::Periodic,
+                SideKind::FreeSlip,
+                SideKind::NoSlip,
+            ],
+        };
+        let mut pos = vec![
+            Vec2::new(0.5, -0.01),
+            Vec2::new(0.5, 1.02),
+            Vec2::new(-0.01, 0.5),
+            Vec2::new(0.5, -0.5),
+        ];
+        let mut vel = vec![Vec2::new(0.1, -0.2); 4];
+        assert_eq!(b.reflect_at_mirrors(&mut pos, &mut vel, 0.1), 2);
+        assert!((pos[0] - Vec2::new(0.5, 0.01)).length() < 1e-12);
+        assert!((pos[1] - Vec2::new(0.5, 0.98)).length() < 1e-12);
+        assert_eq!(vel[0], Vec2::new(0.1, 0.2));
+        assert_eq!(vel[1], Vec2::new(0.1, 0.2));
+        assert_eq!(pos[2], Vec2::new(-0.01, 0.5)); // periodic: wrapped elsewhere
+        assert_eq!(pos[3], Vec2::new(0.5, -0.5)); // too far: the health check's
+        assert_eq!(vel[3], Vec2::new(0.1, -0.2));
     }
 
     #[test]

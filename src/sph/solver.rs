@@ -28,7 +28,7 @@ use crate::sph::physics::pressure_gradient;
 use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
 use crate::sph::physics::viscosity::{TransposeShear, ViscousForm};
-use crate::sph::physics::walls::Walls;
+use crate::sph::physics::walls::{PressureSeen, Walls};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -242,6 +242,8 @@ pub struct Counters {
     pub list_builds: u64,
     /// Rebuilds at the half step because particles moved further than the skin allows.
     pub skin_rebuilds: u64,
+    /// Fluid particles turned back at a mirror side they had crossed.
+    pub mirror_reflections: u64,
     time: [Duration; Pass::ALL.len()],
 }
 
@@ -274,6 +276,10 @@ impl Counters {
             .collect();
         if self.skin_rebuilds > 0 {
             line.push(format!("{} skin rebuilds", self.skin_rebuilds));
+        }
+        if self.mirror_reflections > 0 {
+            let n = self.mirror_reflections;
+            line.push(format!("{n} particles reflected at mirror sides"));
         }
         line.join(", ")
     }
@@ -328,6 +334,8 @@ pub struct Solver {
     /// The evaluation passes, in order, as the scene's modules gave them.
     passes: Vec<Pass>,
     surface_tension: Option<SurfaceTension>,
+    /// What walls and ghosts show each phase, with wall particles and two or more phases.
+    walls_by_phase: Option<PressureSeen>,
     /// The `∇μ·(∇v)ᵀ` term, when the viscous form asks for it.
     transpose: Option<TransposeShear>,
     /// The thermal module, when the scene has heat.
@@ -389,6 +397,8 @@ impl Solver {
         if let Some(o) = &openings {
             o.claim_initial_buffers(&mut particles, boundaries.lo, boundaries.hi);
         }
+        let walls_by_phase = (particles.n_wall > 0 && cfg.phases.len() > 1)
+            .then(|| PressureSeen::new(cfg.phases.iter().map(|ph| ph.rest_density).collect()));
         let mut passes = vec![Pass::NumberDensity, Pass::Eos];
         if openings.is_some() {
             passes.push(Pass::BufferPressure);
@@ -424,6 +434,7 @@ impl Solver {
             ghost_maps: Vec::new(),
             passes,
             surface_tension,
+            walls_by_phase,
             transpose,
             thermal,
             transport,
@@ -654,6 +665,7 @@ impl Solver {
         self.last_limit = limited_by;
         self.counters.steps += 1;
         self.pass_openings(dt);
+        self.reflect_at_mirrors();
         self.check_kinematics()?;
         self.melt();
         self.refresh();
@@ -691,6 +703,30 @@ impl Solver {
         );
         self.last_openings = report;
         self.counters.add(Pass::Openings, started);
+    }
+
+    /// Turns back fluid particles that crossed a mirror side within the kernel's reach
+    /// (after the openings took those leaving through an outlet).
+    fn reflect_at_mirrors(&mut self) {
+        let started = Instant::now();
+        let n = self.particles.n_fluid;
+        let p = &mut self.particles;
+        let reflected = self.cfg.boundaries.reflect_at_mirrors(
+            &mut p.pos[..n],
+            &mut p.vel[..n],
+            self.cfg.kernel.h(),
+        );
+        if reflected > 0 {
+            if self.counters.mirror_reflections == 0 {
+                tracing::warn!(
+                    "t = {:.6} s: a particle crossed a mirror side and was reflected back \
+                     (counted in the run summary)",
+                    self.time
+                );
+            }
+            self.counters.mirror_reflections += reflected as u64;
+        }
+        self.counters.add(Pass::Integrate, started);
     }
 
     /// Solid particles that have fully melted join the fluid (before the lists are rebuilt
@@ -960,6 +996,7 @@ impl Solver {
                 &self.cfg.kernel,
                 &self.cfg.eos,
                 self.cfg.momentum.gravity,
+                self.walls_by_phase.as_mut(),
             ),
             Pass::Eos => {
                 let eos = &self.cfg.eos;
@@ -982,6 +1019,9 @@ impl Solver {
                     // Walls' velocities were just set: their ghosts follow.
                     p.refresh_ghost_kinematics(&self.ghost_maps);
                 }
+                if let Some(seen) = &mut self.walls_by_phase {
+                    seen.refresh_ghosts(p, &self.ghost_maps, hydrostatic);
+                }
             }
             Pass::Normals => {
                 let st = self
@@ -1003,6 +1043,7 @@ impl Solver {
                 &self.cfg.kernel,
                 &self.cfg.momentum,
                 self.surface_tension.as_ref().map(|st| st.force(p)),
+                self.walls_by_phase.as_ref(),
                 &mut self.acc,
             ),
             Pass::TransposeShear => {

@@ -1,7 +1,9 @@
 //! The momentum pass (Eq 17): pressure gradient, viscosity, interface repulsion, surface
 //! tension and gravity summed into each fluid particle's acceleration in one neighbour loop.
 
-use super::{pressure_gradient, repulsion, surface_tension::SurfaceForce, viscosity};
+use super::{
+    pressure_gradient, repulsion, surface_tension::SurfaceForce, viscosity, walls::PressureSeen,
+};
 use crate::real::{Real, Vec2};
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
@@ -24,16 +26,23 @@ pub struct MomentumTerms {
     pub gradient_offset: Real,
 }
 
-/// Writes `a_i` for every fluid particle into `acc`.
+/// Writes `a_i` for every fluid particle into `acc`. With `walls_by_phase` the pressure
+/// gradient takes a wall's or ghost's pressure as it shows the phase of `i`.
 pub fn accelerations(
     p: &Particles,
     nl: &NeighbourList,
     kernel: &Kernel,
     terms: &MomentumTerms,
     surface_tension: Option<SurfaceForce<'_>>,
+    walls_by_phase: Option<&PressureSeen>,
     acc: &mut [Vec2],
 ) {
     let eps_h2 = (viscosity::EPSILON * kernel.h()).powi(2);
+    let first_seen = walls_by_phase.map_or(usize::MAX, PressureSeen::first);
+    let pressure_of = |j: usize, ph_i: u8| match walls_by_phase {
+        Some(seen) if j >= first_seen => seen.get(j, ph_i),
+        _ => p.pressure[j],
+    };
     acc.par_iter_mut().enumerate().for_each(|(i, a)| {
         let pi = p.pos[i];
         let vi = p.vel[i];
@@ -55,7 +64,7 @@ pub fn accelerations(
             let grad = rij * factor;
             let vol_j = 1.0 / p.number_density[j];
             let vol2_j = vol_j * vol_j;
-            let pv2_j = (p.pressure[j] - terms.gradient_offset) * vol2_j;
+            let pv2_j = (pressure_of(j, ph_i) - terms.gradient_offset) * vol2_j;
             force += pressure_gradient::pair_force(pv2_i, pv2_j, grad);
             if let Some(mu) = &terms.viscosity {
                 let mu_ij = mu.get(ph_i, p.phase[j]);
@@ -136,7 +145,7 @@ mod tests {
             gradient_offset: 0.0,
         };
         let mut acc = vec![Vec2::ZERO; p.n_fluid];
-        accelerations(p, nl, kernel, &terms, None, &mut acc);
+        accelerations(p, nl, kernel, &terms, None, None, &mut acc);
         (0..p.n_fluid)
             .map(|i| acc[i] * mass[p.phase[i] as usize])
             .collect()
@@ -260,7 +269,7 @@ mod tests {
                 gradient_offset,
             };
             let mut acc = vec![Vec2::ZERO; p.n_fluid];
-            accelerations(&p, &nl, &kernel, &terms, None, &mut acc);
+            accelerations(&p, &nl, &kernel, &terms, None, None, &mut acc);
             (0..p.n_fluid)
                 .filter(|&i| p.pos[i].abs().max_element() < RANGE)
                 .map(|i| {
@@ -299,7 +308,7 @@ mod tests {
             gradient_offset,
         };
         let mut acc = vec![Vec2::ZERO; p.n_fluid];
-        accelerations(p, nl, kernel, &terms, None, &mut acc);
+        accelerations(p, nl, kernel, &terms, None, None, &mut acc);
         acc
     }
 

@@ -10,9 +10,13 @@
 //! sides' pressures and velocities, and the fluid on one side would feel the other's head.
 //! Each wall particle faces the nearest open lattice space (`facing`, set at build from the
 //! lattice); fluid more than 120° away from that direction is behind the wall and not summed.
+//!
+//! Where two fluids meet a wall (a contact line) each wall particle also shows each phase a
+//! pressure of its own, extrapolated from that phase's fluid only ([`PressureSeen`]).
 
 use crate::real::{Real, Vec2};
 use crate::sph::eos::Tait;
+use crate::sph::fields::GhostMap;
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
 
@@ -59,18 +63,16 @@ impl Walls {
         kernel: &Kernel,
         eos: &[Tait],
         gravity: Vec2,
+        by_phase: Option<&mut PressureSeen>,
     ) {
         let (n, n_real) = (p.n_fluid, p.n_real());
         debug_assert!(n_real - n >= self.len(), "solids follow the walls");
         let state: Vec<(Real, Real, Vec2)> = (n..n_real)
             .into_par_iter()
             .map(|a| {
-                let facing = self.facing.get(a - n).copied().unwrap_or(Vec2::ZERO);
-                // r points from the fluid to the wall: behind when r follows the facing.
-                let seen =
-                    |_: usize, r: Vec2, distance: Real| -r.dot(facing) >= BEHIND_COS * distance;
                 let tait = &eos[p.phase[a] as usize];
-                let (pressure, mean_velocity) = match extrapolate(p, nl, kernel, gravity, a, seen) {
+                let fluid = self.extrapolate_facing(p, nl, kernel, gravity, a, None);
+                let (pressure, mean_velocity) = match fluid {
                     Some(fluid) => (fluid.pressure, fluid.velocity),
                     None => (tait.background(), Vec2::ZERO),
                 };
@@ -93,6 +95,125 @@ impl Walls {
             p.pressure[n + k] = pressure;
             p.number_density[n + k] = sigma;
             p.vel[n + k] = vel;
+        }
+        let Some(seen) = by_phase else { return };
+        let phases = seen.phases();
+        seen.first = n;
+        seen.values.clear();
+        seen.values.resize((n_real - n) * phases, 0.0);
+        let q = &*p;
+        seen.values
+            .par_chunks_mut(phases)
+            .enumerate()
+            .for_each(|(r, row)| {
+                let a = n + r;
+                for (k, shown) in row.iter_mut().enumerate() {
+                    // A phase that is not around the particle takes the mixed value (no
+                    // neighbour of that phase reads it).
+                    let own = self.extrapolate_facing(q, nl, kernel, gravity, a, Some(k as u8));
+                    *shown = own.map_or(q.pressure[a], |f| f.pressure.max(0.0));
+                }
+            });
+    }
+
+    /// [`extrapolate`] for fixed particle `a` from the fluid on its own side (of `phase`
+    /// only, if given).
+    fn extrapolate_facing(
+        &self,
+        p: &Particles,
+        nl: &NeighbourList,
+        kernel: &Kernel,
+        gravity: Vec2,
+        a: usize,
+        phase: Option<u8>,
+    ) -> Option<Extrapolated> {
+        let facing = self
+            .facing
+            .get(a - p.n_fluid)
+            .copied()
+            .unwrap_or(Vec2::ZERO);
+        // r points from the fluid to the wall: behind when r follows the facing.
+        let counts = |j: usize, r: Vec2, distance: Real| {
+            phase.is_none_or(|k| p.phase[j] == k) && -r.dot(facing) >= BEHIND_COS * distance
+        };
+        extrapolate(p, nl, kernel, gravity, a, counts)
+    }
+}
+
+/// The pressure each fixed particle, and each ghost, shows a fluid neighbour of each phase,
+/// for the pressure gradient (with two or more phases and wall particles).
+///
+/// A wall particle's one pressure is the mean of its fluid neighbours' extrapolations, each
+/// with its own density's head. Where oil and gas meet a wall, oil below and gas above a
+/// wall particle predict pressures that differ by `(ρ_oil - ρ_gas) g Δy`, and their mean is
+/// wrong for both: by a few pascals over a support, a force of the order of gravity on the
+/// oil and twenty times it on the gas, at any resolution. So each phase sees the wall as
+/// the continuation of its own fluid. A particle that sees one phase shows it exactly its
+/// one pressure; ghosts of fluid particles show their pressure to every phase.
+#[derive(Clone, Debug, Default)]
+pub struct PressureSeen {
+    /// Rest density of each phase (the head a mirror ghost of a wall particle adds).
+    rest_density: Vec<Real>,
+    /// The first particle with a row: the first fixed one.
+    first: usize,
+    /// Row `j - first`, column `k`: what particle `j` shows phase `k`.
+    values: Vec<Real>,
+}
+
+impl PressureSeen {
+    /// Rows of one column per phase (of these rest densities), filled by [`Walls::update`]
+    /// and [`Self::refresh_ghosts`].
+    pub fn new(rest_density: Vec<Real>) -> Self {
+        PressureSeen {
+            rest_density,
+            first: usize::MAX,
+            values: Vec::new(),
+        }
+    }
+
+    fn phases(&self) -> usize {
+        self.rest_density.len()
+    }
+
+    /// The first particle that has a row (walls, solids and ghosts follow the fluid).
+    #[inline]
+    pub fn first(&self) -> usize {
+        self.first
+    }
+
+    /// The pressure non-fluid particle `j` shows a neighbour of `phase`.
+    #[inline]
+    pub fn get(&self, j: usize, phase: u8) -> Real {
+        self.values[(j - self.first) * self.phases() + phase as usize]
+    }
+
+    /// The ghosts' rows, after their pressures were refreshed. A ghost of a fluid particle
+    /// shows its pressure. A ghost of a fixed particle shows what its source shows, plus,
+    /// with `hydrostatic` ghosts, the head of each phase's own rest density between them
+    /// along the mirrored axes (the ghost's one pressure has the head of the wall
+    /// particle's density, a water density over the gas under a lid).
+    pub fn refresh_ghosts(&mut self, p: &Particles, maps: &[GhostMap], hydrostatic: Option<Vec2>) {
+        let (n, n_real, phases) = (self.first, p.n_real(), self.phases());
+        self.values.resize((p.len() - n) * phases, 0.0);
+        for (k, m) in maps.iter().enumerate() {
+            let (g, s) = (n_real + k, m.source as usize);
+            let (row_g, row_s) = ((g - n) * phases, (s.max(n) - n) * phases);
+            if s < n {
+                self.values[row_g..row_g + phases].fill(p.pressure[g]);
+                continue;
+            }
+            let head = hydrostatic.map_or(0.0, |gravity| {
+                let [(mirror_x, _), (mirror_y, _)] = m.mirrored();
+                let d = p.pos[g] - p.pos[s];
+                let d = Vec2::new(
+                    if mirror_x { d.x } else { 0.0 },
+                    if mirror_y { d.y } else { 0.0 },
+                );
+                gravity.dot(d)
+            });
+            for ph in 0..phases {
+                self.values[row_g + ph] = self.values[row_s + ph] + self.rest_density[ph] * head;
+            }
         }
     }
 }
@@ -138,4 +259,86 @@ pub fn extrapolate(
         pressure: (sp + gravity.dot(srho)) / sw,
         velocity: sv / sw,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::kernel::KernelKind;
+
+    const DX: Real = 0.002;
+    const G: Real = -9.81;
+    /// Oil below y = 0, gas above, one pressure at the interface.
+    const RHO: [Real; 2] = [850.0, 40.0];
+    const P0: Real = 1000.0;
+
+    /// Hydrostatic oil under gas right of x = 0, a wall of four columns left of it; the
+    /// walls updated with per-phase rows.
+    fn contact_line() -> (Particles, PressureSeen) {
+        let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * DX);
+        let site = |a: i32, b: i32| Vec2::new((a as Real + 0.5) * DX, (b as Real + 0.5) * DX);
+        let fluid: Vec<Vec2> = (0..12)
+            .flat_map(|a| (-10..10).map(move |b| site(a, b)))
+            .collect();
+        let phase: Vec<u8> = fluid.iter().map(|x| u8::from(x.y > 0.0)).collect();
+        let mass = [RHO[0] * DX * DX, RHO[1] * DX * DX];
+        let mut p = Particles::new(fluid, phase, &mass);
+        let wall: Vec<Vec2> = (-4..0)
+            .flat_map(|a| (-10..10).map(move |b| site(a, b)))
+            .collect();
+        p.add_walls(&wall, 0, mass[0]);
+        let hydrostatic = |k: usize, y: Real| P0 + RHO[k] * G * y;
+        for i in 0..p.n_fluid {
+            p.pressure[i] = hydrostatic(p.phase[i] as usize, p.pos[i].y);
+            p.number_density[i] = 1.0 / (DX * DX); // density = rest density
+        }
+        let mut nl = NeighbourList::default();
+        let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+        nl.build(&p.pos, p.n_real(), kernel.support(), lo, hi);
+        let n_wall = p.n_wall;
+        let walls = Walls {
+            velocity: vec![Vec2::ZERO; n_wall],
+            no_slip: vec![true; n_wall],
+            facing: vec![Vec2::X; n_wall],
+        };
+        let eos: Vec<Tait> = RHO.iter().map(|&r| Tait::new(r, 7.0, 10.0, 0.0)).collect();
+        let mut seen = PressureSeen::new(RHO.to_vec());
+        walls.update(
+            &mut p,
+            &nl,
+            &kernel,
+            &eos,
+            Vec2::new(0.0, G),
+            Some(&mut seen),
+        );
+        (p, seen)
+    }
+
+    /// Each phase sees the wall as its own fluid's continuation (exact for a linear
+    /// pressure), where the one mixed pressure is several pascals off for both.
+    #[test]
+    fn each_phase_sees_its_own_hydrostatic_continuation() {
+        let (p, seen) = contact_line();
+        let (mut worst_own, mut worst_mixed) = (0.0 as Real, 0.0 as Real);
+        let support = Kernel::new(KernelKind::Gaussian, 1.4 * DX).support();
+        for w in p.n_fluid..p.n_real() {
+            let near = |i: usize| (p.pos[i] - p.pos[w]).length() < support;
+            for (k, rho) in RHO.iter().enumerate() {
+                if !(0..p.n_fluid).any(|i| p.phase[i] == k as u8 && near(i)) {
+                    continue; // no neighbour of this phase reads the row
+                }
+                let want = P0 + rho * G * p.pos[w].y;
+                worst_own = worst_own.max((seen.get(w, k as u8) - want).abs());
+                worst_mixed = worst_mixed.max((p.pressure[w] - want).abs());
+            }
+        }
+        assert!(worst_own < 1e-9, "per phase {worst_own} Pa");
+        assert!(worst_mixed > 1.0, "mixed {worst_mixed} Pa");
+        // Far from the interface a wall particle sees one phase: its rows are its pressure.
+        let far = (p.n_fluid..p.n_real())
+            .find(|&w| p.pos[w].y < -8.0 * DX)
+            .unwrap();
+        assert_eq!(seen.get(far, 0), p.pressure[far]);
+        assert_eq!(seen.get(far, 1), p.pressure[far]);
+    }
 }
