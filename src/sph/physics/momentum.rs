@@ -39,14 +39,12 @@ pub fn accelerations(
 ) {
     let eps_h2 = (viscosity::EPSILON * kernel.h()).powi(2);
     let first_seen = walls_by_phase.map_or(usize::MAX, PressureSeen::first);
-    let pressure_of = |j: usize, ph_i: u8| match walls_by_phase {
-        Some(seen) if j >= first_seen => seen.get(j, ph_i),
-        _ => p.pressure[j],
-    };
     acc.par_iter_mut().enumerate().for_each(|(i, a)| {
         let pi = p.pos[i];
         let vi = p.vel[i];
         let ph_i = p.phase[i];
+        // What walls and ghosts show this particle's phase (nothing below `first_seen`).
+        let shown: &[Real] = walls_by_phase.map_or(&[], |seen| seen.shown_to(ph_i));
         let vol_i = 1.0 / p.number_density[i];
         let vol2_i = vol_i * vol_i;
         let pv2_i = (p.pressure[i] - terms.gradient_offset) * vol2_i;
@@ -64,7 +62,12 @@ pub fn accelerations(
             let grad = rij * factor;
             let vol_j = 1.0 / p.number_density[j];
             let vol2_j = vol_j * vol_j;
-            let pv2_j = (pressure_of(j, ph_i) - terms.gradient_offset) * vol2_j;
+            let p_j = if j >= first_seen {
+                shown[j - first_seen]
+            } else {
+                p.pressure[j]
+            };
+            let pv2_j = (p_j - terms.gradient_offset) * vol2_j;
             force += pressure_gradient::pair_force(pv2_i, pv2_j, grad);
             if let Some(mu) = &terms.viscosity {
                 let mu_ij = mu.get(ph_i, p.phase[j]);

@@ -97,23 +97,19 @@ impl Walls {
             p.vel[n + k] = vel;
         }
         let Some(seen) = by_phase else { return };
-        let phases = seen.phases();
         seen.first = n;
-        seen.values.clear();
-        seen.values.resize((n_real - n) * phases, 0.0);
         let q = &*p;
-        seen.values
-            .par_chunks_mut(phases)
-            .enumerate()
-            .for_each(|(r, row)| {
+        for (k, column) in seen.columns.iter_mut().enumerate() {
+            column.clear();
+            column.resize(n_real - n, 0.0);
+            column.par_iter_mut().enumerate().for_each(|(r, shown)| {
                 let a = n + r;
-                for (k, shown) in row.iter_mut().enumerate() {
-                    // A phase that is not around the particle takes the mixed value (no
-                    // neighbour of that phase reads it).
-                    let own = self.extrapolate_facing(q, nl, kernel, gravity, a, Some(k as u8));
-                    *shown = own.map_or(q.pressure[a], |f| f.pressure.max(0.0));
-                }
+                // A phase that is not around the particle takes the mixed value (no
+                // neighbour of that phase reads it).
+                let own = self.extrapolate_facing(q, nl, kernel, gravity, a, Some(k as u8));
+                *shown = own.map_or(q.pressure[a], |f| f.pressure.max(0.0));
             });
+        }
     }
 
     /// [`extrapolate`] for fixed particle `a` from the fluid on its own side (of `phase`
@@ -156,63 +152,65 @@ pub struct PressureSeen {
     rest_density: Vec<Real>,
     /// The first particle with a row: the first fixed one.
     first: usize,
-    /// Row `j - first`, column `k`: what particle `j` shows phase `k`.
-    values: Vec<Real>,
+    /// Per phase `k`, entry `j - first`: what particle `j` shows phase `k` (one column per
+    /// phase, so that a fluid particle reads one slice for all its neighbours).
+    columns: Vec<Vec<Real>>,
 }
 
 impl PressureSeen {
-    /// Rows of one column per phase (of these rest densities), filled by [`Walls::update`]
-    /// and [`Self::refresh_ghosts`].
+    /// One column per phase (of these rest densities), filled by [`Walls::update`] and
+    /// [`Self::refresh_ghosts`].
     pub fn new(rest_density: Vec<Real>) -> Self {
         PressureSeen {
+            columns: vec![Vec::new(); rest_density.len()],
             rest_density,
             first: usize::MAX,
-            values: Vec::new(),
         }
     }
 
-    fn phases(&self) -> usize {
-        self.rest_density.len()
-    }
-
-    /// The first particle that has a row (walls, solids and ghosts follow the fluid).
+    /// The first particle that has an entry (walls, solids and ghosts follow the fluid).
     #[inline]
     pub fn first(&self) -> usize {
         self.first
     }
 
+    /// What the particles from [`Self::first`] on show a neighbour of `phase`.
+    #[inline]
+    pub fn shown_to(&self, phase: u8) -> &[Real] {
+        &self.columns[phase as usize]
+    }
+
     /// The pressure non-fluid particle `j` shows a neighbour of `phase`.
     #[inline]
     pub fn get(&self, j: usize, phase: u8) -> Real {
-        self.values[(j - self.first) * self.phases() + phase as usize]
+        self.columns[phase as usize][j - self.first]
     }
 
-    /// The ghosts' rows, after their pressures were refreshed. A ghost of a fluid particle
-    /// shows its pressure. A ghost of a fixed particle shows what its source shows, plus,
-    /// with `hydrostatic` ghosts, the head of each phase's own rest density between them
-    /// along the mirrored axes (the ghost's one pressure has the head of the wall
-    /// particle's density, a water density over the gas under a lid).
+    /// The ghosts' entries, after their pressures were refreshed. A ghost of a fluid
+    /// particle shows its pressure. A ghost of a fixed particle shows what its source
+    /// shows, plus, with `hydrostatic` ghosts, the head of each phase's own rest density
+    /// between them along the mirrored axes (the ghost's one pressure has the head of the
+    /// wall particle's density, a water density over the gas under a lid).
     pub fn refresh_ghosts(&mut self, p: &Particles, maps: &[GhostMap], hydrostatic: Option<Vec2>) {
-        let (n, n_real, phases) = (self.first, p.n_real(), self.phases());
-        self.values.resize((p.len() - n) * phases, 0.0);
-        for (k, m) in maps.iter().enumerate() {
-            let (g, s) = (n_real + k, m.source as usize);
-            let (row_g, row_s) = ((g - n) * phases, (s.max(n) - n) * phases);
-            if s < n {
-                self.values[row_g..row_g + phases].fill(p.pressure[g]);
-                continue;
-            }
-            let head = hydrostatic.map_or(0.0, |gravity| {
-                let [(mirror_x, _), (mirror_y, _)] = m.mirrored();
-                let d = p.pos[g] - p.pos[s];
-                let d = Vec2::new(
-                    if mirror_x { d.x } else { 0.0 },
-                    if mirror_y { d.y } else { 0.0 },
-                );
-                gravity.dot(d)
-            });
-            for ph in 0..phases {
-                self.values[row_g + ph] = self.values[row_s + ph] + self.rest_density[ph] * head;
+        let (n, n_real) = (self.first, p.n_real());
+        for (column, &rho) in self.columns.iter_mut().zip(&self.rest_density) {
+            column.resize(p.len() - n, 0.0);
+            for (k, m) in maps.iter().enumerate() {
+                let (g, s) = (n_real + k, m.source as usize);
+                column[g - n] = if s < n {
+                    p.pressure[g]
+                } else {
+                    let head = hydrostatic.map_or(0.0, |gravity| {
+                        let [(mirror_x, _), (mirror_y, _)] = m.mirrored();
+                        let d = p.pos[g] - p.pos[s];
+                        let d = Vec2::new(
+                            if mirror_x { d.x } else { 0.0 },
+                            if mirror_y { d.y } else { 0.0 },
+                        );
+                        gravity.dot(d)
+                    });
+                    column[s - n] + rho * head
+                };
             }
         }
     }
