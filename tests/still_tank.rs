@@ -176,7 +176,6 @@ output_interval = 0.1
         sim.advance_to(0.01 * k as f64).unwrap();
     }
     let reflected = sim.solver().counters().mirror_reflections;
-    eprintln!("{reflected} particles reflected at the mirror sides");
     assert!(reflected <= 10, "{reflected} reflections");
     let speed = sim.diagnostics().max_speed;
     assert!(speed < 0.2, "max speed {speed} m/s");

@@ -58,6 +58,16 @@ impl GhostMap {
             (self.sign.y < 0.0, self.offset.y),
         ]
     }
+
+    /// The part of `d` along the axes this ghost mirrors (zero along periodic or unshifted
+    /// ones): what a hydrostatic head spans between a ghost and its source.
+    #[inline]
+    pub fn across_mirrors(&self, d: Vec2) -> Vec2 {
+        Vec2::new(
+            if self.sign.x < 0.0 { d.x } else { 0.0 },
+            if self.sign.y < 0.0 { d.y } else { 0.0 },
+        )
+    }
 }
 
 /// Element type of a column.

@@ -304,12 +304,7 @@ impl Particles {
         let Some(g) = hydrostatic else { return };
         for (k, m) in maps.iter().enumerate() {
             let s = m.source as usize;
-            let [(mirror_x, _), (mirror_y, _)] = m.mirrored();
-            let d = self.pos[n + k] - self.pos[s];
-            let head = Vec2::new(
-                if mirror_x { d.x } else { 0.0 },
-                if mirror_y { d.y } else { 0.0 },
-            );
+            let head = m.across_mirrors(self.pos[n + k] - self.pos[s]);
             self.pressure[n + k] += self.mass[s] * self.number_density[s] * g.dot(head);
         }
     }

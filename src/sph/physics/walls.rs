@@ -181,8 +181,8 @@ impl PressureSeen {
     }
 
     /// The pressure non-fluid particle `j` shows a neighbour of `phase`.
-    #[inline]
-    pub fn get(&self, j: usize, phase: u8) -> Real {
+    #[cfg(test)]
+    fn get(&self, j: usize, phase: u8) -> Real {
         self.columns[phase as usize][j - self.first]
     }
 
@@ -193,24 +193,22 @@ impl PressureSeen {
     /// wall particle's density, a water density over the gas under a lid).
     pub fn refresh_ghosts(&mut self, p: &Particles, maps: &[GhostMap], hydrostatic: Option<Vec2>) {
         let (n, n_real) = (self.first, p.n_real());
-        for (column, &rho) in self.columns.iter_mut().zip(&self.rest_density) {
+        for column in &mut self.columns {
             column.resize(p.len() - n, 0.0);
-            for (k, m) in maps.iter().enumerate() {
-                let (g, s) = (n_real + k, m.source as usize);
-                column[g - n] = if s < n {
-                    p.pressure[g]
-                } else {
-                    let head = hydrostatic.map_or(0.0, |gravity| {
-                        let [(mirror_x, _), (mirror_y, _)] = m.mirrored();
-                        let d = p.pos[g] - p.pos[s];
-                        let d = Vec2::new(
-                            if mirror_x { d.x } else { 0.0 },
-                            if mirror_y { d.y } else { 0.0 },
-                        );
-                        gravity.dot(d)
-                    });
-                    column[s - n] + rho * head
-                };
+        }
+        for (k, m) in maps.iter().enumerate() {
+            let (g, s) = (n_real + k, m.source as usize);
+            if s < n {
+                for column in &mut self.columns {
+                    column[g - n] = p.pressure[g];
+                }
+                continue;
+            }
+            let head = hydrostatic.map_or(0.0, |gravity| {
+                gravity.dot(m.across_mirrors(p.pos[g] - p.pos[s]))
+            });
+            for (column, &rho) in self.columns.iter_mut().zip(&self.rest_density) {
+                column[g - n] = column[s - n] + rho * head;
             }
         }
     }
