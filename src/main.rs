@@ -344,6 +344,11 @@ fn run(
     ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::Relaxed))
         .context("installing the signal handler")?;
     let bar = progress_bar(end);
+    // A resumed run's rates count this run's steps and simulated time only.
+    let (t_start, step_start) = {
+        let sim = runtime.cosim().simulation();
+        (sim.time(), sim.solver().step_count())
+    };
     let started = Instant::now();
     let mut next_row = interval;
     let mut csv_error = None;
@@ -360,7 +365,7 @@ fn run(
         }
         last = Some((t, sim.solver().step_count(), sim.particle_count()));
         counters = Some(sim.solver().counters().clone());
-        update_bar(&bar, t, end, (started, 0.0));
+        update_bar(&bar, t, end, (started, t_start));
     });
     bar.finish_and_clear();
     let summary =
@@ -376,10 +381,11 @@ fn run(
         "done"
     };
     println!("{name}: {how}, t = {t} in {steps} steps, {wall:.1} s wall");
+    let (run_steps, run_time) = (steps.saturating_sub(step_start), t - t_start);
     println!(
         "  {:.3e} particle-steps/s, real-time factor {:.4}; outputs, publishing and recording took {:.2} % of the step time",
-        particles as f64 * steps as f64 / wall,
-        t / wall,
+        particles as f64 * run_steps as f64 / wall,
+        run_time / wall,
         100.0 * (summary.output_s + summary.io_s) / summary.step_s.max(1e-9)
     );
     println!(

@@ -366,3 +366,114 @@ output_interval = 0.1
         "bottom row: fluid {fluid_bottom}, buffer {buffer_bottom}"
     );
 }
+
+/// Gas at 40 kg/m³ (a separator's) in a 60 × 40 mm box, Δx 2 mm, under `P_b` = 1000 Pa in
+/// the gradient; `body` (more phases and bodies) and `openings` are added to the scene.
+fn gas_box(body: &str, openings: &str, end: f64) -> Simulation {
+    let text = format!(
+        r#"
+name = "gas_box"
+[domain]
+min = [0.0, 0.0]
+max = [0.06, 0.04]
+[boundary]
+left = "no_slip"
+right = "no_slip"
+bottom = "no_slip"
+top = "no_slip"
+[phase.gas]
+density = 40.0
+viscosity = 0.0005
+eos_exponent = 1.4
+[[body]]
+phase = "gas"
+rectangle = {{ min = [0.0, 0.0], max = [0.06, 0.04] }}
+{body}
+{openings}
+[characteristic]
+velocity = 0.3
+length = 0.04
+[eos]
+background_pressure = 1000.0
+background_in = "momentum"
+[numerics]
+dx = 0.002
+h_over_dx = 1.4
+kernel = "gaussian"
+cfl = 0.25
+end_time = {end}
+output_interval = 0.005
+"#
+    );
+    Simulation::new(Scene::parse(&text, "gas_box", &[]).unwrap()).unwrap()
+}
+
+/// The largest fluid speed at every 5 ms up to `end`.
+fn largest_speed_to(sim: &mut Simulation, end: f64) -> f64 {
+    let mut largest: f64 = 0.0;
+    let mut t = 0.0;
+    while t < end - 1e-9 {
+        t += 0.005;
+        sim.advance_to(t).unwrap();
+        largest = largest.max(sim.diagnostics().max_speed);
+    }
+    largest
+}
+
+/// Gas at rest over water, under a pressure outlet at the gas's own pressure, lets nothing
+/// out. An outlet that let out whatever moved its way pumped the acoustic noise out (its
+/// backflow is held at rest): measured on this box, 13 particles had left by t = 0.3 s,
+/// the fastest gas moved at 1.9 m/s and the run stopped at 0.33 s. Now its buffer also
+/// answers the pressure, `(P − P_held) / (ρ c)`, and the box stays still (0.023 m/s).
+#[test]
+fn a_pressure_outlet_lets_nothing_out_of_gas_at_its_pressure() {
+    let mut sim = gas_box(
+        r#"[phase.water]
+density = 1000.0
+viscosity = 0.005
+[[body]]
+phase = "water"
+rectangle = { min = [0.0, 0.0], max = [0.06, 0.01] }
+[gravity]
+hydrostatic_ghosts = true
+acceleration = [0.0, -9.81]"#,
+        r#"[outlet.vent]
+side = "top"
+range = [0.022, 0.038]
+pressure = 1000.0"#,
+        0.4,
+    );
+    let largest = largest_speed_to(&mut sim, 0.4);
+    let (_, _, out) = balance(&sim);
+    eprintln!("fastest {largest:.4} m/s, {out:.3e} kg/m out");
+    assert!(largest < 0.05, "fastest particle {largest} m/s");
+    // One gas particle weighs 1.6e-4 kg/m.
+    assert!(out < 1e-4, "{out} kg/m left");
+}
+
+/// Gas blown into gas at 0.2 m/s: the gas beside the inlet's ends is not drawn into it.
+/// With mirror ghosts across the inlet's segment, the gap between the buffer's back row and
+/// its image opened and closed with each Δx of inflow, and the background pressure pushed
+/// the gas beside it in: 1.2 m/s at t = 0.01 s, measured on this box. The ghosts now
+/// continue the zone's rows beyond the side (0.28 m/s to 0.015 s).
+#[test]
+fn the_gas_beside_an_inlet_is_not_drawn_into_it() {
+    let mut sim = gas_box(
+        "",
+        r#"[inlet.feed]
+side = "left"
+range = [0.012, 0.028]
+velocity = 0.2
+max_velocity = 0.3
+phases = { gas = "gas" }
+fractions = { oil = 0.0, water = 0.0, gas = 1.0 }
+[outlet.vent]
+side = "right"
+range = [0.012, 0.028]
+pressure = 1000.0"#,
+        0.015,
+    );
+    let largest = largest_speed_to(&mut sim, 0.015);
+    eprintln!("fastest {largest:.4} m/s");
+    assert!(largest < 0.4, "fastest particle {largest} m/s");
+}

@@ -387,7 +387,9 @@ impl Scene {
             outlets,
             depth: opening_depth(config),
             dx: config.dx,
+            gravity: config.momentum.gravity,
             particle_mass: config.phases.iter().map(|p| p.mass).collect(),
+            sound_speed: config.phases.iter().map(|p| p.sound_speed).collect(),
         }))
     }
 

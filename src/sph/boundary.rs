@@ -1,5 +1,6 @@
-//! Boundaries as ghost particles: mirror images across walls (free- or no-slip, Eq 42) and
-//! periodic images, rebuilt every step for the fluid particles within reach of a side.
+//! Boundaries as ghost particles: mirror images across walls (free- or no-slip, Eq 42),
+//! periodic images, and the stream continued beyond an opening, rebuilt with the neighbour
+//! lists for the particles within reach of a side.
 
 use crate::real::{Real, Vec2};
 use crate::sph::fields::GhostMap;
@@ -29,12 +30,34 @@ pub struct Boundaries {
     pub sides: [SideKind; 4],
 }
 
-/// One axis' image of a coordinate: `(sign, offset, slip)`.
+/// A stretch of a side where fluid flows through (an inlet's or outlet's segment): no
+/// mirror there. Its ghosts continue the zone's stream beyond the side: the zone's inner
+/// rows, shifted out by the zone's `depth` (a whole number of rows), keep their velocity.
+/// The fluid beside the zone and the zone's back rows then see a full, regular support
+/// whatever point of its one-Δx cycle the buffer is at. A mirror leaves a gap between the
+/// back row and its image that opens and closes with each Δx of flow, and the background
+/// pressure pushes the fluid beside it in (measured: gas at an inlet's ends drawn in at
+/// 0.9 m/s, docs/validation.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpenSegment {
+    /// The side, `0..4` as `[left, right, bottom, top]`.
+    pub side: usize,
+    /// Start along the side in m.
+    pub from: Real,
+    /// End along the side in m.
+    pub to: Real,
+    /// Depth of the zone in m.
+    pub depth: Real,
+}
+
+/// One axis' image of a coordinate.
 #[derive(Clone, Copy, PartialEq)]
 struct AxisImage {
     sign: Real,
     offset: Real,
     no_slip: bool,
+    /// Beyond a side (mirrored or continued through an opening), not a periodic shift.
+    beyond: bool,
 }
 
 impl Boundaries {
@@ -48,8 +71,16 @@ impl Boundaries {
         self.hi - self.lo
     }
 
-    /// Images along one axis of coordinate `x` within `margin` of a side (at most two).
-    fn axis_images(&self, axis: usize, x: Real, margin: Real, out: &mut [Option<AxisImage>; 2]) {
+    /// Images along `axis` of position `p` (at most two): across each side within `margin`,
+    /// or, on an open segment, the zone's inner rows continued beyond the side.
+    fn axis_images(
+        &self,
+        axis: usize,
+        p: Vec2,
+        margin: Real,
+        open: &[OpenSegment],
+        out: &mut [Option<AxisImage>; 2],
+    ) {
         let (lo, hi) = (self.lo[axis], self.hi[axis]);
         let len = hi - lo;
         let image = |side: SideKind, wall: Real, shift: Real| match side {
@@ -57,46 +88,77 @@ impl Boundaries {
                 sign: 1.0,
                 offset: shift,
                 no_slip: false,
+                beyond: false,
             },
             SideKind::FreeSlip => AxisImage {
                 sign: -1.0,
                 offset: 2.0 * wall,
                 no_slip: false,
+                beyond: true,
             },
             SideKind::NoSlip => AxisImage {
                 sign: -1.0,
                 offset: 2.0 * wall,
                 no_slip: true,
+                beyond: true,
             },
         };
+        let along = p[1 - axis];
+        // (slot, side, distance inward, outward unit along the axis, wall, periodic shift)
+        let sides = [
+            (0, 2 * axis, p[axis] - lo, -1.0, lo, len),
+            (1, 2 * axis + 1, hi - p[axis], 1.0, hi, -len),
+        ];
         *out = [None, None];
-        if x < lo + margin {
-            out[0] = Some(image(self.sides[2 * axis], lo, len));
-        }
-        if x > hi - margin {
-            out[1] = Some(image(self.sides[2 * axis + 1], hi, -len));
+        for (slot, side, s, outward, wall, shift) in sides {
+            let open_here = open
+                .iter()
+                .find(|o| o.side == side && along >= o.from && along <= o.to);
+            out[slot] = match open_here {
+                Some(o) => (s <= o.depth && s >= o.depth - margin).then_some(AxisImage {
+                    sign: 1.0,
+                    offset: outward * o.depth,
+                    no_slip: false,
+                    beyond: true,
+                }),
+                None => (s < margin).then(|| image(self.sides[side], wall, shift)),
+            };
         }
     }
 
     /// Replaces the ghosts in `particles` with the images of every real particle within
-    /// `margin` of a side, recording how each derives from its source in `maps`.
-    pub fn make_ghosts(&self, particles: &mut Particles, margin: Real, maps: &mut Vec<GhostMap>) {
-        self.ghost_maps(&particles.pos[..particles.n_real()], margin, maps);
+    /// `margin` of a side (and those that continue the `open` segments' streams), recording
+    /// how each derives from its source in `maps`.
+    pub fn make_ghosts(
+        &self,
+        particles: &mut Particles,
+        margin: Real,
+        open: &[OpenSegment],
+        maps: &mut Vec<GhostMap>,
+    ) {
+        self.ghost_maps(&particles.pos[..particles.n_real()], margin, open, maps);
         particles.make_ghosts(maps);
     }
 
     /// The images of every position within `margin` of a side.
-    fn ghost_maps(&self, pos: &[Vec2], margin: Real, maps: &mut Vec<GhostMap>) {
+    fn ghost_maps(
+        &self,
+        pos: &[Vec2],
+        margin: Real,
+        open: &[OpenSegment],
+        maps: &mut Vec<GhostMap>,
+    ) {
         maps.clear();
         let (mut ix, mut iy) = ([None; 2], [None; 2]);
         let identity = AxisImage {
             sign: 1.0,
             offset: 0.0,
             no_slip: false,
+            beyond: false,
         };
         for (i, &p) in pos.iter().enumerate() {
-            self.axis_images(0, p.x, margin, &mut ix);
-            self.axis_images(1, p.y, margin, &mut iy);
+            self.axis_images(0, p, margin, open, &mut ix);
+            self.axis_images(1, p, margin, open, &mut iy);
             if ix == [None, None] && iy == [None, None] {
                 continue;
             }
@@ -114,11 +176,13 @@ impl Boundaries {
                     } else {
                         sign
                     };
+                    let beyond = |a: AxisImage| if a.beyond { 1.0 } else { 0.0 };
                     maps.push(GhostMap::new(
                         i as u32,
                         sign,
                         Vec2::new(ax.offset, ay.offset),
                         vel_sign,
+                        Vec2::new(beyond(ax), beyond(ay)),
                     ));
                 }
             }
@@ -222,7 +286,7 @@ mod tests {
         let mut p = random_particles(1500, size, 3);
         let radius = 0.09;
         let mut maps = Vec::new();
-        b.make_ghosts(&mut p, radius, &mut maps);
+        b.make_ghosts(&mut p, radius, &[], &mut maps);
         let mut nl = NeighbourList::default();
         let m = Vec2::splat(radius);
         nl.build(&p.pos, p.n_fluid, radius, b.lo - m, b.hi + m);
@@ -299,7 +363,7 @@ mod tests {
         );
         p.vel = vec![Vec2::new(1.0, 2.0), Vec2::new(3.0, 4.0)];
         let mut maps = Vec::new();
-        b.make_ghosts(&mut p, 0.1, &mut maps);
+        b.make_ghosts(&mut p, 0.1, &[], &mut maps);
         assert_eq!(maps.len(), 2);
         assert_eq!(p.pos[2], Vec2::new(-0.05, 0.5));
         assert_eq!(p.vel[2], Vec2::new(-1.0, 2.0)); // free slip: normal reversed

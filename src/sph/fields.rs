@@ -13,7 +13,9 @@ use crate::real::{Real, Vec2};
 use std::marker::PhantomData;
 
 /// How a ghost derives from its source: `pos = sign * src + offset`, `vel = vel_sign * v`,
-/// and vectors such as normals transform with `sign`.
+/// and vectors such as normals transform with `sign`. `beyond` is 1 along the axes where
+/// the ghost stands beyond a side (a mirror image, or an opening's stream continued), 0
+/// where it is a periodic image or unshifted.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GhostMap {
     /// Index of the fluid particle this ghost images.
@@ -21,16 +23,18 @@ pub struct GhostMap {
     sign: Vec2,
     offset: Vec2,
     vel_sign: Vec2,
+    beyond: Vec2,
 }
 
 impl GhostMap {
     /// The image of fluid particle `source`.
-    pub fn new(source: u32, sign: Vec2, offset: Vec2, vel_sign: Vec2) -> GhostMap {
+    pub fn new(source: u32, sign: Vec2, offset: Vec2, vel_sign: Vec2, beyond: Vec2) -> GhostMap {
         GhostMap {
             source,
             sign,
             offset,
             vel_sign,
+            beyond,
         }
     }
 
@@ -59,14 +63,12 @@ impl GhostMap {
         ]
     }
 
-    /// The part of `d` along the axes this ghost mirrors (zero along periodic or unshifted
-    /// ones): what a hydrostatic head spans between a ghost and its source.
+    /// The part of `d` along the axes where this ghost stands beyond a side (zero along
+    /// periodic or unshifted ones): what a hydrostatic head spans between a ghost and its
+    /// source.
     #[inline]
-    pub fn across_mirrors(&self, d: Vec2) -> Vec2 {
-        Vec2::new(
-            if self.sign.x < 0.0 { d.x } else { 0.0 },
-            if self.sign.y < 0.0 { d.y } else { 0.0 },
-        )
+    pub fn across_sides(&self, d: Vec2) -> Vec2 {
+        self.beyond * d
     }
 }
 

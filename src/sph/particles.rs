@@ -292,11 +292,11 @@ impl Particles {
     }
 
     /// Copies the EOS state (number density, pressure) from sources to ghosts. With a
-    /// `hydrostatic` body acceleration, a mirror ghost's pressure also gets the head between
-    /// it and its source, `ρ_s g · (x_ghost − x_s)` along the mirrored axes: a copied
-    /// pressure is a zero gradient at the wall, so the rows next to it miss half a row's
-    /// support (at the top they are pulled off the wall; measured in a still tank,
-    /// docs/validation.md).
+    /// `hydrostatic` body acceleration, a ghost beyond a side also gets the head between it
+    /// and its source, `ρ_s g · (x_ghost − x_s)` along the axes it stands beyond the side
+    /// (not a periodic shift): a copied pressure is a zero gradient at the wall, so the rows
+    /// next to it miss half a row's support (at the top they are pulled off the wall;
+    /// measured in a still tank, docs/validation.md).
     pub fn refresh_ghost_eos(&mut self, maps: &[GhostMap], hydrostatic: Option<Vec2>) {
         let n = self.n_real();
         refresh_ghosts(&mut self.number_density, n, maps, GhostRule::Copy);
@@ -304,7 +304,7 @@ impl Particles {
         let Some(g) = hydrostatic else { return };
         for (k, m) in maps.iter().enumerate() {
             let s = m.source as usize;
-            let head = m.across_mirrors(self.pos[n + k] - self.pos[s]);
+            let head = m.across_sides(self.pos[n + k] - self.pos[s]);
             self.pressure[n + k] += self.mass[s] * self.number_density[s] * g.dot(head);
         }
     }

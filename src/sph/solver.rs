@@ -10,7 +10,7 @@
 //! no extra cost: two evaluations per step as before.
 
 use crate::real::{PI, Real, Vec2};
-use crate::sph::boundary::Boundaries;
+use crate::sph::boundary::{Boundaries, OpenSegment};
 use crate::sph::eos::Tait;
 use crate::sph::fields::GhostMap;
 use crate::sph::fields::ParticleKind;
@@ -361,6 +361,8 @@ pub struct Solver {
     counters: Counters,
     /// Inlets and outlets with their running state, when the scene has any.
     openings: Option<Openings>,
+    /// The openings' segments, where the sides' ghosts continue the stream.
+    open_segments: Vec<OpenSegment>,
     last_openings: OpeningsReport,
 }
 
@@ -394,6 +396,10 @@ impl Solver {
             .map(|heat| Thermal::new(heat, boundaries, h, &mut particles));
         let fixed_limits = fixed_time_step_limits(&cfg, thermal.as_ref());
         let openings = cfg.openings.clone().map(Openings::new);
+        let open_segments = cfg
+            .openings
+            .as_ref()
+            .map_or_else(Vec::new, OpeningsConfig::open_segments);
         if let Some(o) = &openings {
             o.claim_initial_buffers(&mut particles, boundaries.lo, boundaries.hi);
         }
@@ -452,6 +458,7 @@ impl Solver {
             evaluated: false,
             set_points,
             counters: Counters::default(),
+            open_segments,
             openings,
             last_openings: OpeningsReport::default(),
         };
@@ -948,7 +955,12 @@ impl Solver {
             );
             self.particles.permute(&self.order);
         }
-        b.make_ghosts(&mut self.particles, reach, &mut self.ghost_maps);
+        b.make_ghosts(
+            &mut self.particles,
+            reach,
+            &self.open_segments,
+            &mut self.ghost_maps,
+        );
         let n = self.particles.n_fluid;
         let queries = self.particles.n_real(); // walls need their fluid neighbours too
         self.neighbours.build(
@@ -1072,7 +1084,6 @@ impl Solver {
                 let fluid = FluidAround {
                     neighbours: &self.neighbours,
                     kernel: &self.cfg.kernel,
-                    gravity: self.cfg.momentum.gravity,
                 };
                 openings.set_buffer_pressure(p, &fluid, (b.lo, b.hi), &self.set_points.outlet);
             }

@@ -4,12 +4,13 @@
 //! Each opening owns a zone one kernel support deep (`depth`, a whole number of rows) along
 //! its segment. Its buffer particles (kind [`ParticleKind::Buffer`], kept in the fluid run)
 //! are moved at a prescribed velocity and take no acceleration; they give the fluid beside
-//! the zone a full kernel support, and the mirror ghosts across the side (the side stays a
-//! wall for the ghosts) give the buffer its own.
+//! the zone a full kernel support. Beyond the side, the ghosts continue the zone's stream
+//! (its inner rows shifted out by the depth, see [`OpenSegment`]) and give the buffer its
+//! own.
 //!
 //! - **Inlet**: the buffer moves inward at the commanded velocity. A buffer particle that
 //!   passes the zone's inner edge becomes fluid; each time the back row has moved one Δx, a
-//!   new row is created at the side. Its particles take their phases from the inflow
+//!   new row is created at the side, so that the zone always holds the same rows. Its particles take their phases from the inflow
 //!   stream: droplets of the dispersed roles (oil, water, gas: the inlet names which scene
 //!   phase plays each) laid out ahead by a generator seeded per block, in the continuous
 //!   role (the largest fraction) elsewhere.
@@ -17,8 +18,10 @@
 //! - **Outlet**: a fluid particle that enters the zone becomes a buffer particle; one that
 //!   crosses the side is removed. A *pressure* outlet holds its buffer at a prescribed
 //!   pressure and moves each buffer particle outward at the outward velocity of the fluid
-//!   just upstream of it; a *valve* moves its buffer outward at
-//!   `opening × max_flow_rate / length`.
+//!   just upstream of it plus that fluid's pressure above the held one over `ρ c` (a
+//!   non-reflecting outlet; never inward); a *valve* moves its buffer outward at
+//!   `opening × max_flow_rate / length`. Either slows down where its zone thins below the
+//!   fluid upstream: an outlet lets out no more than reaches it ([`BinStats::gate`]).
 //!
 //! Gravity runs through the openings: inlet and valve buffers take the pressure of the
 //! fluid beside them with the hydrostatic head, a pressure outlet its set point at the
@@ -31,6 +34,7 @@
 //! pressures are independent per particle), so the same on any number of threads; its state ([`OpeningsState`]) goes into checkpoints.
 
 use crate::real::{Real, Vec2};
+use crate::sph::boundary::OpenSegment;
 use crate::sph::fields::ParticleKind;
 use crate::sph::kernel::Kernel;
 use crate::sph::neighbours::NeighbourList;
@@ -102,8 +106,6 @@ pub struct FluidAround<'a> {
     pub neighbours: &'a NeighbourList,
     /// The smoothing kernel.
     pub kernel: &'a Kernel,
-    /// Body acceleration (the hydrostatic head).
-    pub gravity: Vec2,
 }
 
 /// An inlet's settings.
@@ -176,8 +178,28 @@ pub struct OpeningsConfig {
     pub depth: Real,
     /// Particle spacing Δx (rows and new particles' spacing).
     pub dx: Real,
+    /// Body acceleration: a pressure outlet holds its set point plus the head.
+    pub gravity: Vec2,
     /// Mass of a new particle of each phase (ρ0 Δx²).
     pub particle_mass: Vec<Real>,
+    /// Sound speed of each phase's EOS (a pressure outlet's impedance `ρ c`).
+    pub sound_speed: Vec<Real>,
+}
+
+impl OpeningsConfig {
+    /// Where the sides are open, for the ghosts: every inlet's and outlet's segment.
+    pub fn open_segments(&self) -> Vec<OpenSegment> {
+        let segments = self.inlets.iter().map(|i| i.segment);
+        let segments = segments.chain(self.outlets.iter().map(|o| o.segment));
+        segments
+            .map(|s| OpenSegment {
+                side: s.side,
+                from: s.from,
+                to: s.to,
+                depth: self.depth,
+            })
+            .collect()
+    }
 }
 
 /// One inflowing droplet or bubble, in stream coordinates: `q` upstream of the side (the
@@ -256,6 +278,43 @@ pub struct OpeningsReport {
 pub struct Openings {
     cfg: OpeningsConfig,
     state: OpeningsState,
+}
+
+/// One Δx of an outlet, for its buffer's velocity: the fluid within two rows upstream of
+/// the zone (summed outward speed, at a pressure outlet with its pressure above what the
+/// outlet holds there over `ρ c`; density over rest density; count) and the buffer particles in the zone (summed density
+/// over rest density, count).
+#[derive(Clone, Copy, Default)]
+struct BinStats {
+    out_speed: f64,
+    fluid_rel: f64,
+    fluid: u32,
+    zone_rel: f64,
+    zone: u32,
+}
+
+impl BinStats {
+    /// How much thinner than the fluid it drains (or than rest, if that fluid is
+    /// compressed) the zone may be at full speed; at twice as thin the buffer stops. A
+    /// zone moved at one speed is a few parts in a hundred thinner here and denser there
+    /// than the fluid that reached it (2 % measured beside the walls of a valve's zone).
+    const THINNING: f64 = 0.05;
+
+    /// The share of its speed the buffer keeps: 1 while the zone is within
+    /// [`Self::THINNING`] of the fluid upstream or of its rest density, falling to 0 at
+    /// twice that below both. An outlet never lets out more than reaches it: a buffer that leaves
+    /// faster than the fluid comes thins the zone, the fluid beside a thin zone has fewer
+    /// neighbours, a lower density and pressure, and is drawn in faster (measured: a
+    /// pressure outlet drained gas at 2 m/s from a vessel below its set pressure,
+    /// docs/validation.md). Compressed fluid upstream (a valve closing) cuts nothing.
+    fn gate(&self) -> f64 {
+        if self.fluid == 0 || self.zone == 0 {
+            return 1.0;
+        }
+        let upstream = (self.fluid_rel / self.fluid as f64).min(1.0);
+        let fill = (self.zone_rel / self.zone as f64) / upstream;
+        ((fill - 1.0 + 2.0 * Self::THINNING) / Self::THINNING).clamp(0.0, 1.0)
+    }
 }
 
 /// Where a particle of the fluid run is, for the stage.
@@ -350,79 +409,110 @@ impl Openings {
     }
 
     /// The velocity of a buffer particle of outlet `k` at `t` along it: a valve's, or at a
-    /// pressure outlet the outward velocity of the fluid just upstream at the same `t`
-    /// (`upstream`, one bin per Δx; no fluid there: `v`'s outward part). Only the outward
-    /// component: a tangential one would carry it into a wall beside the outlet, and
-    /// backflow is held at rest.
+    /// pressure outlet the outward velocity of the fluid just upstream at the same `t` plus
+    /// its pressure above the held one over `ρ c` (no fluid there: `v`'s outward part),
+    /// times the bin's [`BinStats::gate`]. The pressure term lets the outlet answer the
+    /// fluid's pressure, not only its motion, and absorb the sound that reaches it: a
+    /// buffer that copied the velocity alone stood as a slow piston before a jet (the gas
+    /// compressed by 9 % in front of it), and one that let out whatever moved its way
+    /// pumped the acoustic noise out (backflow is held at rest) and drew a box of gas
+    /// below its set point until it blew up (docs/validation.md). Only the
+    /// outward component: a tangential one would carry it into a wall beside the outlet,
+    /// and backflow is held at rest.
     fn outlet_velocity(
         &self,
         k: usize,
         t: Real,
         v: Vec2,
-        upstream: &[(f64, u32)],
+        bins: &[BinStats],
         set_point: &OutletSetPoint,
     ) -> Vec2 {
         let outlet = &self.cfg.outlets[k];
         let outward = -outlet.segment.inward();
-        match outlet.control {
-            OutletControl::Valve { .. } => self.valve_velocity(k, set_point.opening),
-            OutletControl::Pressure => {
-                let bin = self
-                    .bin(&outlet.segment, t)
-                    .min(upstream.len().saturating_sub(1));
-                let speed = match upstream.get(bin) {
-                    Some(&(sum, count)) if count > 0 => sum / count as f64,
-                    _ => v.dot(outward) as f64,
-                };
-                outward * (speed.max(0.0) as Real)
-            }
-        }
+        let bin = bins.get(
+            self.bin(&outlet.segment, t)
+                .min(bins.len().saturating_sub(1)),
+        );
+        let speed = match outlet.control {
+            OutletControl::Valve { .. } => self.valve_speed(k, set_point.opening),
+            OutletControl::Pressure => match bin {
+                Some(b) if b.fluid > 0 => b.out_speed / b.fluid as f64,
+                _ => v.dot(outward) as f64,
+            },
+        };
+        let gate = bin.map_or(1.0, BinStats::gate);
+        outward * ((speed.max(0.0) * gate) as Real)
     }
 
     fn bin(&self, segment: &Segment, t: Real) -> usize {
         ((t - segment.from) / self.cfg.dx).max(0.0) as usize
     }
 
-    /// Per pressure outlet, per Δx along it: the summed outward velocity and the count of
-    /// the fluid particles within two rows upstream of its zone (empty for a valve).
-    fn upstream_profiles(&self, p: &Particles, lo: Vec2, hi: Vec2) -> Vec<Vec<(f64, u32)>> {
+    /// Per pressure outlet, per Δx along it (per valve, over its whole segment): the fluid
+    /// within two rows upstream of its zone and the buffer particles in it (see
+    /// [`BinStats`]).
+    fn outlet_bins(
+        &self,
+        p: &Particles,
+        (lo, hi): (Vec2, Vec2),
+        set_points: &[OutletSetPoint],
+    ) -> Vec<Vec<BinStats>> {
         let (depth, dx) = (self.cfg.depth, self.cfg.dx);
         self.cfg
             .outlets
             .iter()
-            .map(|outlet| {
-                if outlet.control != OutletControl::Pressure {
-                    return Vec::new();
-                }
+            .enumerate()
+            .map(|(k, outlet)| {
+                let pressure = outlet.control == OutletControl::Pressure;
                 let segment = &outlet.segment;
-                let bins = ((segment.length() / dx).ceil() as usize).max(1);
-                let mut profile = vec![(0.0, 0); bins];
+                // A valve moves its whole buffer at one speed, while the fluid reaches it
+                // faster in the middle of a channel than by its walls: one bin for it.
+                let n_bins = if pressure {
+                    ((segment.length() / dx).ceil() as usize).max(1)
+                } else {
+                    1
+                };
+                let mut bins = vec![BinStats::default(); n_bins];
                 let outward = -segment.inward();
                 for i in 0..p.n_fluid {
                     let (s, t) = segment.local(lo, hi, p.pos[i]);
-                    if p.kind[i] == ParticleKind::Fluid
-                        && segment.spans(t)
-                        && s > depth
-                        && s <= depth + 2.0 * dx
-                    {
-                        let b = &mut profile[self.bin(segment, t).min(bins - 1)];
-                        b.0 += p.vel[i].dot(outward) as f64;
-                        b.1 += 1;
+                    if !segment.spans(t) || s > depth + 2.0 * dx {
+                        continue;
+                    }
+                    let b = &mut bins[self.bin(segment, t).min(n_bins - 1)];
+                    // ρ / ρ0: a new particle of the phase weighs ρ0 Δx².
+                    let rest = self.cfg.particle_mass[p.phase[i] as usize] / (dx * dx);
+                    let rel = (p.density(i) / rest) as f64;
+                    if p.kind[i] == ParticleKind::Fluid && s > depth {
+                        let mut speed = p.vel[i].dot(outward);
+                        if pressure {
+                            // The outgoing characteristic u + P / (ρ c) carried out, the
+                            // incoming one set by the held pressure.
+                            let held = self.held_pressure(k, (lo, hi), &set_points[k], p, i);
+                            let c = self.cfg.sound_speed[p.phase[i] as usize];
+                            speed += (p.pressure[i] - held) / (p.density(i) * c);
+                        }
+                        b.out_speed += speed as f64;
+                        b.fluid_rel += rel;
+                        b.fluid += 1;
+                    } else if p.kind[i] == ParticleKind::Buffer && s >= 0.0 {
+                        b.zone_rel += rel;
+                        b.zone += 1;
                     }
                 }
-                profile
+                bins
             })
             .collect()
     }
 
-    fn valve_velocity(&self, k: usize, opening: f64) -> Vec2 {
+    /// A valve's outward speed, `opening × max_flow_rate / length` (0 for a pressure outlet).
+    fn valve_speed(&self, k: usize, opening: f64) -> f64 {
         let outlet = &self.cfg.outlets[k];
         match outlet.control {
             OutletControl::Valve { max_flow_rate } => {
-                let speed = opening as Real * max_flow_rate / outlet.segment.length();
-                -outlet.segment.inward() * speed
+                opening * max_flow_rate as f64 / outlet.segment.length() as f64
             }
-            OutletControl::Pressure => Vec2::ZERO,
+            OutletControl::Pressure => 0.0,
         }
     }
 
@@ -439,7 +529,8 @@ impl Openings {
                 Place::Outlet(k, _) => {
                     p.kind[i] = ParticleKind::Buffer;
                     let opening = self.cfg.outlets[k].initial.opening;
-                    p.vel[i] = self.valve_velocity(k, opening);
+                    let outward = -self.cfg.outlets[k].segment.inward();
+                    p.vel[i] = outward * self.valve_speed(k, opening) as Real;
                 }
                 _ => {}
             }
@@ -466,17 +557,21 @@ impl Openings {
         let pressures: Vec<Real> = buffers
             .par_iter()
             .map(|&i| {
-                if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i], p.kind[i]) {
-                    let segment = &self.cfg.outlets[k].segment;
-                    if self.cfg.outlets[k].control == OutletControl::Pressure {
-                        let middle = segment.point(lo, hi, 0.0, 0.5 * (segment.from + segment.to));
-                        let head = p.density(i) * fluid.gravity.dot(p.pos[i] - middle);
-                        return set_points[k].pressure as Real + head;
-                    }
+                if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i], p.kind[i])
+                    && self.cfg.outlets[k].control == OutletControl::Pressure
+                {
+                    return self.held_pressure(k, (lo, hi), &set_points[k], p, i);
                 }
                 // The buffers themselves do not count: they carry no pressure of their own.
                 let beside = |j: usize, _: Vec2, _: Real| p.kind[j] != ParticleKind::Buffer;
-                match extrapolate(p, fluid.neighbours, fluid.kernel, fluid.gravity, i, beside) {
+                match extrapolate(
+                    p,
+                    fluid.neighbours,
+                    fluid.kernel,
+                    self.cfg.gravity,
+                    i,
+                    beside,
+                ) {
                     Some(e) => e.pressure.max(0.0),
                     None => p.pressure[i],
                 }
@@ -485,6 +580,21 @@ impl Openings {
         for (i, pressure) in buffers.into_iter().zip(pressures) {
             p.pressure[i] = pressure;
         }
+    }
+
+    /// What pressure outlet `k` holds at particle `i`: its set point at the middle of the
+    /// segment plus the head of `i`'s density.
+    fn held_pressure(
+        &self,
+        k: usize,
+        (lo, hi): (Vec2, Vec2),
+        set_point: &OutletSetPoint,
+        p: &Particles,
+        i: usize,
+    ) -> Real {
+        let segment = &self.cfg.outlets[k].segment;
+        let middle = segment.point(lo, hi, 0.0, 0.5 * (segment.from + segment.to));
+        set_point.pressure as Real + p.density(i) * self.cfg.gravity.dot(p.pos[i] - middle)
     }
 
     /// True when some outlet holds a pressure (a set point that an evaluation pass reads).
@@ -510,7 +620,7 @@ impl Openings {
         let depth = self.cfg.depth;
         let mut gone = Vec::new();
         let mut changed = false;
-        let upstream = self.upstream_profiles(p, lo, hi);
+        let bins = self.outlet_bins(p, (lo, hi), outflow);
         for i in 0..p.n_fluid {
             let place = self.place(lo, hi, p.pos[i], p.kind[i]);
             match (p.kind[i], place) {
@@ -528,7 +638,7 @@ impl Openings {
                 (ParticleKind::Fluid, Place::Outlet(k, _)) => {
                     p.kind[i] = ParticleKind::Buffer;
                     let t = self.cfg.outlets[k].segment.local(lo, hi, p.pos[i]).1;
-                    p.vel[i] = self.outlet_velocity(k, t, p.vel[i], &upstream[k], &outflow[k]);
+                    p.vel[i] = self.outlet_velocity(k, t, p.vel[i], &bins[k], &outflow[k]);
                     changed = true;
                 }
                 (ParticleKind::Buffer, Place::Outlet(k, s)) => {
@@ -538,7 +648,7 @@ impl Openings {
                         gone.push(i);
                     } else {
                         let t = self.cfg.outlets[k].segment.local(lo, hi, p.pos[i]).1;
-                        let v = self.outlet_velocity(k, t, p.vel[i], &upstream[k], &outflow[k]);
+                        let v = self.outlet_velocity(k, t, p.vel[i], &bins[k], &outflow[k]);
                         p.vel[i] = v;
                     }
                 }
@@ -583,7 +693,9 @@ impl Openings {
         let run = &mut self.state.inlets[k];
         run.back += run.velocity * dt;
         run.velocity = set_point.velocity;
-        while self.state.inlets[k].back >= 1.5 * dx {
+        // A new row at the side as the front row leaves through the inner edge: the zone
+        // keeps `depth / Δx` rows, and the ghosts beyond the side continue them evenly.
+        while self.state.inlets[k].back >= dx {
             let s = self.state.inlets[k].back - dx;
             let q = self.state.inlets[k].rows as f64 * dx;
             self.generate_ahead(k, q + dx, set_point);
@@ -718,7 +830,9 @@ mod tests {
             outlets: Vec::new(),
             depth: 5.0 * dx,
             dx,
+            gravity: Vec2::ZERO,
             particle_mass: vec![1.0, 0.8, 0.001],
+            sound_speed: vec![1.0; 3],
         })
     }
 

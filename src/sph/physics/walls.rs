@@ -189,7 +189,7 @@ impl PressureSeen {
     /// The ghosts' entries, after their pressures were refreshed. A ghost of a fluid
     /// particle shows its pressure. A ghost of a fixed particle shows what its source
     /// shows, plus, with `hydrostatic` ghosts, the head of each phase's own rest density
-    /// between them along the mirrored axes (the ghost's one pressure has the head of the
+    /// between them across the sides (the ghost's one pressure has the head of the
     /// wall particle's density, a water density over the gas under a lid).
     pub fn refresh_ghosts(&mut self, p: &Particles, maps: &[GhostMap], hydrostatic: Option<Vec2>) {
         let (n, n_real) = (self.first, p.n_real());
@@ -205,7 +205,7 @@ impl PressureSeen {
                 continue;
             }
             let head = hydrostatic.map_or(0.0, |gravity| {
-                gravity.dot(m.across_mirrors(p.pos[g] - p.pos[s]))
+                gravity.dot(m.across_sides(p.pos[g] - p.pos[s]))
             });
             for (column, &rho) in self.columns.iter_mut().zip(&self.rest_density) {
                 column[g - n] = column[s - n] + rho * head;
