@@ -1,5 +1,5 @@
-//! Measurements on the particle state: shapes of dispersed bodies, the pressure jump and
-//! the angles of a lens.
+//! Measurements on the particle state: shapes of dispersed bodies, the pressure jump, the
+//! angles of a lens and a separator's levels.
 //! Reads `sph` state; writes nothing back.
 
 pub mod bodies;
@@ -7,4 +7,5 @@ pub mod contour;
 pub mod laplace;
 pub mod lens;
 pub mod phase_body;
+pub mod separator;
 pub mod tracking;

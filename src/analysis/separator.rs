@@ -1,0 +1,268 @@
+//! What an operator reads off a gravity separator, from one particle state: the levels of
+//! the oil–water and gas–liquid interfaces in the settling section, how clean each layer
+//! is, the gas held in the liquid, and the dispersed droplets' count and Sauter mean
+//! diameter.
+//!
+//! Levels are flat-equivalent, as a displacement gauge reads them: the height, from the
+//! section's floor, that the water's area (the water's and oil's, for the liquid level)
+//! would fill over the section's length if it lay flat. Bubbles in the liquid do not raise
+//! the liquid level (their gas is the holdup), and droplets count with their own phase
+//! wherever they are. The layers are then cut at those levels: the water layer below the
+//! water level, the oil layer between the two.
+
+use crate::analysis::bodies::Body;
+use crate::real::{Real, Vec2};
+
+/// Which scene phases play oil, water and gas (phase names are free; an inlet names them).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Roles {
+    /// The oil phase, if the scene has one.
+    pub oil: Option<u8>,
+    /// The water phase.
+    pub water: Option<u8>,
+    /// The gas phase.
+    pub gas: Option<u8>,
+}
+
+/// The settling section, where levels are read: `x` from `x0` to `x1`, heights from the
+/// floor at `bottom`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Section {
+    /// Upstream end in m.
+    pub x0: Real,
+    /// Downstream end in m.
+    pub x1: Real,
+    /// Height of the floor in m.
+    pub bottom: Real,
+}
+
+/// The interface levels and the layers' composition in the settling section. NaN where a
+/// reading has nothing to measure (no such phase, or an empty layer).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Levels {
+    /// Oil–water interface level in m (the height of the floor plus the water's area over
+    /// the section's length).
+    pub water_level: f64,
+    /// Gas–liquid interface level in m (water and oil together).
+    pub liquid_level: f64,
+    /// Oil layer thickness in m: the liquid level less the water level.
+    pub oil_thickness: f64,
+    /// Volume fraction of oil in the water layer (below the water level).
+    pub oil_in_water: f64,
+    /// Volume fraction of water in the oil layer (between the two levels).
+    pub water_in_oil: f64,
+    /// Volume fraction of gas below the liquid level.
+    pub gas_holdup: f64,
+}
+
+/// The levels in `section`, from the fluid particles' positions, phases and volumes (`1/n`
+/// with the number density `n`).
+pub fn levels(
+    pos: &[Vec2],
+    phase: &[u8],
+    volume: &[Real],
+    roles: Roles,
+    section: Section,
+) -> Levels {
+    let inside = |i: &usize| pos[*i].x >= section.x0 && pos[*i].x <= section.x1;
+    let area_of = |role: Option<u8>| -> Option<f64> {
+        let k = role?;
+        Some(
+            (0..pos.len())
+                .filter(inside)
+                .filter(|&i| phase[i] == k)
+                .map(|i| volume[i] as f64)
+                .sum(),
+        )
+    };
+    let length = (section.x1 - section.x0) as f64;
+    let bottom = section.bottom as f64;
+    let water = area_of(roles.water);
+    let oil = area_of(roles.oil);
+    let water_level = water.map_or(f64::NAN, |a| bottom + a / length);
+    let liquid = match (water, oil) {
+        (None, None) => None,
+        (w, o) => Some(w.unwrap_or(0.0) + o.unwrap_or(0.0)),
+    };
+    let liquid_level = liquid.map_or(f64::NAN, |a| bottom + a / length);
+    // The volume fraction of `role` among the particles of the section between two heights.
+    let share = |role: Option<u8>, below: f64, above: f64| -> f64 {
+        let Some(k) = role else { return f64::NAN };
+        let (mut of_role, mut all) = (0.0, 0.0);
+        for i in (0..pos.len()).filter(inside) {
+            let y = pos[i].y as f64;
+            if y >= below && y < above {
+                all += volume[i] as f64;
+                if phase[i] == k {
+                    of_role += volume[i] as f64;
+                }
+            }
+        }
+        if all > 0.0 { of_role / all } else { f64::NAN }
+    };
+    let floor = if water.is_some() { bottom } else { f64::NAN };
+    Levels {
+        water_level,
+        liquid_level,
+        oil_thickness: match oil {
+            Some(_) => liquid_level - water.map_or(bottom, |_| water_level),
+            None => f64::NAN,
+        },
+        oil_in_water: share(roles.oil, floor, water_level),
+        water_in_oil: share(roles.water, water_level, liquid_level),
+        gas_holdup: share(roles.gas, bottom, liquid_level),
+    }
+}
+
+/// The number of dispersed bodies of `phase` and their Sauter mean diameter
+/// `d32 = Σ d³ / Σ d²` over their equivalent diameters (NaN without bodies).
+pub fn sauter_mean(bodies: &[Body], phase: u8) -> (usize, f64) {
+    let d: Vec<f64> = bodies
+        .iter()
+        .filter(|b| b.phase == phase)
+        .map(|b| b.equivalent_diameter() as f64)
+        .collect();
+    let (d3, d2) = d
+        .iter()
+        .fold((0.0, 0.0), |(a, b), &x| (a + x * x * x, b + x * x));
+    (d.len(), if d2 > 0.0 { d3 / d2 } else { f64::NAN })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DX: Real = 0.001;
+
+    /// A lattice 100 × 60 mm at Δx 1 mm, with the phase of each particle from `phase_at`.
+    fn lattice(phase_at: impl Fn(Vec2) -> u8) -> (Vec<Vec2>, Vec<u8>, Vec<Real>) {
+        let mut pos = Vec::new();
+        for j in 0..60 {
+            for i in 0..100 {
+                pos.push(Vec2::new((i as Real + 0.5) * DX, (j as Real + 0.5) * DX));
+            }
+        }
+        let phase = pos.iter().map(|&x| phase_at(x)).collect();
+        let volume = vec![DX * DX; pos.len()];
+        (pos, phase, volume)
+    }
+
+    const ROLES: Roles = Roles {
+        oil: Some(1),
+        water: Some(0),
+        gas: Some(2),
+    };
+
+    const SECTION: Section = Section {
+        x0: 0.0,
+        x1: 0.1,
+        bottom: 0.0,
+    };
+
+    /// Water to 20 mm, oil to 32 mm, gas above.
+    fn layered(x: Vec2) -> u8 {
+        if x.y < 0.02 {
+            0
+        } else if x.y < 0.032 {
+            1
+        } else {
+            2
+        }
+    }
+
+    #[test]
+    fn flat_layers_give_their_heights_and_clean_layers() {
+        let (pos, phase, volume) = lattice(layered);
+        let l = levels(&pos, &phase, &volume, ROLES, SECTION);
+        assert!((l.water_level - 0.02).abs() < 1e-12, "{l:?}");
+        assert!((l.liquid_level - 0.032).abs() < 1e-12, "{l:?}");
+        assert!((l.oil_thickness - 0.012).abs() < 1e-12, "{l:?}");
+        assert_eq!(
+            (l.oil_in_water, l.water_in_oil, l.gas_holdup),
+            (0.0, 0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn droplets_and_bubbles_show_as_the_layers_impurity() {
+        // A 10 × 4 mm oil droplet in the water, a 5 × 2 mm water droplet in the oil and a
+        // 4 × 4 mm gas bubble in the water: 40, 10 and 16 particles.
+        let (pos, phase, volume) = lattice(|x| {
+            let inside = |x0: Real, x1: Real, y0: Real, y1: Real| {
+                x.x > x0 && x.x < x1 && x.y > y0 && x.y < y1
+            };
+            if inside(0.01, 0.02, 0.004, 0.008) {
+                1
+            } else if inside(0.05, 0.055, 0.025, 0.027) {
+                0
+            } else if inside(0.07, 0.074, 0.01, 0.014) {
+                2
+            } else {
+                layered(x)
+            }
+        });
+        let l = levels(&pos, &phase, &volume, ROLES, SECTION);
+        // Water: 2000 − 40 − 16 + 10 particles of 1 mm² over 100 mm; oil: 1200 + 40 − 10.
+        assert!((l.water_level - 0.01954).abs() < 1e-12, "{l:?}");
+        assert!((l.liquid_level - (0.01954 + 0.0123)).abs() < 1e-12, "{l:?}");
+        // Below 19.54 mm: the rows up to 19 mm (1900 particles, the droplet's 40 and the
+        // bubble's 16 among them) and the row at 19.5 (100 particles).
+        assert!((l.oil_in_water - 40.0 / 2000.0).abs() < 1e-12, "{l:?}");
+        assert!((l.gas_holdup - 16.0 / 3200.0).abs() < 1e-12, "{l:?}");
+        // Between 19.54 and 31.84 mm: rows 20.5 to 31.5 (1200 particles), 10 of them water.
+        assert!((l.water_in_oil - 10.0 / 1200.0).abs() < 1e-12, "{l:?}");
+    }
+
+    #[test]
+    fn only_the_settling_section_is_read() {
+        // Beyond x = 60 mm the water stands to 40 mm (a bucket's worth of other levels).
+        let (pos, phase, volume) = lattice(|x| {
+            if x.x > 0.06 && x.y < 0.04 {
+                0
+            } else {
+                layered(x)
+            }
+        });
+        let section = Section {
+            x1: 0.06,
+            ..SECTION
+        };
+        let l = levels(&pos, &phase, &volume, ROLES, section);
+        assert!((l.water_level - 0.02).abs() < 1e-12, "{l:?}");
+        let whole = levels(&pos, &phase, &volume, ROLES, SECTION);
+        assert!(whole.water_level > 0.025, "{whole:?}");
+    }
+
+    #[test]
+    fn a_scene_without_oil_reads_no_oil_layer() {
+        let (pos, phase, volume) = lattice(|x| if x.y < 0.02 { 0 } else { 2 });
+        let roles = Roles { oil: None, ..ROLES };
+        let l = levels(&pos, &phase, &volume, roles, SECTION);
+        assert!((l.liquid_level - 0.02).abs() < 1e-12, "{l:?}");
+        assert!(l.oil_thickness.is_nan() && l.oil_in_water.is_nan(), "{l:?}");
+    }
+
+    fn disc(phase: u8, d: Real) -> Body {
+        let r = 0.5 * d;
+        Body {
+            phase,
+            polygon: Vec::new(),
+            area: crate::real::PI * r * r,
+            centroid: Vec2::ZERO,
+            velocity: Vec2::ZERO,
+            perimeter: 2.0 * crate::real::PI * r,
+            particles: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_sauter_mean_weighs_volume_over_surface() {
+        let bodies = [disc(1, 0.001), disc(1, 0.002), disc(2, 0.005)];
+        let (n, d32) = sauter_mean(&bodies, 1);
+        assert_eq!(n, 2);
+        // (1 + 8) / (1 + 4) mm
+        assert!((d32 - 0.0018).abs() < 1e-9, "{d32}");
+        assert_eq!(sauter_mean(&bodies, 2).0, 1);
+        assert!(sauter_mean(&bodies, 0).1.is_nan());
+    }
+}
