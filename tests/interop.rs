@@ -482,9 +482,11 @@ fn foxglove_client_sees_every_channel_and_gets_metrics() {
     for m in peer["messages"].as_array().unwrap() {
         assert_eq!(m["head"], "00010000", "CDR little-endian encapsulation");
         // 108 bytes before heat; the heated scene adds four f64 and one HeaterZone
-        // ("bottom_wall" and three f64): 188; then the empty inlet and outlet lists, a
-        // 4-byte count each: 196.
-        assert_eq!(m["length"], 196);
+        // ("bottom_wall" and three f64): 188; the separator's fields (NaN without
+        // [separator]: ten f64, three u32 counts each padded to its f64 d32, three empty
+        // lists: 140) shift the HeaterZone so that its f64 need 4 bytes less padding: 136
+        // more; then the empty inlet and outlet lists, a 4-byte count each: 332.
+        assert_eq!(m["length"], 332);
     }
 }
 

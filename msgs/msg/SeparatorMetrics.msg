@@ -38,6 +38,41 @@ float64 solid_fraction
 # it grows smoothly while the solid melts (a solid particle turns fluid only when fully
 # melted).
 float64 melted_mass
+# The separator (NaN, or 0 for the counts, without [separator] in the scene; docs/node.md
+# defines each). Levels in the settling section in m from its floor, flat-equivalent: the height
+# the water's area (for the liquid level, the water's and oil's) would fill over the
+# section's length.
+float64 water_level
+float64 liquid_level
+float64 oil_layer_thickness
+# Volume fractions: oil in the water layer (below the water level), water in the oil layer
+# (between the levels), gas below the liquid level (the holdup).
+float64 oil_in_water
+float64 water_in_oil
+float64 gas_holdup
+# Oil that left through the oil outlet over oil that came in, since the start.
+float64 separation_efficiency
+# Volume fraction of water in the oil outlet's flow, of oil in the water outlet's, since
+# the previous metrics message.
+float64 oil_outlet_water_cut
+float64 water_outlet_oil_cut
+# Dispersed bodies of each role: count and Sauter mean diameter d32 = sum d^3 / sum d^2
+# over their equivalent diameters, in m.
+uint32 oil_droplet_count
+float64 oil_droplet_d32
+uint32 water_droplet_count
+float64 water_droplet_d32
+uint32 gas_bubble_count
+float64 gas_bubble_d32
+# Liquid volume in the settling section over the liquid volume flowing out through all
+# outlets, in s.
+float64 residence_time
+# The scene's phases, and for each the mass flow in through all inlets and out through all
+# outlets since the previous metrics message, in kg/s per metre (with or without
+# [separator]; NaN in the first message, empty without openings).
+string[] phases
+float64[] mass_flow_in
+float64[] mass_flow_out
 # Heater zones, in name order.
 HeaterZone[] heaters
 # Inlets, in name order.

@@ -128,6 +128,27 @@ pub fn sauter_mean(bodies: &[Body], phase: u8) -> (usize, f64) {
     (d.len(), if d2 > 0.0 { d3 / d2 } else { f64::NAN })
 }
 
+/// The volume fraction of `phase` in a flow given as mass flow per phase (kg/s per metre),
+/// each phase's volume at its rest density (NaN when nothing flows).
+pub fn volume_share(mass_flow: &[f64], rest_density: &[f64], phase: u8) -> f64 {
+    let volumes: Vec<f64> = mass_flow
+        .iter()
+        .zip(rest_density)
+        .map(|(m, rho)| m / rho)
+        .collect();
+    let total: f64 = volumes.iter().sum();
+    match volumes.get(phase as usize) {
+        Some(v) if total > 0.0 => v / total,
+        _ => f64::NAN,
+    }
+}
+
+/// `a / b` where `b > 0`, else NaN: the separation efficiency (oil out through the oil
+/// outlet over oil in) and the residence time (liquid held over liquid flow out).
+pub fn ratio(a: f64, b: f64) -> f64 {
+    if b > 0.0 { a / b } else { f64::NAN }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -240,6 +261,17 @@ mod tests {
         let l = levels(&pos, &phase, &volume, roles, SECTION);
         assert!((l.liquid_level - 0.02).abs() < 1e-12, "{l:?}");
         assert!(l.oil_thickness.is_nan() && l.oil_in_water.is_nan(), "{l:?}");
+    }
+
+    #[test]
+    fn an_outlet_flow_splits_by_volume() {
+        // 0.1 kg/s/m of water (1000 kg/m³) and 0.085 of oil (850): equal volumes.
+        let flow = [0.1, 0.085, 0.0];
+        let rho = [1000.0, 850.0, 40.0];
+        assert!((volume_share(&flow, &rho, 0) - 0.5).abs() < 1e-12);
+        assert!((volume_share(&flow, &rho, 2)).abs() < 1e-12);
+        assert!(volume_share(&[0.0; 3], &rho, 0).is_nan());
+        assert!((ratio(3.0, 4.0) - 0.75).abs() < 1e-12 && ratio(1.0, 0.0).is_nan());
     }
 
     fn disc(phase: u8, d: Real) -> Body {

@@ -3,11 +3,13 @@
 
 use crate::Simulation;
 use crate::analysis::bodies::Body;
+use crate::analysis::separator::{self, Levels, Roles, Section};
 use crate::command::{Command, PhaseFractions};
 use crate::contract::Input;
 use crate::export::{ExportColumn, ExportValues};
 use crate::msgs::field::Bytes;
 use crate::msgs::types::*;
+use crate::real::Real;
 use crate::record::read::Snapshot;
 
 /// A header stamped with simulation time `time` in frame `frame_id`.
@@ -323,6 +325,19 @@ pub fn separator_metrics(
             bodies.iter().map(g).fold(init, f)
         }
     };
+    let inlets = inlets(sim, &mark, before);
+    let outlets = outlets(sim, &mark, before);
+    let sep = separator_readings(sim, bodies, &outlets);
+    let total_flow = |flows: &[&Vec<f64>]| -> Vec<f64> {
+        if flows.is_empty() {
+            return Vec::new();
+        }
+        (0..sim.phase_names().len())
+            .map(|k| flows.iter().map(|f| f[k]).sum())
+            .collect()
+    };
+    let mass_flow_in = total_flow(&inlets.iter().map(|i| &i.mass_flow).collect::<Vec<_>>());
+    let mass_flow_out = total_flow(&outlets.iter().map(|o| &o.mass_flow).collect::<Vec<_>>());
     let metrics = SeparatorMetrics {
         header: header(sim.time(), frame_id),
         body_count: bodies.len() as u32,
@@ -340,9 +355,32 @@ pub fn separator_metrics(
         solid_mass: heat.map_or(f64::NAN, |h| h.solid_mass),
         solid_fraction: heat.map_or(f64::NAN, |h| h.solid_fraction),
         melted_mass: heat.map_or(f64::NAN, |h| h.melted_mass),
+        water_level: sep.levels.water_level,
+        liquid_level: sep.levels.liquid_level,
+        oil_layer_thickness: sep.levels.oil_thickness,
+        oil_in_water: sep.levels.oil_in_water,
+        water_in_oil: sep.levels.water_in_oil,
+        gas_holdup: sep.levels.gas_holdup,
+        separation_efficiency: sep.efficiency,
+        oil_outlet_water_cut: sep.oil_outlet_water_cut,
+        water_outlet_oil_cut: sep.water_outlet_oil_cut,
+        oil_droplet_count: sep.bodies[0].0 as u32,
+        oil_droplet_d32: sep.bodies[0].1,
+        water_droplet_count: sep.bodies[1].0 as u32,
+        water_droplet_d32: sep.bodies[1].1,
+        gas_bubble_count: sep.bodies[2].0 as u32,
+        gas_bubble_d32: sep.bodies[2].1,
+        residence_time: sep.residence_time,
+        phases: if inlets.is_empty() && outlets.is_empty() {
+            Vec::new()
+        } else {
+            sim.phase_names().to_vec()
+        },
+        mass_flow_in,
+        mass_flow_out,
         heaters: heaters(sim),
-        inlets: inlets(sim, &mark, before),
-        outlets: outlets(sim, &mark, before),
+        inlets,
+        outlets,
     };
     (metrics, mark)
 }
@@ -362,6 +400,111 @@ fn heaters(sim: &Simulation) -> Vec<HeaterZone> {
             heat_flow,
         })
         .collect()
+}
+
+/// What `[separator]` reads (all NaN, counts 0, without it).
+struct SeparatorReadings {
+    levels: Levels,
+    efficiency: f64,
+    oil_outlet_water_cut: f64,
+    water_outlet_oil_cut: f64,
+    /// Count and d32 of the bodies of each role, `[oil, water, gas]`.
+    bodies: [(usize, f64); 3],
+    residence_time: f64,
+}
+
+impl SeparatorReadings {
+    const NONE: SeparatorReadings = SeparatorReadings {
+        levels: Levels {
+            water_level: f64::NAN,
+            liquid_level: f64::NAN,
+            oil_thickness: f64::NAN,
+            oil_in_water: f64::NAN,
+            water_in_oil: f64::NAN,
+            gas_holdup: f64::NAN,
+        },
+        efficiency: f64::NAN,
+        oil_outlet_water_cut: f64::NAN,
+        water_outlet_oil_cut: f64::NAN,
+        bodies: [(0, f64::NAN); 3],
+        residence_time: f64::NAN,
+    };
+}
+
+/// The separator readings of the scene's `[separator]`: levels in the settling section,
+/// the oil outlet's share of the oil that came in, the outlets' cuts over the last
+/// interval, the dispersed bodies per role and the residence time.
+fn separator_readings(
+    sim: &Simulation,
+    bodies: &[Body],
+    outlets: &[OutletFlow],
+) -> SeparatorReadings {
+    let Some(spec) = sim.scene().separator.as_ref() else {
+        return SeparatorReadings::NONE;
+    };
+    let [oil, water, gas] = spec
+        .phases
+        .as_array()
+        .map(|n| n.and_then(|n| sim.phase_index(n)));
+    let domain = &sim.scene().domain;
+    let [x0, x1] = spec.section.unwrap_or([domain.min[0], domain.max[0]]);
+    let section = Section {
+        x0: x0 as Real,
+        x1: x1 as Real,
+        bottom: domain.min[1] as Real,
+    };
+    let p = sim.solver().particles();
+    let n = p.n_fluid;
+    let volume: Vec<Real> = p.number_density[..n].iter().map(|nd| 1.0 / nd).collect();
+    let roles = Roles { oil, water, gas };
+    let levels = separator::levels(&p.pos[..n], &p.phase[..n], &volume, roles, section);
+    let rho: Vec<f64> = sim
+        .solver()
+        .config()
+        .phases
+        .iter()
+        .map(|ph| ph.rest_density as f64)
+        .collect();
+    let outlet = |name: &Option<String>| {
+        name.as_ref()
+            .and_then(|name| outlets.iter().find(|o| &o.name == name))
+    };
+    let cut = |o: Option<&OutletFlow>, phase: Option<u8>| match (o, phase) {
+        (Some(o), Some(k)) => separator::volume_share(&o.mass_flow, &rho, k),
+        _ => f64::NAN,
+    };
+    let (oil_outlet, water_outlet) = (outlet(&spec.oil_outlet), outlet(&spec.water_outlet));
+    let efficiency = match (oil_outlet, oil) {
+        (Some(o), Some(k)) => {
+            let state = sim.solver().openings_state();
+            let oil_in: f64 = state.map_or(0.0, |s| {
+                s.inlets.iter().map(|i| i.mass_in[k as usize]).sum()
+            });
+            separator::ratio(o.mass[k as usize], oil_in)
+        }
+        _ => f64::NAN,
+    };
+    let liquid_out: f64 = outlets
+        .iter()
+        .map(|o| {
+            [oil, water]
+                .into_iter()
+                .flatten()
+                .map(|k| o.mass_flow[k as usize] / rho[k as usize])
+                .sum::<f64>()
+        })
+        .sum();
+    let held = (levels.liquid_level - section.bottom as f64) * (x1 - x0);
+    let per_role =
+        |phase: Option<u8>| phase.map_or((0, f64::NAN), |k| separator::sauter_mean(bodies, k));
+    SeparatorReadings {
+        levels,
+        efficiency,
+        oil_outlet_water_cut: cut(oil_outlet, water),
+        water_outlet_oil_cut: cut(water_outlet, oil),
+        bodies: [per_role(oil), per_role(water), per_role(gas)],
+        residence_time: separator::ratio(held, liquid_out),
+    }
 }
 
 /// The height the heaviest phase would fill if it lay flat: its area over the domain width.

@@ -265,8 +265,13 @@ ros_message!(
         max_rise_velocity: f64, dispersed_centroid_height: f64, min_circularity: f64,
         heavy_phase_level: f64, kinetic_energy: f64, max_speed: f64, max_density_error: f64,
         total_mass: f64, thermal_energy: f64, solid_mass: f64, solid_fraction: f64,
-        melted_mass: f64, heaters: Vec<HeaterZone>, inlets: Vec<InletFlow>,
-        outlets: Vec<OutletFlow>,
+        melted_mass: f64, water_level: f64, liquid_level: f64, oil_layer_thickness: f64,
+        oil_in_water: f64, water_in_oil: f64, gas_holdup: f64, separation_efficiency: f64,
+        oil_outlet_water_cut: f64, water_outlet_oil_cut: f64, oil_droplet_count: u32,
+        oil_droplet_d32: f64, water_droplet_count: u32, water_droplet_d32: f64,
+        gas_bubble_count: u32, gas_bubble_d32: f64, residence_time: f64,
+        phases: Vec<String>, mass_flow_in: Vec<f64>, mass_flow_out: Vec<f64>,
+        heaters: Vec<HeaterZone>, inlets: Vec<InletFlow>, outlets: Vec<OutletFlow>,
     }
 );
 

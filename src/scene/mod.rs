@@ -122,6 +122,29 @@ pub struct Scene {
     /// Which phases make the bubbles and droplets (`[bodies]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bodies: Option<BodiesSpec>,
+    /// What the separator metrics read (`[separator]`); without it they are NaN.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub separator: Option<SeparatorSpec>,
+}
+
+/// `[separator]`: the phases that play oil, water and gas, the settling section where the
+/// levels are read, and the outlets that take the oil and the water, for the separator
+/// metrics on `/bubbly/metrics`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeparatorSpec {
+    /// `{ oil = "...", water = "...", gas = "..." }`: scene phase names, at least one.
+    pub phases: InflowRoles,
+    /// `[x0, x1]` of the settling section in m (default: the domain's width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub section: Option<[f64; 2]>,
+    /// The outlet the separated oil leaves by (the separation efficiency and the oil
+    /// outlet's water cut).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oil_outlet: Option<String>,
+    /// The outlet the water leaves by (its oil cut).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub water_outlet: Option<String>,
 }
 
 /// `[bodies]`: the phases whose connected regions are the bubbles and droplets that the

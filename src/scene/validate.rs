@@ -211,6 +211,48 @@ impl Scene {
                 )?;
             }
         }
+        if let Some(sep) = &self.separator {
+            let roles = sep.phases.as_array();
+            c.require(
+                roles.iter().any(Option::is_some),
+                "separator.phases",
+                "{}",
+                "at least one of oil, water, gas",
+            )?;
+            for (role, phase) in ROLES.iter().zip(roles) {
+                if let Some(phase) = phase {
+                    c.require(
+                        self.phase.contains_key(phase),
+                        format!("separator.phases.{role}"),
+                        format!("\"{phase}\""),
+                        &format!("must name a phase: one of {names:?}"),
+                    )?;
+                }
+            }
+            if let Some([x0, x1]) = sep.section {
+                let (lo, hi) = (self.domain.min[0], self.domain.max[0]);
+                c.require(
+                    x0.is_finite() && x1.is_finite() && lo <= x0 && x0 < x1 && x1 <= hi,
+                    "separator.section",
+                    format!("[{x0}, {x1}]"),
+                    &format!("must be [x0, x1] with {lo} <= x0 < x1 <= {hi} (the domain's x)"),
+                )?;
+            }
+            let outlets: Vec<&str> = self.outlet.keys().map(String::as_str).collect();
+            for (key, name) in [
+                ("oil_outlet", &sep.oil_outlet),
+                ("water_outlet", &sep.water_outlet),
+            ] {
+                if let Some(name) = name {
+                    c.require(
+                        self.outlet.contains_key(name),
+                        format!("separator.{key}"),
+                        format!("\"{name}\""),
+                        &format!("must name an outlet: one of {outlets:?}"),
+                    )?;
+                }
+            }
+        }
         for (k, body) in self.body.iter().enumerate() {
             c.require(
                 self.phase.contains_key(&body.phase),

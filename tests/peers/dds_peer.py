@@ -111,6 +111,25 @@ class SeparatorMetrics(IdlStruct, typename="bubbly_msgs::msg::dds_::SeparatorMet
     solid_mass: float64
     solid_fraction: float64
     melted_mass: float64
+    water_level: float64
+    liquid_level: float64
+    oil_layer_thickness: float64
+    oil_in_water: float64
+    water_in_oil: float64
+    gas_holdup: float64
+    separation_efficiency: float64
+    oil_outlet_water_cut: float64
+    water_outlet_oil_cut: float64
+    oil_droplet_count: uint32
+    oil_droplet_d32: float64
+    water_droplet_count: uint32
+    water_droplet_d32: float64
+    gas_bubble_count: uint32
+    gas_bubble_d32: float64
+    residence_time: float64
+    phases: sequence[str]
+    mass_flow_in: sequence[float64]
+    mass_flow_out: sequence[float64]
     heaters: sequence[HeaterZone]
     inlets: sequence[InletFlow]
     outlets: sequence[OutletFlow]

@@ -1,0 +1,161 @@
+//! The separator metrics on `/bubbly/metrics`, read on a constructed vessel at rest whose
+//! answers are known, and the `[separator]` table's errors by key.
+
+use bubbly::cosim::convert::separator_metrics;
+use bubbly::{Scene, Simulation};
+
+/// A still vessel 100 × 60 mm at Δx 1 mm: water to 20 mm, oil to 32 mm, gas above, and an
+/// oil droplet 10 × 4 mm in the water; a pressure outlet in the top, a valve in the
+/// bottom; `[separator]` reads x 0..60 mm.
+const VESSEL: &str = r#"
+name = "vessel"
+[domain]
+min = [0.0, 0.0]
+max = [0.1, 0.06]
+[boundary]
+left = "no_slip"
+right = "no_slip"
+bottom = "no_slip"
+top = "no_slip"
+[phase.water]
+density = 1000.0
+viscosity = 0.005
+[phase.oil]
+density = 850.0
+viscosity = 0.01
+[phase.gas]
+density = 40.0
+viscosity = 0.0005
+eos_exponent = 1.4
+[[body]]
+phase = "gas"
+rectangle = { min = [0.0, 0.0], max = [0.1, 0.06] }
+[[body]]
+phase = "oil"
+rectangle = { min = [0.0, 0.0], max = [0.1, 0.032] }
+[[body]]
+phase = "water"
+rectangle = { min = [0.0, 0.0], max = [0.1, 0.02] }
+[[body]]
+phase = "oil"
+rectangle = { min = [0.01, 0.004], max = [0.02, 0.008] }
+[outlet.vent]
+side = "top"
+range = [0.08, 0.09]
+pressure = 0.0
+[outlet.water]
+side = "bottom"
+range = [0.08, 0.09]
+max_flow_rate = 0.001
+opening = 0.0
+[bodies]
+phases = ["oil"]
+[separator]
+phases = { oil = "oil", water = "water", gas = "gas" }
+section = [0.0, 0.06]
+oil_outlet = "vent"
+water_outlet = "water"
+[characteristic]
+velocity = 0.1
+length = 0.06
+[numerics]
+dx = 0.001
+kernel = "gaussian"
+end_time = 0.01
+output_interval = 0.005
+"#;
+
+#[test]
+fn a_still_vessel_reads_its_levels_layers_and_droplets() {
+    let sim = Simulation::new(Scene::parse(VESSEL, "vessel", &[]).unwrap()).unwrap();
+    let (m, _) = separator_metrics(&sim, &sim.bodies(), "map", None);
+    // Particle areas are 1/n: at the rest lattice n Δx² is 1 within a few parts in a
+    // thousand, less by the walls and the free surface.
+    let mm = |x: f64| x * 1e3;
+    eprintln!(
+        "water {:.3} mm, liquid {:.3} mm, oil in water {:.4}, droplets {} d32 {:.3} mm",
+        mm(m.water_level),
+        mm(m.liquid_level),
+        m.oil_in_water,
+        m.oil_droplet_count,
+        mm(m.oil_droplet_d32)
+    );
+    // Water: 60 × 20 mm less the droplet's 40 mm², over 60 mm: 19.33 mm.
+    assert!((m.water_level - 0.019333).abs() < 2e-4, "{}", m.water_level);
+    assert!((m.liquid_level - 0.032).abs() < 3e-4, "{}", m.liquid_level);
+    assert!((m.oil_layer_thickness - (0.032 - 0.019333)).abs() < 3e-4);
+    // Below 19.33 mm: 19 rows of 60, the droplet's 40 among them.
+    assert!(
+        (m.oil_in_water - 40.0 / 1140.0).abs() < 2e-3,
+        "{}",
+        m.oil_in_water
+    );
+    // Between 19.33 and 32 mm: the rows at 19.5 (water: the droplet's oil lowered the flat
+    // water level below them) to 31.5 mm, 13 of 60.
+    assert!(
+        (m.water_in_oil - 60.0 / 780.0).abs() < 2e-3,
+        "{}",
+        m.water_in_oil
+    );
+    assert!(m.gas_holdup.abs() < 1e-12, "{}", m.gas_holdup);
+    // One oil droplet of 40 mm² (7.1 mm across; its contour cuts the rectangle's corners:
+    // 6.8 measured) and the oil layer, which spans the width and is no closed body.
+    assert_eq!(m.oil_droplet_count, 1);
+    assert!((m.oil_droplet_d32 - (4.0 * 40e-6 / std::f64::consts::PI).sqrt()).abs() < 5e-4);
+    assert_eq!((m.water_droplet_count, m.gas_bubble_count), (0, 0));
+    // Nothing has come in or left yet, and there is no previous message for the flows.
+    assert!(m.separation_efficiency.is_nan() && m.residence_time.is_nan());
+    assert_eq!(m.phases, ["gas", "oil", "water"]);
+    assert!(m.mass_flow_in.is_empty() && m.mass_flow_out.iter().all(|f| f.is_nan()));
+}
+
+#[test]
+fn a_scene_without_separator_reads_nan() {
+    let text = VESSEL.split("[separator]").next().unwrap().to_string()
+        + VESSEL.split("water_outlet = \"water\"").nth(1).unwrap();
+    let sim = Simulation::new(Scene::parse(&text, "vessel", &[]).unwrap()).unwrap();
+    let (m, _) = separator_metrics(&sim, &sim.bodies(), "map", None);
+    assert!(m.water_level.is_nan() && m.gas_holdup.is_nan() && m.residence_time.is_nan());
+    assert_eq!(m.oil_droplet_count, 0);
+}
+
+#[test]
+fn bad_separator_entries_name_their_keys() {
+    for (from, to, key) in [
+        (
+            "oil = \"oil\", water",
+            "oil = \"tar\", water",
+            "separator.phases.oil",
+        ),
+        (
+            "section = [0.0, 0.06]",
+            "section = [0.0, 0.2]",
+            "separator.section",
+        ),
+        (
+            "section = [0.0, 0.06]",
+            "section = [0.05, 0.01]",
+            "separator.section",
+        ),
+        (
+            "oil_outlet = \"vent\"",
+            "oil_outlet = \"weir\"",
+            "separator.oil_outlet",
+        ),
+        (
+            "water_outlet = \"water\"",
+            "water_outlet = \"drain\"",
+            "separator.water_outlet",
+        ),
+        (
+            "phases = { oil = \"oil\", water = \"water\", gas = \"gas\" }\nsection",
+            "phases = {}\nsection",
+            "separator.phases",
+        ),
+    ] {
+        let bad = VESSEL.replace(from, to);
+        assert_ne!(bad, VESSEL, "{from}");
+        let e = Scene::parse(&bad, "vessel", &[]).unwrap_err().to_string();
+        assert!(e.contains(key), "{to}: {e}");
+    }
+}
