@@ -56,8 +56,9 @@ float64 separation_efficiency
 # the previous metrics message.
 float64 oil_outlet_water_cut
 float64 water_outlet_oil_cut
-# Dispersed bodies of each role: count and Sauter mean diameter d32 = sum d^3 / sum d^2
-# over their equivalent diameters, in m.
+# Dispersed bodies of each role in the settling section (narrower than the liquid is
+# deep): count and Sauter mean diameter d32 = sum d^3 / sum d^2 over their equivalent
+# diameters, in m.
 uint32 oil_droplet_count
 float64 oil_droplet_d32
 uint32 water_droplet_count

@@ -494,9 +494,18 @@ fn separator_readings(
                 .sum::<f64>()
         })
         .sum();
-    let held = (levels.liquid_level - section.bottom as f64) * (x1 - x0);
+    let depth = levels.liquid_level - section.bottom as f64;
+    let held = depth * (x1 - x0);
+    // Droplets and bubbles of the section: a body as wide as the liquid is deep is a
+    // layer (the oil layer closed by a weir), not a droplet.
+    let dispersed: Vec<Body> = bodies
+        .iter()
+        .filter(|b| (x0..=x1).contains(&(b.centroid.x as f64)))
+        .filter(|b| depth.is_nan() || (b.equivalent_diameter() as f64) < depth)
+        .cloned()
+        .collect();
     let per_role =
-        |phase: Option<u8>| phase.map_or((0, f64::NAN), |k| separator::sauter_mean(bodies, k));
+        |phase: Option<u8>| phase.map_or((0, f64::NAN), |k| separator::sauter_mean(&dispersed, k));
     SeparatorReadings {
         levels,
         efficiency,
