@@ -327,7 +327,7 @@ pub fn separator_metrics(
     };
     let inlets = inlets(sim, &mark, before);
     let outlets = outlets(sim, &mark, before);
-    let sep = separator_readings(sim, bodies, &outlets);
+    let sep = separator_readings(sim, bodies, &inlets, &outlets);
     let total_flow = |flows: &[&Vec<f64>]| -> Vec<f64> {
         if flows.is_empty() {
             return Vec::new();
@@ -437,6 +437,7 @@ impl SeparatorReadings {
 fn separator_readings(
     sim: &Simulation,
     bodies: &[Body],
+    inlets: &[InletFlow],
     outlets: &[OutletFlow],
 ) -> SeparatorReadings {
     let Some(spec) = sim.scene().separator.as_ref() else {
@@ -476,10 +477,7 @@ fn separator_readings(
     let (oil_outlet, water_outlet) = (outlet(&spec.oil_outlet), outlet(&spec.water_outlet));
     let efficiency = match (oil_outlet, oil) {
         (Some(o), Some(k)) => {
-            let state = sim.solver().openings_state();
-            let oil_in: f64 = state.map_or(0.0, |s| {
-                s.inlets.iter().map(|i| i.mass_in[k as usize]).sum()
-            });
+            let oil_in: f64 = inlets.iter().map(|i| i.mass[k as usize]).sum();
             separator::ratio(o.mass[k as usize], oil_in)
         }
         _ => f64::NAN,

@@ -10,10 +10,10 @@
 //!
 //! - **Inlet**: the buffer moves inward at the commanded velocity. A buffer particle that
 //!   passes the zone's inner edge becomes fluid; each time the back row has moved one Δx, a
-//!   new row is created at the side, so that the zone always holds the same rows. Its particles take their phases from the inflow
-//!   stream: droplets of the dispersed roles (oil, water, gas: the inlet names which scene
-//!   phase plays each) laid out ahead by a generator seeded per block, in the continuous
-//!   role (the largest fraction) elsewhere.
+//!   new row is created at the side, so that the zone always holds the same rows. Its
+//!   particles take their phases from the inflow stream: droplets of the dispersed roles
+//!   (oil, water, gas: the inlet names which scene phase plays each) laid out ahead by a
+//!   generator seeded per block, in the continuous role (the largest fraction) elsewhere.
 //!   A fluid particle that drifts into an inlet's zone joins its buffer.
 //! - **Outlet**: a fluid particle that enters the zone becomes a buffer particle; one that
 //!   crosses the side is removed. A *pressure* outlet holds its buffer at a prescribed
@@ -31,7 +31,8 @@
 //! The stage runs after the corrector, before the domain check and the list rebuild, and
 //! keeps per phase the mass it created and removed: held − held₀ = in − out, to round-off.
 //! Its creating and removing is serial over the particles in index order (the buffers'
-//! pressures are independent per particle), so the same on any number of threads; its state ([`OpeningsState`]) goes into checkpoints.
+//! pressures are independent per particle), so the same on any number of threads; its
+//! state ([`OpeningsState`]) goes into checkpoints.
 
 use crate::real::{Real, Vec2};
 use crate::sph::boundary::OpenSegment;
@@ -282,8 +283,8 @@ pub struct Openings {
 
 /// One Δx of an outlet, for its buffer's velocity: the fluid within two rows upstream of
 /// the zone (summed outward speed, at a pressure outlet with its pressure above what the
-/// outlet holds there over `ρ c`; density over rest density; count) and the buffer particles in the zone (summed density
-/// over rest density, count).
+/// outlet holds there over `ρ c`; density over rest density; count) and the buffer
+/// particles in the zone (summed density over rest density, count).
 #[derive(Clone, Copy, Default)]
 struct BinStats {
     out_speed: f64,
@@ -302,11 +303,12 @@ impl BinStats {
 
     /// The share of its speed the buffer keeps: 1 while the zone is within
     /// [`Self::THINNING`] of the fluid upstream or of its rest density, falling to 0 at
-    /// twice that below both. An outlet never lets out more than reaches it: a buffer that leaves
-    /// faster than the fluid comes thins the zone, the fluid beside a thin zone has fewer
-    /// neighbours, a lower density and pressure, and is drawn in faster (measured: a
-    /// pressure outlet drained gas at 2 m/s from a vessel below its set pressure,
-    /// docs/validation.md). Compressed fluid upstream (a valve closing) cuts nothing.
+    /// twice that below both. An outlet never lets out more than reaches it: a buffer that
+    /// leaves faster than the fluid comes thins the zone, the fluid beside a thin zone has
+    /// fewer neighbours, a lower density and pressure, and is drawn in faster (measured: a
+    /// gas outlet's zone thinned to 24 to 31 kg/m³ of 40 and drained the gas below it at
+    /// 2.2 m/s, docs/validation.md). Compressed fluid upstream (a valve closing) cuts
+    /// nothing.
     fn gate(&self) -> f64 {
         if self.fluid == 0 || self.zone == 0 {
             return 1.0;
@@ -416,9 +418,9 @@ impl Openings {
     /// buffer that copied the velocity alone stood as a slow piston before a jet (the gas
     /// compressed by 9 % in front of it), and one that let out whatever moved its way
     /// pumped the acoustic noise out (backflow is held at rest) and drew a box of gas
-    /// below its set point until it blew up (docs/validation.md). Only the
-    /// outward component: a tangential one would carry it into a wall beside the outlet,
-    /// and backflow is held at rest.
+    /// below its set point until it blew up (docs/validation.md). Only the outward
+    /// component: a tangential one would carry it into a wall beside the outlet, and
+    /// backflow is held at rest.
     fn outlet_velocity(
         &self,
         k: usize,
