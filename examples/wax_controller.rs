@@ -30,12 +30,10 @@ mod zenoh_link;
 
 use bubbly::cosim::TopicKind;
 use bubbly::msgs::RosMessage;
-use bubbly::msgs::types::{
-    Header, HeaterCommand, SeparatorMetrics, SolverStatus, StepRequest, Time,
-};
-use std::time::{Duration, Instant};
+use bubbly::msgs::types::{Header, HeaterCommand, SolverStatus, Time};
+use std::time::Instant;
 use wax_law::{WaxAction, WaxLaw, WaxSample};
-use zenoh_link::{NodeLink, Sender};
+use zenoh_link::Lockstep;
 
 const PERIODS_PER_SECOND: f64 = 20.0; // the node's default metrics rate
 const ZONE: &str = "pipe_wall";
@@ -50,90 +48,21 @@ fn main() -> anyhow::Result<()> {
         Some(a) => a.parse()?,
         None => TARGET_S,
     };
-    let link = NodeLink::connect()?;
-    let (status, metrics) = (
-        link.subscribe(TopicKind::Status)?,
-        link.subscribe(TopicKind::Metrics)?,
-    );
-    let (step, heater) = (
-        link.publisher(TopicKind::StepRequest)?,
-        link.publisher(TopicKind::Heater)?,
-    );
-    let mut sender = Sender::new(*b"bubbly-wax-ctrl1");
-    // Sends `cdr` on `publisher` (topic `kind`) every half second until the node answers it
-    // (a status naming the topic: the first message may go out before the node's subscriber
-    // is known), then waits until `done` accepts a status (with the metrics received so far).
-    // Fails on a failed node, or without an answer in a minute, or without the end of the
-    // period in ten.
-    let mut exchange = |kind: TopicKind,
-                        publisher: &zenoh::pubsub::Publisher,
-                        cdr: Vec<u8>,
-                        latest: &mut Option<SeparatorMetrics>,
-                        done: &dyn Fn(&SolverStatus, &Option<SeparatorMetrics>) -> bool|
-     -> anyhow::Result<SolverStatus> {
-        let name = &link.topics().get(kind).name;
-        let mut answered = false;
-        let mut deadline = Instant::now() + Duration::from_secs(60);
-        let mut last_sent = Instant::now() - Duration::from_secs(1);
-        loop {
-            if !answered && last_sent.elapsed() > Duration::from_millis(500) {
-                sender.send(publisher, cdr.clone())?;
-                last_sent = Instant::now();
-            }
-            while let Ok(Some(s)) = metrics.try_recv() {
-                *latest = Some(SeparatorMetrics::from_cdr(&s.payload().to_bytes())?);
-            }
-            while let Ok(Some(s)) = status.try_recv() {
-                let s = SolverStatus::from_cdr(&s.payload().to_bytes())?;
-                if s.health == SolverStatus::HEALTH_FAILED {
-                    anyhow::bail!("the node failed: {}", s.health_detail);
-                }
-                if !answered && s.last_command_topic == *name {
-                    answered = true;
-                    deadline = Instant::now() + Duration::from_secs(600);
-                }
-                if done(&s, latest) {
-                    return Ok(s);
-                }
-            }
-            anyhow::ensure!(Instant::now() < deadline, "no answer from the node in time");
-            std::thread::sleep(Duration::from_millis(1));
-        }
-    };
-
+    let mut node = Lockstep::connect(*b"bubbly-wax-ctrl1")?;
+    let heater = node.publisher(TopicKind::Heater)?;
     let mut law = WaxLaw::new(target, 1.0 / PERIODS_PER_SECOND, BASE, MAX, RAMP);
     println!("target {target} s");
     println!("{}", wax_law::log_header());
     let started = Instant::now();
-    let mut latest: Option<SeparatorMetrics> = None;
     for k in 1.. {
         // k / 20 rather than k × 0.05: the grant is then the double nearest to the decimal.
         let until = k as f64 / PERIODS_PER_SECOND;
-        let at = |t: f64| (t - until).abs() < 1e-9;
-        let request = StepRequest {
-            header: Header::default(),
-            until,
-        };
-        // The node publishes the metrics, then the status, on reaching the grant.
-        let reached = exchange(
-            TopicKind::StepRequest,
-            &step,
-            request.to_cdr(),
-            &mut latest,
-            &|s, m| {
-                let finished = s.health == SolverStatus::HEALTH_FINISHED;
-                if at(s.sim_time) {
-                    m.as_ref().is_some_and(|m| at(m.header.stamp.seconds()))
-                } else {
-                    finished
-                }
-            },
-        )?;
-        if reached.health == SolverStatus::HEALTH_FINISHED && !at(reached.sim_time) {
+        let (reached, there) = node.grant(until)?;
+        if !there {
             println!("the node finished at t = {} s", reached.sim_time);
             break;
         }
-        let m = latest.clone().expect("metrics at the grant");
+        let m = node.latest.clone().expect("metrics at the grant");
         let zone = m
             .heaters
             .iter()
@@ -167,18 +96,7 @@ fn main() -> anyhow::Result<()> {
         };
         // Before the next grant, wait for the node to confirm the command (it applies at
         // once: the node waits at t = until).
-        let ack = exchange(
-            TopicKind::Heater,
-            &heater,
-            command.to_cdr(),
-            &mut latest,
-            &|s, _| at(s.sim_time) && s.last_command_topic.ends_with("/heater"),
-        )?;
-        anyhow::ensure!(
-            ack.last_command_accepted,
-            "heater command rejected: {}",
-            ack.last_command_detail
-        );
+        node.command(TopicKind::Heater, &heater, command.to_cdr(), until)?;
         if let WaxAction::Done(_) = action {
             println!("{}", law.removed(until));
             break;

@@ -312,7 +312,20 @@ impl Controls {
                     *droplet_diameter,
                     MIN_DROPLET_CELLS * scene.numerics.dx,
                     (span[1] - span[0]) * (1.0 - 1e-9),
-                )
+                )?;
+                let set_point = InletSetPoint {
+                    velocity: *velocity,
+                    fractions: given,
+                    droplet_diameter: *droplet_diameter,
+                };
+                match scene.inflow_shortfall(inlet, &set_point) {
+                    Some(why) => Err(CommandError::OutOfRange {
+                        field: "dispersed fractions (all but the largest)",
+                        value: 1.0 - largest,
+                        allowed: why,
+                    }),
+                    None => Ok(()),
+                }
             }
             Command::Outlet {
                 outlet,

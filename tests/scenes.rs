@@ -404,3 +404,33 @@ fn the_coarse_bubble_set_runs_its_first_steps() {
     let d = sim.diagnostics();
     assert!(d.max_density_error < 0.05, "{}", d.max_density_error);
 }
+
+/// The CI variant of the separator (config/scenes/separator_small.toml, 2080 particles) for
+/// 1000 steps (t = 0.05) with its feed, valve and outlets on: the metrics read a water layer under an
+/// oil layer, feed coming in and water going out. Not in `SHIPPED`: coarsened, its 6 mm
+/// feed droplets would be below three particle spacings.
+#[test]
+fn the_small_separator_runs_its_first_steps_with_its_metrics() {
+    let mut sim = Simulation::new(load("separator_small", &[]).unwrap()).unwrap();
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    let (m, _) = bubbly::cosim::convert::separator_metrics(&sim, &sim.bodies(), "map", None);
+    eprintln!(
+        "t = {:.4}: water level {:.2} mm, liquid level {:.2} mm, feed {:?}, valve {:?} kg/m",
+        sim.time(),
+        m.water_level * 1e3,
+        m.liquid_level * 1e3,
+        m.inlets[0].mass,
+        m.outlets[2].mass
+    );
+    // Started at 20 and 34 mm.
+    assert!((m.water_level - 0.02).abs() < 0.003, "{}", m.water_level);
+    assert!((m.liquid_level - 0.034).abs() < 0.003, "{}", m.liquid_level);
+    let water = sim.phase_index("water").unwrap() as usize;
+    let (feed, valve) = (&m.inlets[0], &m.outlets[2]);
+    assert_eq!((feed.name.as_str(), valve.name.as_str()), ("feed", "water"));
+    assert!(feed.mass[water] > 0.0 && valve.mass[water] > 0.0);
+    let d = sim.diagnostics();
+    assert!(d.max_density_error < 0.1, "{}", d.max_density_error);
+}

@@ -446,6 +446,96 @@ output_interval = 0.1
     assert!(max_speed < 0.1, "max speed {max_speed} m/s");
 }
 
+/// A vessel at rest with a weir and a baffle of wall particles in it: water and oil before
+/// the weir (the baffle reaching into them), oil in the pocket beyond, gas above. With walls
+/// the hydrostatic start keeps the lattice and weighs each particle to its hydrostatic
+/// density. Measured at t = 0.05 (2026-12-17): kinetic energy 1.1e-5 J/m and fastest
+/// particle 0.027 m/s from the hydrostatic start; 3.5e-4 and 0.14 from the uniform one.
+#[test]
+fn a_vessel_with_a_weir_and_a_baffle_starts_at_rest_hydrostatically() {
+    let vessel = |hydrostatic: bool| {
+        let text = format!(
+            r#"
+name = "weir"
+[domain]
+min = [0.0, 0.0]
+max = [0.1, 0.06]
+[boundary]
+left = "no_slip"
+right = "no_slip"
+bottom = "no_slip"
+top = "no_slip"
+[phase.water]
+density = 1000.0
+viscosity = 0.005
+[phase.oil]
+density = 850.0
+viscosity = 0.01
+[phase.gas]
+density = 40.0
+viscosity = 0.0005
+eos_exponent = 1.4
+[[body]]
+phase = "gas"
+rectangle = {{ min = [0.0, 0.0], max = [0.1, 0.06] }}
+[[body]]
+phase = "water"
+rectangle = {{ min = [0.0, 0.0], max = [0.06, 0.02] }}
+[[body]]
+phase = "oil"
+rectangle = {{ min = [0.0, 0.02], max = [0.06, 0.032] }}
+[[body]]
+phase = "oil"
+rectangle = {{ min = [0.07, 0.0], max = [0.1, 0.016] }}
+[[wall]]
+name = "weir"
+rectangle = {{ min = [0.06, 0.0], max = [0.07, 0.03] }}
+[[wall]]
+name = "baffle"
+rectangle = {{ min = [0.02, 0.012], max = [0.03, 0.06] }}
+[characteristic]
+velocity = 0.1
+length = 0.03
+radius = 0.005
+[eos]
+background_pressure = 1000.0
+background_in = "momentum"
+[gravity]
+hydrostatic_ghosts = true
+hydrostatic_start = {hydrostatic}
+acceleration = [0.0, -9.81]
+[surface_tension]
+model = "csf"
+[surface_tension.pairs]
+water.oil = 0.03
+water.gas = 0.07
+oil.gas = 0.025
+[numerics]
+dx = 0.002
+h_over_dx = 1.4
+kernel = "gaussian"
+end_time = 0.05
+output_interval = 0.01
+"#
+        );
+        let mut sim = Simulation::new(Scene::parse(&text, "weir", &[]).unwrap()).unwrap();
+        sim.advance_to(0.05).unwrap();
+        let d = sim.diagnostics();
+        (d.kinetic_energy, d.max_speed)
+    };
+    let (weighed, uniform) = (vessel(true), vessel(false));
+    eprintln!("kinetic energy and fastest particle: hydrostatic {weighed:?}, uniform {uniform:?}");
+    assert!(
+        weighed.0 < 5e-5 && weighed.1 < 0.06,
+        "from the hydrostatic start: {weighed:?}"
+    );
+    // The uniform start is what the hydrostatic one is measured against: it rings.
+    assert!(
+        uniform.0 > 10.0 * weighed.0,
+        "from the uniform start: {uniform:?}"
+    );
+}
+
 /// Known problem (issue 16, separator vessel): oil 20 mm deep under gas (40 kg/m³) in a box
 /// lined with wall particles, started uniform, gains motion: the fastest particle goes from
 /// about 0.08 m/s at t = 0.2 to 2 m/s at 0.3, kinetic energy doubling every 20 ms from

@@ -4,7 +4,10 @@
 //! number, send time, the controller's id).
 
 use bubbly::cosim::{NodeConfig, TopicKind, Topics};
+use bubbly::msgs::RosMessage;
+use bubbly::msgs::types::{Header, SeparatorMetrics, SolverStatus, StepRequest};
 use bubbly::transport::zenoh::{attachment, session_config};
+use std::time::{Duration, Instant};
 use zenoh::Wait;
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::pubsub::{Publisher, Subscriber};
@@ -88,5 +91,123 @@ impl Sender {
             .attachment(att.to_vec())
             .wait()
             .map_err(anyhow::Error::msg)
+    }
+}
+
+/// A controller's lockstep exchange with the node: grants, commands and the metrics and
+/// status that answer them.
+#[allow(dead_code)] // not every example that includes this file runs in lockstep
+pub struct Lockstep {
+    link: NodeLink,
+    status: Subscriber<FifoChannelHandler<Sample>>,
+    metrics: Subscriber<FifoChannelHandler<Sample>>,
+    step: Publisher<'static>,
+    sender: Sender,
+    /// The latest metrics received.
+    pub latest: Option<SeparatorMetrics>,
+}
+
+#[allow(dead_code)]
+impl Lockstep {
+    /// Connects as the controller `gid`.
+    pub fn connect(gid: [u8; 16]) -> anyhow::Result<Self> {
+        let link = NodeLink::connect()?;
+        Ok(Lockstep {
+            status: link.subscribe(TopicKind::Status)?,
+            metrics: link.subscribe(TopicKind::Metrics)?,
+            step: link.publisher(TopicKind::StepRequest)?,
+            link,
+            sender: Sender::new(gid),
+            latest: None,
+        })
+    }
+
+    /// A publisher on one of the node's inputs.
+    pub fn publisher(&self, kind: TopicKind) -> anyhow::Result<Publisher<'static>> {
+        self.link.publisher(kind)
+    }
+
+    /// Sends `cdr` on `publisher` (topic `kind`) every half second until the node answers it
+    /// (a status naming the topic: the first message may go out before the node's
+    /// subscriber is known), then waits until `done` accepts a status (with the metrics
+    /// received so far). Fails on a failed node, or without an answer in a minute, or
+    /// without `done` in ten.
+    pub fn exchange(
+        &mut self,
+        kind: TopicKind,
+        publisher: Option<&Publisher>,
+        cdr: Vec<u8>,
+        done: &dyn Fn(&SolverStatus, &Option<SeparatorMetrics>) -> bool,
+    ) -> anyhow::Result<SolverStatus> {
+        let publisher = publisher.unwrap_or(&self.step);
+        let name = &self.link.topics().get(kind).name;
+        let mut answered = false;
+        let mut deadline = Instant::now() + Duration::from_secs(60);
+        let mut last_sent = Instant::now() - Duration::from_secs(1);
+        loop {
+            if !answered && last_sent.elapsed() > Duration::from_millis(500) {
+                self.sender.send(publisher, cdr.clone())?;
+                last_sent = Instant::now();
+            }
+            while let Ok(Some(s)) = self.metrics.try_recv() {
+                self.latest = Some(SeparatorMetrics::from_cdr(&s.payload().to_bytes())?);
+            }
+            while let Ok(Some(s)) = self.status.try_recv() {
+                let s = SolverStatus::from_cdr(&s.payload().to_bytes())?;
+                if s.health == SolverStatus::HEALTH_FAILED {
+                    anyhow::bail!("the node failed: {}", s.health_detail);
+                }
+                if !answered && s.last_command_topic == *name {
+                    answered = true;
+                    deadline = Instant::now() + Duration::from_secs(600);
+                }
+                if done(&s, &self.latest) {
+                    return Ok(s);
+                }
+            }
+            anyhow::ensure!(Instant::now() < deadline, "no answer from the node in time");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    /// Grants the node time up to `until` and waits until it reaches it (the node publishes
+    /// the metrics, then the status, there) or finishes short of it. Returns the status and
+    /// whether the node stopped at `until`.
+    pub fn grant(&mut self, until: f64) -> anyhow::Result<(SolverStatus, bool)> {
+        let at = move |t: f64| (t - until).abs() < 1e-9;
+        let request = StepRequest {
+            header: Header::default(),
+            until,
+        };
+        let reached = self.exchange(TopicKind::StepRequest, None, request.to_cdr(), &|s, m| {
+            if at(s.sim_time) {
+                m.as_ref().is_some_and(|m| at(m.header.stamp.seconds()))
+            } else {
+                s.health == SolverStatus::HEALTH_FINISHED
+            }
+        })?;
+        let there = at(reached.sim_time);
+        Ok((reached, there))
+    }
+
+    /// Sends a command on `publisher` (topic `kind`) while the node waits at `until`, and
+    /// waits for the node to confirm it; fails if the node rejected it.
+    pub fn command(
+        &mut self,
+        kind: TopicKind,
+        publisher: &Publisher,
+        cdr: Vec<u8>,
+        until: f64,
+    ) -> anyhow::Result<()> {
+        let suffix = self.link.topics().get(kind).name.clone();
+        let ack = self.exchange(kind, Some(publisher), cdr, &|s, _| {
+            (s.sim_time - until).abs() < 1e-9 && s.last_command_topic == suffix
+        })?;
+        anyhow::ensure!(
+            ack.last_command_accepted,
+            "command on {suffix} rejected: {}",
+            ack.last_command_detail
+        );
+        Ok(())
     }
 }

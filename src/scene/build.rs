@@ -270,18 +270,17 @@ impl Scene {
         {
             // The compression assumes columns of fluid from wall side to wall side.
             let walls = b.bottom != SideKind::Periodic && b.top != SideKind::Periodic;
-            if g.acceleration[0] == 0.0
-                && g.acceleration[1] < 0.0
-                && walls
-                && self.wall.is_empty()
-                && solids.is_empty()
-            {
-                compress_hydrostatically(
-                    &mut particles,
-                    &config,
-                    real(dx),
-                    real(-g.acceleration[1]),
-                );
+            let (gy, dx) = (real(-g.acceleration[1]), real(dx));
+            if g.acceleration[0] == 0.0 && gy > 0.0 && walls {
+                if self.wall.is_empty() && solids.is_empty() {
+                    compress_hydrostatically(&mut particles, &config, dx, gy);
+                } else {
+                    let obstacles = wall_points
+                        .iter()
+                        .map(|w| w.0)
+                        .chain(solids.iter().map(|s| s.0));
+                    weigh_hydrostatically(&mut particles, &config, dx, gy, obstacles);
+                }
             }
         }
         self.apply_jitter(&mut particles, dx);
@@ -863,6 +862,74 @@ fn compress_hydrostatically(p: &mut Particles, cfg: &SolverConfig, dx: Real, g: 
             }
         }
         stack(0.5 * (a + b), Some(&mut p.pos));
+    }
+}
+
+/// The hydrostatic start where walls or solids break the columns: the lattice stays, and
+/// each fluid particle's mass is scaled so that its summation density is its phase's density
+/// at the hydrostatic pressure. The pressure grows down each column from `P_b` at the top
+/// by `g ρ0 Δx` per cell; a wall or solid cell weighs what the nearest fluid in its row
+/// weighs, so the liquid under a plate carries the liquid beside it, and a row of wall only
+/// weighs nothing. Unlike [`compress_hydrostatically`] the mass held grows (the top is at
+/// `P_b`, not the mean), which suits a vessel whose gas outlet holds `P_b`.
+fn weigh_hydrostatically(
+    p: &mut Particles,
+    cfg: &SolverConfig,
+    dx: Real,
+    g: Real,
+    obstacles: impl Iterator<Item = [f64; 2]>,
+) {
+    let (lo, hi) = (cfg.boundaries.lo, cfg.boundaries.hi);
+    let cells = |extent: Real| ((extent / dx).round() as usize).max(1);
+    let (nx, ny) = (cells(hi.x - lo.x), cells(hi.y - lo.y));
+    let cell = |x: Vec2| {
+        let at = |v: Real, n: usize| ((v / dx).floor().max(0.0) as usize).min(n - 1);
+        (at(x.x - lo.x, nx), at(x.y - lo.y, ny))
+    };
+    // What each cell weighs per unit volume: fluid its phase's rest density, an obstacle
+    // its row's nearest fluid (filled below), empty nothing.
+    #[derive(Clone, Copy)]
+    enum Cell {
+        Empty,
+        Obstacle,
+        Fluid(Real),
+    }
+    let mut grid = vec![Cell::Empty; nx * ny];
+    for o in obstacles {
+        let (i, j) = cell(vec2(o));
+        grid[j * nx + i] = Cell::Obstacle;
+    }
+    for k in 0..p.n_fluid {
+        let (i, j) = cell(p.pos[k]);
+        grid[j * nx + i] = Cell::Fluid(cfg.phases[p.phase[k] as usize].rest_density);
+    }
+    let weight = |i: usize, j: usize| match grid[j * nx + i] {
+        Cell::Fluid(rho) => rho,
+        Cell::Empty => 0.0,
+        Cell::Obstacle => (1..nx)
+            .flat_map(|d| [i.checked_sub(d), Some(i + d).filter(|&r| r < nx)])
+            .flatten()
+            .find_map(|r| match grid[j * nx + r] {
+                Cell::Fluid(rho) => Some(rho),
+                _ => None,
+            })
+            .unwrap_or(0.0),
+    };
+    let background = cfg.eos[0].background();
+    let mut pressure = vec![0.0; nx * ny];
+    for i in 0..nx {
+        let mut above = background;
+        for j in (0..ny).rev() {
+            let w = g * weight(i, j) * dx;
+            pressure[j * nx + i] = above + 0.5 * w;
+            above += w;
+        }
+    }
+    for k in 0..p.n_fluid {
+        let (i, j) = cell(p.pos[k]);
+        let phase = p.phase[k] as usize;
+        let density = cfg.eos[phase].density(pressure[j * nx + i]);
+        p.mass[k] *= density / cfg.phases[phase].rest_density;
     }
 }
 

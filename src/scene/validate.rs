@@ -2,7 +2,7 @@
 
 use super::{Scene, SceneError};
 use crate::sph::boundary::SideKind;
-use crate::sph::physics::openings::ROLES;
+use crate::sph::physics::openings::{InflowSetPoint, ROLES, Stream, continuous_phase};
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::surface_tension::{MAX_PHASES, phase_boundaries};
 
@@ -670,6 +670,14 @@ impl Scene {
                         MIN_DROPLET_CELLS * dx
                     ),
                 )?;
+                let set_point = InflowSetPoint {
+                    velocity: inlet.velocity,
+                    fractions,
+                    droplet_diameter: inlet.droplet_diameter,
+                };
+                if let Some(why) = self.inflow_shortfall(name, &set_point) {
+                    c.require(false, key("fractions"), format!("{fractions:?}"), &why)?;
+                }
             }
         }
         for (name, outlet) in &self.outlet {
@@ -736,6 +744,50 @@ impl Scene {
         let mut f = [0.0; 3];
         f[role] = 1.0;
         f
+    }
+
+    /// Why inlet `name` cannot deliver `set_point`: its droplets, laid out as the run will
+    /// lay them out, fall more than a tenth short of a dispersed role's fraction (they do
+    /// not fit a Δx apart). `None` when they fit, or for an unknown inlet.
+    pub fn inflow_shortfall(&self, name: &str, set_point: &InflowSetPoint) -> Option<String> {
+        let (index, (_, inlet)) = self
+            .inlet
+            .iter()
+            .enumerate()
+            .find(|(_, (n, _))| *n == name)?;
+        let present = self.inflow_roles(inlet);
+        let roles: [Option<u8>; 3] = std::array::from_fn(|r| present[r].map(|_| r as u8));
+        let span = self.span(inlet.side, inlet.range);
+        let stream = Stream {
+            span: (span[0], span[1]),
+            dx: self.numerics.dx,
+            seed: inlet.seed,
+            index,
+            roles,
+            continuous: continuous_phase(&roles, set_point),
+        };
+        let delivered = stream.delivered_fractions(set_point);
+        let short = (0..3).any(|r| {
+            roles[r] != Some(stream.continuous) && delivered[r] < 0.9 * set_point.fractions[r]
+        });
+        short.then(|| {
+            let list = |f: &[f64; 3]| {
+                ROLES
+                    .iter()
+                    .zip(f)
+                    .map(|(role, f)| format!("{role} {f:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            format!(
+                "droplets of {} m a Δx apart in a {:.4} m inlet deliver only {} of {}: \
+                 lower the dispersed fractions or the droplet diameter",
+                set_point.droplet_diameter,
+                span[1] - span[0],
+                list(&delivered),
+                list(&set_point.fractions),
+            )
+        })
     }
 }
 

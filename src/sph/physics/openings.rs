@@ -724,12 +724,7 @@ impl Openings {
 
     /// The continuous role's phase: the role with the largest fraction that the scene has.
     fn continuous_phase(&self, k: usize, set_point: &InflowSetPoint) -> u8 {
-        let roles = &self.cfg.inlets[k].roles;
-        (0..3)
-            .filter(|&r| roles[r].is_some())
-            .max_by(|&a, &b| set_point.fractions[a].total_cmp(&set_point.fractions[b]))
-            .and_then(|r| roles[r])
-            .expect("an inlet has at least one role")
+        continuous_phase(&self.cfg.inlets[k].roles, set_point)
     }
 
     fn stream_phase(&self, k: usize, q: f64, t: f64, set_point: &InflowSetPoint) -> u8 {
@@ -740,60 +735,138 @@ impl Openings {
             .map_or_else(|| self.continuous_phase(k, set_point), |d| d.phase)
     }
 
-    /// Lays out droplets block by block until the stream is generated past `q`. Each block
-    /// is as long as ten droplets (at least ten rows) and draws its droplets from a
-    /// generator seeded by the inlet's seed and the block number, so a resumed run lays
-    /// out the same ones. Placement is random and sequential: a droplet is kept where it
-    /// clears every other by one Δx, until each dispersed role's area reaches its fraction
-    /// or a thousand tries per droplet have failed.
+    /// Lays out droplets block by block until the stream is generated past `q` (see
+    /// [`lay_out_block`]).
     fn generate_ahead(&mut self, k: usize, q: f64, set_point: &InflowSetPoint) {
-        let dx = self.cfg.dx as f64;
         let inlet = &self.cfg.inlets[k];
-        let (from, to) = (inlet.segment.from as f64, inlet.segment.to as f64);
+        let stream = Stream {
+            span: (inlet.segment.from as f64, inlet.segment.to as f64),
+            dx: self.cfg.dx as f64,
+            seed: inlet.seed,
+            index: k,
+            roles: inlet.roles,
+            continuous: self.continuous_phase(k, set_point),
+        };
         let radius = 0.5 * set_point.droplet_diameter;
-        let continuous = self.continuous_phase(k, set_point);
-        while self.state.inlets[k].generated < q + 2.0 * radius + dx {
+        while self.state.inlets[k].generated < q + 2.0 * radius + stream.dx {
             let run = &mut self.state.inlets[k];
-            let length = (20.0 * radius).max(10.0 * dx);
             let start = run.generated;
-            // Per inlet and block: two inlets with the same seed lay out different streams.
-            let block = run.blocks.wrapping_add((k as u64) << 40);
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-                inlet.seed ^ block.wrapping_mul(0x9E37_79B9_7F4A_7C15),
-            );
-            let fits = radius > 0.0 && to - from > 2.0 * radius;
-            for role in 0..3 {
-                let Some(phase) = inlet.roles[role] else {
-                    continue;
-                };
-                if phase == continuous || !fits || set_point.fractions[role] <= 0.0 {
-                    continue;
-                }
-                let area = std::f64::consts::PI * radius * radius;
-                let wanted = (set_point.fractions[role] * length * (to - from) / area).round();
-                let mut placed = 0.0;
-                let mut tries = 0;
-                while placed < wanted && tries < 1000 * (wanted as usize).max(1) {
-                    tries += 1;
-                    let c = StreamDroplet {
-                        q: start + rng.random_range(0.0..length),
-                        t: rng.random_range(from + radius..to - radius),
-                        radius,
-                        phase,
-                    };
-                    let clear = run.droplets.iter().all(|d| {
-                        let gap = d.radius + c.radius + dx;
-                        (d.q - c.q).powi(2) + (d.t - c.t).powi(2) >= gap * gap
-                    });
-                    if clear {
-                        run.droplets.push(c);
-                        placed += 1.0;
-                    }
-                }
-            }
-            run.generated = start + length;
+            run.generated += stream.lay_out_block(run.blocks, start, set_point, &mut run.droplets);
             run.blocks += 1;
         }
+    }
+}
+
+/// The continuous role's phase: the role with the largest fraction that the inlet has.
+pub fn continuous_phase(roles: &[Option<u8>; 3], set_point: &InflowSetPoint) -> u8 {
+    (0..3)
+        .filter(|&r| roles[r].is_some())
+        .max_by(|&a, &b| set_point.fractions[a].total_cmp(&set_point.fractions[b]))
+        .and_then(|r| roles[r])
+        .expect("an inlet has at least one role")
+}
+
+/// What lays out an inlet's droplets: its segment, Δx, seed, index in name order (so two
+/// inlets with one seed differ), the scene phase of each role and the continuous phase.
+#[derive(Clone, Copy, Debug)]
+pub struct Stream {
+    pub span: (f64, f64),
+    pub dx: f64,
+    pub seed: u64,
+    pub index: usize,
+    pub roles: [Option<u8>; 3],
+    pub continuous: u8,
+}
+
+/// Blocks laid out by [`Stream::delivered_fractions`].
+const CHECKED_BLOCKS: u64 = 4;
+
+impl Stream {
+    /// Lays out one block of droplets from `start` upstream and returns its length. A
+    /// block is as long as ten droplets (at least ten rows) and draws its droplets from a
+    /// generator seeded by the inlet's seed and the block number, so a resumed run lays out
+    /// the same ones. Placement is random and sequential: a droplet is kept where it clears
+    /// every other by one Δx, until each dispersed role's area reaches its fraction or a
+    /// thousand tries per droplet have failed ([`Stream::delivered_fractions`] tells).
+    pub fn lay_out_block(
+        &self,
+        block: u64,
+        start: f64,
+        set_point: &InflowSetPoint,
+        droplets: &mut Vec<StreamDroplet>,
+    ) -> f64 {
+        let (from, to) = self.span;
+        let dx = self.dx;
+        let radius = 0.5 * set_point.droplet_diameter;
+        let length = (20.0 * radius).max(10.0 * dx);
+        // Per inlet and block: two inlets with the same seed lay out different streams.
+        let block = block.wrapping_add((self.index as u64) << 40);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+            self.seed ^ block.wrapping_mul(0x9E37_79B9_7F4A_7C15),
+        );
+        let fits = radius > 0.0 && to - from > 2.0 * radius;
+        for role in 0..3 {
+            let Some(phase) = self.roles[role] else {
+                continue;
+            };
+            if phase == self.continuous || !fits || set_point.fractions[role] <= 0.0 {
+                continue;
+            }
+            let area = std::f64::consts::PI * radius * radius;
+            let wanted = (set_point.fractions[role] * length * (to - from) / area).round();
+            let mut placed = 0.0;
+            let mut tries = 0;
+            while placed < wanted && tries < 1000 * (wanted as usize).max(1) {
+                tries += 1;
+                let c = StreamDroplet {
+                    q: start + rng.random_range(0.0..length),
+                    t: rng.random_range(from + radius..to - radius),
+                    radius,
+                    phase,
+                };
+                let clear = droplets.iter().all(|d| {
+                    let gap = d.radius + c.radius + dx;
+                    (d.q - c.q).powi(2) + (d.t - c.t).powi(2) >= gap * gap
+                });
+                if clear {
+                    droplets.push(c);
+                    placed += 1.0;
+                }
+            }
+        }
+        length
+    }
+
+    /// The area share of each role's droplets in the stream's first blocks, as the inlet
+    /// will lay them out (the continuous role gets the rest): where it falls short of the
+    /// set point the droplets do not fit at a Δx apart.
+    pub fn delivered_fractions(&self, set_point: &InflowSetPoint) -> [f64; 3] {
+        let mut droplets = Vec::new();
+        let mut length = 0.0;
+        for block in 0..CHECKED_BLOCKS {
+            length += self.lay_out_block(block, length, set_point, &mut droplets);
+        }
+        let width = self.span.1 - self.span.0;
+        let mut shares = [0.0; 3];
+        for (role, share) in shares.iter_mut().enumerate() {
+            let Some(phase) = self.roles[role] else {
+                continue;
+            };
+            if phase == self.continuous {
+                continue;
+            }
+            let area: f64 = droplets
+                .iter()
+                .filter(|d| d.phase == phase)
+                .map(|d| std::f64::consts::PI * d.radius * d.radius)
+                .sum();
+            *share = area / (length * width);
+        }
+        let continuous = self.roles.iter().position(|r| *r == Some(self.continuous));
+        if let Some(c) = continuous {
+            shares[c] = 1.0 - shares.iter().sum::<f64>();
+        }
+        shares
     }
 }
 
