@@ -51,6 +51,7 @@ impl PeerFigure {
 
 const SQUARE_DROPLET: &str = include_str!("../config/scenes/square_droplet.toml");
 const BUBBLE_SET: &str = include_str!("../config/scenes/bubble_set.toml");
+const SEPARATOR: &str = include_str!("../config/scenes/separator.toml");
 
 /// One throughput measurement.
 #[derive(Clone, Debug, Serialize)]
@@ -101,6 +102,19 @@ pub struct BenchReport {
     pub output_paths: Vec<OutputPathCost>,
     /// The random bubble set with two and three phases, and its tracking.
     pub dispersed: Option<DispersedCost>,
+    /// The separator scene with its feed and outlets on, one row per thread count.
+    pub separator: Vec<SeparatorRow>,
+}
+
+/// The separator scene (`separator`, 5785 particles at the start) with its feed, valve and
+/// outlets on: throughput and what the openings' passes cost.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeparatorRow {
+    /// Throughput and pass shares.
+    pub row: BenchRow,
+    /// Share of the step time in the openings' passes: `openings` (buffer motion, insertion
+    /// and removal) and `buffer_pressure` (the buffers' extrapolated pressure).
+    pub openings_share: f64,
 }
 
 /// The 80 000-particle random bubble set (`bubble_set`): the step with two phases and with a
@@ -196,6 +210,8 @@ pub struct BenchOptions {
     pub node: bool,
     /// Run the bubble-set benchmarks (a few minutes).
     pub dispersed: bool,
+    /// Run the separator benchmark (about a minute).
+    pub separator: bool,
 }
 
 impl Default for BenchOptions {
@@ -207,6 +223,7 @@ impl Default for BenchOptions {
             peer: true,
             node: true,
             dispersed: true,
+            separator: true,
         }
     }
 }
@@ -345,6 +362,38 @@ fn dispersed(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<D
     Ok(cost)
 }
 
+/// The separator from its start, at each thread count: its first steps already carry the
+/// feed and the valve.
+fn separator(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Vec<SeparatorRow>> {
+    let mut rows = Vec::new();
+    for &threads in &opts.threads {
+        let (row, _) = pool(threads).install(|| -> anyhow::Result<_> {
+            let sim = Simulation::new(Scene::parse(SEPARATOR, "separator.toml", &[])?)?;
+            let steps = ((opts.work / sim.particle_count() as f64).round() as u64).max(3);
+            time_steps("separator", sim, threads, steps)
+        })?;
+        let openings_share = row
+            .pass_shares
+            .iter()
+            .filter(|(pass, _)| pass == "openings" || pass == "buffer_pressure")
+            .map(|(_, share)| share)
+            .sum();
+        log(&format!(
+            "separator {:>8} particles, {} thread(s), {} steps: {:.3e} particle-steps/s, openings' passes {:.1} % of the step",
+            row.particles,
+            row.threads,
+            row.steps,
+            row.particle_steps_per_s,
+            100.0 * openings_share
+        ));
+        rows.push(SeparatorRow {
+            row,
+            openings_share,
+        });
+    }
+    Ok(rows)
+}
+
 fn pass_shares(counters: &crate::sph::solver::Counters) -> Vec<(String, f64)> {
     counters
         .shares()
@@ -459,8 +508,14 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     } else {
         None
     };
+    let separator = if opts.separator {
+        separator(opts, log)?
+    } else {
+        Vec::new()
+    };
     Ok(BenchReport {
         dispersed,
+        separator,
         square_droplet: rows,
         pysph_square: peer,
         node,

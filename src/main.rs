@@ -147,6 +147,10 @@ enum Command {
         /// cost of finding and tracking the bodies per output).
         #[arg(long)]
         dispersed: bool,
+        /// Only the separator benchmark (its feed and outlets on; the openings' share of
+        /// the step time).
+        #[arg(long)]
+        separator: bool,
     },
 }
 
@@ -214,7 +218,8 @@ fn dispatch(command: Command) -> Result<()> {
             quick,
             node,
             dispersed,
-        } => run_bench(json, quick, node, dispersed),
+            separator,
+        } => run_bench(json, quick, node, dispersed, separator),
     }
 }
 
@@ -530,19 +535,27 @@ fn render(recording: &Path, time: f64, out: &Path, options: RenderOptions) -> Re
     Ok(())
 }
 
-fn run_bench(json: bool, quick: bool, node_only: bool, dispersed_only: bool) -> Result<()> {
+fn run_bench(
+    json: bool,
+    quick: bool,
+    node_only: bool,
+    dispersed_only: bool,
+    separator_only: bool,
+) -> Result<()> {
     let mut opts = bench::BenchOptions::default();
     if quick {
         opts.sizes = vec![10_000, 100_000];
         opts.peer = false;
         opts.node = false;
         opts.dispersed = false;
+        opts.separator = false;
     }
-    if node_only || dispersed_only {
+    if node_only || dispersed_only || separator_only {
         opts.sizes.clear();
         opts.peer = false;
         opts.node = node_only;
         opts.dispersed = dispersed_only;
+        opts.separator = separator_only;
     }
     let report = bench::run(&opts, &mut |line| eprintln!("{line}"))?;
     if json {

@@ -173,6 +173,60 @@ fn openings_whose_zones_meet_or_leave_the_lattice_are_refused() {
     assert!(e.contains("must not meet"), "{e}");
 }
 
+/// An inlet faster than its phases' sound speeds allow (Mach 0.1), and droplets that do not
+/// fit a Δx apart, are refused by key; the same droplets in an inflow command are rejected
+/// with what the stream would deliver. The channel's sound speed is 0.4 m/s.
+#[test]
+fn inlets_that_cannot_carry_their_inflow_are_refused_by_key() {
+    let error = |overrides: &[&str]| {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        match Scene::load("config/scenes/channel.toml".as_ref(), &overrides) {
+            Ok(scene) => scene
+                .build()
+                .map(|_| ())
+                .expect_err("should fail")
+                .to_string(),
+            Err(e) => e.to_string(),
+        }
+    };
+    let e = error(&["inlet.feed.max_velocity=1.0"]);
+    assert!(
+        e.contains("inlet.feed.max_velocity") && e.contains("sound speed"),
+        "{e}"
+    );
+    // The separator's feed (20 mm, 6 mm droplets a Δx of 2 mm apart) with 30 % oil and 10 %
+    // gas: the oil fills the stream and leaves no room for the gas (measured: oil 0.277,
+    // gas 0.000).
+    let separator = |overrides: &[&str]| {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Scene::load("config/scenes/separator.toml".as_ref(), &overrides)
+    };
+    let crowded = [
+        "inlet.feed.fractions.oil=0.3",
+        "inlet.feed.fractions.water=0.6",
+    ];
+    let e = separator(&crowded).expect_err("should fail").to_string();
+    assert!(
+        e.contains("inlet.feed.fractions") && e.contains("deliver only"),
+        "{e}"
+    );
+    // The same as a command on the shipped separator, whose own feed fits.
+    let scene = separator(&[]).unwrap();
+    let command = |oil: f64| bubbly::Command::Inflow {
+        inlet: "feed".into(),
+        velocity: 0.2,
+        fractions: bubbly::command::PhaseFractions {
+            oil,
+            water: 0.9 - oil,
+            gas: 0.1,
+        },
+        droplet_diameter: 0.006,
+    };
+    let e = bubbly::Controls::check(&scene, &command(0.3)).expect_err("should fail");
+    assert!(e.to_string().contains("deliver only"), "{e}");
+    bubbly::Controls::check(&scene, &command(0.15)).unwrap();
+}
+
 /// Mass that left through the outlets per second between two times.
 fn outflow(sim: &mut Simulation, from: f64, to: f64) -> f64 {
     sim.advance_to(from).unwrap();

@@ -411,6 +411,29 @@ impl Scene {
                     .into(),
             ));
         }
+        // The sound speeds are set for the characteristic velocity at Mach 0.1: an inlet
+        // may not blow faster into the slowest phase it carries.
+        let names = self.phase_names();
+        for (name, inlet) in &self.inlet {
+            let slowest = self
+                .inflow_roles(inlet)
+                .iter()
+                .flatten()
+                .filter_map(|phase| names.iter().position(|p| p == phase))
+                .map(|k| config.phases[k].sound_speed as f64)
+                .fold(f64::INFINITY, f64::min);
+            if inlet.max_velocity > MAX_MACH * slowest {
+                return Err(invalid(
+                    format!("inlet.{name}.max_velocity"),
+                    inlet.max_velocity.to_string(),
+                    format!(
+                        "must be at most {MAX_MACH} of the slowest sound speed of its phases \
+                         ({slowest:.4} m/s): raise characteristic.velocity (or eos.sound_speed) \
+                         with it"
+                    ),
+                ));
+            }
+        }
         let (dx, depth) = (config.dx as f64, opening_depth(config) as f64);
         let (lo, hi) = (self.domain.min, self.domain.max);
         let mut zones: Vec<(String, [f64; 4])> = Vec::new();
@@ -932,6 +955,10 @@ fn weigh_hydrostatically(
         p.mass[k] *= density / cfg.phases[phase].rest_density;
     }
 }
+
+/// The fastest inflow an inlet may be commanded, as a share of its phases' sound speed:
+/// the Mach number below which the weakly-compressible model holds.
+const MAX_MACH: f64 = 0.1;
 
 /// The depth of an opening's zone: the kernel support rounded up to whole rows.
 fn opening_depth(config: &SolverConfig) -> Real {
