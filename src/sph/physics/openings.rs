@@ -766,15 +766,20 @@ pub fn continuous_phase(roles: &[Option<u8>; 3], set_point: &InflowSetPoint) -> 
         .expect("an inlet has at least one role")
 }
 
-/// What lays out an inlet's droplets: its segment, Δx, seed, index in name order (so two
-/// inlets with one seed differ), the scene phase of each role and the continuous phase.
+/// What lays out an inlet's droplets.
 #[derive(Clone, Copy, Debug)]
 pub struct Stream {
+    /// The inlet's segment `(from, to)` along its side, in m.
     pub span: (f64, f64),
+    /// The particle spacing: the gap the droplets keep between them.
     pub dx: f64,
+    /// The inlet's seed.
     pub seed: u64,
+    /// The inlet's index in name order, so that two inlets with one seed differ.
     pub index: usize,
+    /// The scene phase of each of `[oil, water, gas]`, where the inlet has it.
     pub roles: [Option<u8>; 3],
+    /// The continuous phase ([`continuous_phase`]), laid out as no droplets.
     pub continuous: u8,
 }
 
