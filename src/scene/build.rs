@@ -337,6 +337,7 @@ impl Scene {
         if self.inlet.is_empty() && self.outlet.is_empty() {
             return Ok(None);
         }
+        self.check_inlet_speeds(config)?;
         self.check_opening_zones(config)?;
         let segment = |side: Side, range: Option<[f64; 2]>| {
             let r = self.span(side, range);
@@ -392,6 +393,34 @@ impl Scene {
         }))
     }
 
+    /// The sound speeds are set for the characteristic velocity at Mach 0.1: an inlet may
+    /// not be commanded faster into the slowest phase it carries.
+    fn check_inlet_speeds(&self, config: &SolverConfig) -> Result<(), SceneError> {
+        let names = self.phase_names();
+        for (name, inlet) in &self.inlet {
+            let slowest = self
+                .inflow_roles(inlet)
+                .iter()
+                .flatten()
+                .filter_map(|phase| names.iter().position(|p| p == phase))
+                .map(|k| config.phases[k].sound_speed as f64)
+                .fold(f64::INFINITY, f64::min);
+            if inlet.max_velocity > MAX_MACH * slowest {
+                return Err(SceneError::Invalid {
+                    file: self.name.clone(),
+                    key: format!("inlet.{name}.max_velocity"),
+                    value: inlet.max_velocity.to_string(),
+                    allowed: format!(
+                        "must be at most {MAX_MACH} of the slowest sound speed of its phases \
+                         ({slowest:.4} m/s): raise characteristic.velocity (or eos.sound_speed) \
+                         with it"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Openings make their rows on the particle lattice, so their ranges start and end on
     /// it and the lattice is not jittered; their zones (an inlet's two depths, where its
     /// buffer is followed, an outlet's one) fit in the domain and meet no other zone, at a
@@ -410,29 +439,6 @@ impl Scene {
                 "must be 0 in a scene with inlets or outlets (they make rows on the lattice)"
                     .into(),
             ));
-        }
-        // The sound speeds are set for the characteristic velocity at Mach 0.1: an inlet
-        // may not blow faster into the slowest phase it carries.
-        let names = self.phase_names();
-        for (name, inlet) in &self.inlet {
-            let slowest = self
-                .inflow_roles(inlet)
-                .iter()
-                .flatten()
-                .filter_map(|phase| names.iter().position(|p| p == phase))
-                .map(|k| config.phases[k].sound_speed as f64)
-                .fold(f64::INFINITY, f64::min);
-            if inlet.max_velocity > MAX_MACH * slowest {
-                return Err(invalid(
-                    format!("inlet.{name}.max_velocity"),
-                    inlet.max_velocity.to_string(),
-                    format!(
-                        "must be at most {MAX_MACH} of the slowest sound speed of its phases \
-                         ({slowest:.4} m/s): raise characteristic.velocity (or eos.sound_speed) \
-                         with it"
-                    ),
-                ));
-            }
         }
         let (dx, depth) = (config.dx as f64, opening_depth(config) as f64);
         let (lo, hi) = (self.domain.min, self.domain.max);

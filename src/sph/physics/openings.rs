@@ -722,21 +722,19 @@ impl Openings {
         }
     }
 
-    /// The continuous role's phase: the role with the largest fraction that the scene has.
-    fn continuous_phase(&self, k: usize, set_point: &InflowSetPoint) -> u8 {
-        continuous_phase(&self.cfg.inlets[k].roles, set_point)
-    }
-
     fn stream_phase(&self, k: usize, q: f64, t: f64, set_point: &InflowSetPoint) -> u8 {
         let run = &self.state.inlets[k];
         run.droplets
             .iter()
             .find(|d| (d.q - q).powi(2) + (d.t - t).powi(2) <= d.radius * d.radius)
-            .map_or_else(|| self.continuous_phase(k, set_point), |d| d.phase)
+            .map_or_else(
+                || continuous_phase(&self.cfg.inlets[k].roles, set_point),
+                |d| d.phase,
+            )
     }
 
     /// Lays out droplets block by block until the stream is generated past `q` (see
-    /// [`lay_out_block`]).
+    /// [`Stream::lay_out_block`]).
     fn generate_ahead(&mut self, k: usize, q: f64, set_point: &InflowSetPoint) {
         let inlet = &self.cfg.inlets[k];
         let stream = Stream {
@@ -745,7 +743,7 @@ impl Openings {
             seed: inlet.seed,
             index: k,
             roles: inlet.roles,
-            continuous: self.continuous_phase(k, set_point),
+            continuous: continuous_phase(&inlet.roles, set_point),
         };
         let radius = 0.5 * set_point.droplet_diameter;
         while self.state.inlets[k].generated < q + 2.0 * radius + stream.dx {
