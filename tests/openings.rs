@@ -262,7 +262,9 @@ fn a_step_in_inflow_raises_the_outflow_once_the_channel_has_answered() {
 fn a_valve_lets_out_its_opening_times_its_flow_rate() {
     // The drain as a valve for exactly the inflow (U H = 1e-4 m²/s): the outflow follows
     // the valve, not the inflow, when it is closed to 90 % (the water held then compresses
-    // by about 0.5 % over the 0.2 s measured).
+    // by about 1 % over the 0.4 s measured). A particle is 2.5e-4 kg/m: 0.4 s resolves the
+    // rate to 6e-4 kg/s/m (over 0.2 s the parabolic valve's columns, which leave one by
+    // one, read 0.095, four particles above the set 0.09).
     let text = std::fs::read_to_string("config/scenes/channel.toml").unwrap();
     let text = text.replace("pressure = 0.0", "max_flow_rate = 1e-4");
     let dir = std::env::temp_dir().join(format!("bubbly-valve-{}", std::process::id()));
@@ -277,7 +279,7 @@ fn a_valve_lets_out_its_opening_times_its_flow_rate() {
         value: 0.9,
     })
     .unwrap();
-    let closing = outflow(&mut sim, 1.05, 1.25);
+    let closing = outflow(&mut sim, 1.05, 1.45);
     eprintln!("valve outflow {open:.5} -> {closing:.5} kg/s/m");
     assert!((open - 0.1).abs() < 0.005, "{open}");
     assert!((closing - 0.09).abs() < 0.0045, "{closing}");

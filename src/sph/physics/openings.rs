@@ -148,7 +148,8 @@ pub enum OutletControl {
     /// Its buffer is held at the set-point pressure; particles leave at the outward velocity
     /// of the fluid upstream.
     Pressure,
-    /// Its buffer moves outward at `opening × max_flow_rate / length`.
+    /// Its buffer moves outward at `opening × max_flow_rate / length` on the mean, spread
+    /// along the segment as a parabola ([`valve_profile`]).
     Valve {
         /// Flow rate when fully open, in m²/s (volume per metre of depth).
         max_flow_rate: Real,
@@ -242,6 +243,10 @@ pub struct InletRun {
 pub struct OutletRun {
     /// Mass removed per phase, in kg per metre of depth.
     pub mass_out: Vec<f64>,
+    /// A pressure outlet's backflow held back so far, per Δx along it, in m (at most
+    /// [`Openings::MAX_WITHHELD`] Δx): outflow pays it back before it moves the buffer.
+    #[serde(default)]
+    pub withheld: Vec<f64>,
 }
 
 /// The openings' running state, saved in checkpoints.
@@ -288,6 +293,9 @@ pub struct Openings {
 #[derive(Clone, Copy, Default)]
 struct BinStats {
     out_speed: f64,
+    /// The speed the buffer moves at, once backflow held back is paid
+    /// ([`Openings::pay_withheld`]).
+    speed: f64,
     fluid_rel: f64,
     fluid: u32,
     zone_rel: f64,
@@ -347,6 +355,7 @@ impl Openings {
                 .iter()
                 .map(|_| OutletRun {
                     mass_out: vec![0.0; phases],
+                    withheld: Vec::new(),
                 })
                 .collect(),
         };
@@ -420,7 +429,7 @@ impl Openings {
     /// pumped the acoustic noise out (backflow is held at rest) and drew a box of gas
     /// below its set point until it blew up (docs/validation.md). Only the outward
     /// component: a tangential one would carry it into a wall beside the outlet, and
-    /// backflow is held at rest.
+    /// backflow is held at rest and paid back ([`Self::pay_withheld`]).
     fn outlet_velocity(
         &self,
         k: usize,
@@ -436,14 +445,66 @@ impl Openings {
                 .min(bins.len().saturating_sub(1)),
         );
         let speed = match outlet.control {
-            OutletControl::Valve { .. } => self.valve_speed(k, set_point.opening),
-            OutletControl::Pressure => match bin {
-                Some(b) if b.fluid > 0 => b.out_speed / b.fluid as f64,
-                _ => v.dot(outward) as f64,
-            },
+            OutletControl::Valve { .. } => {
+                self.valve_speed(k, set_point.opening) * valve_profile(&outlet.segment, t)
+            }
+            OutletControl::Pressure => {
+                let upstream = match bin {
+                    Some(b) if b.fluid > 0 => b.speed,
+                    _ => v.dot(outward) as f64,
+                };
+                upstream * self.end_ramp(&outlet.segment, t)
+            }
         };
         let gate = bin.map_or(1.0, BinStats::gate);
         outward * ((speed.max(0.0) * gate) as Real)
+    }
+
+    /// A pressure outlet's speed by the ends of its segment over its speed elsewhere: from 0
+    /// at an end to 1 at `2 Δx` from it, as the flow by a wall comes to rest.
+    fn end_ramp(&self, segment: &Segment, t: Real) -> f64 {
+        let from_end = (t - segment.from).min(segment.to - t).max(0.0);
+        (from_end / (2.0 * self.cfg.dx)).min(1.0) as f64
+    }
+
+    /// The most backflow a pressure outlet holds back per Δx along it, in Δx.
+    const MAX_WITHHELD: f64 = 1.0;
+
+    /// Sets each pressure outlet's bin speeds for a step of `dt`: the upstream fluid's mean
+    /// outgoing characteristic `w`, less the backflow held back before. A buffer cannot
+    /// flow back, so a `w < 0` is held back (up to [`Self::MAX_WITHHELD`] Δx) and a later
+    /// `w > 0` pays it first. An outlet that let out every outward half of the sound
+    /// reaching it and held back every inward one pumped the fluid out: 20 mm of still oil
+    /// over gas, over an outlet at its hydrostatic pressure, drained at 1.6 mm/s, and at
+    /// 0.4 mm/s once backflow was paid back (docs/validation.md). Held back and paid, a
+    /// swing in and out lets nothing out.
+    fn pay_withheld(&mut self, bins: &mut [Vec<BinStats>], dt: f64) {
+        let max = Self::MAX_WITHHELD * self.cfg.dx as f64;
+        for (k, bins) in bins.iter_mut().enumerate() {
+            if self.cfg.outlets[k].control != OutletControl::Pressure {
+                continue;
+            }
+            let withheld = &mut self.state.outlets[k].withheld;
+            withheld.resize(bins.len(), 0.0);
+            for (b, held) in bins.iter_mut().zip(withheld.iter_mut()) {
+                if b.fluid == 0 {
+                    continue;
+                }
+                let w = b.out_speed / b.fluid as f64;
+                if dt <= 0.0 {
+                    b.speed = w;
+                    continue;
+                }
+                if w < 0.0 {
+                    *held = (*held - w * dt).min(max);
+                    b.speed = 0.0;
+                } else {
+                    let paid = (w * dt).min(*held);
+                    *held -= paid;
+                    b.speed = (w - paid / dt).max(0.0);
+                }
+            }
+        }
     }
 
     fn bin(&self, segment: &Segment, t: Real) -> usize {
@@ -507,7 +568,8 @@ impl Openings {
             .collect()
     }
 
-    /// A valve's outward speed, `opening × max_flow_rate / length` (0 for a pressure outlet).
+    /// A valve's mean outward speed, `opening × max_flow_rate / length` (0 for a pressure
+    /// outlet); [`valve_profile`] spreads it along the segment.
     fn valve_speed(&self, k: usize, opening: f64) -> f64 {
         let outlet = &self.cfg.outlets[k];
         match outlet.control {
@@ -530,9 +592,11 @@ impl Openings {
                 }
                 Place::Outlet(k, _) => {
                     p.kind[i] = ParticleKind::Buffer;
-                    let opening = self.cfg.outlets[k].initial.opening;
-                    let outward = -self.cfg.outlets[k].segment.inward();
-                    p.vel[i] = outward * self.valve_speed(k, opening) as Real;
+                    let outlet = &self.cfg.outlets[k];
+                    let t = outlet.segment.local(lo, hi, p.pos[i]).1;
+                    let speed = self.valve_speed(k, outlet.initial.opening)
+                        * valve_profile(&outlet.segment, t);
+                    p.vel[i] = -outlet.segment.inward() * speed as Real;
                 }
                 _ => {}
             }
@@ -622,7 +686,8 @@ impl Openings {
         let depth = self.cfg.depth;
         let mut gone = Vec::new();
         let mut changed = false;
-        let bins = self.outlet_bins(p, (lo, hi), outflow);
+        let mut bins = self.outlet_bins(p, (lo, hi), outflow);
+        self.pay_withheld(&mut bins, dt);
         for i in 0..p.n_fluid {
             let place = self.place(lo, hi, p.pos[i], p.kind[i]);
             match (p.kind[i], place) {
@@ -753,6 +818,17 @@ impl Openings {
             run.blocks += 1;
         }
     }
+}
+
+/// A valve's outward speed at `t` along its segment over its mean: the parabola
+/// `6 τ (1 − τ)`, `τ = (t − from) / length`, whose mean is 1. It vanishes at the ends, as
+/// the flow in a pipe does at its walls: a buffer that moved at one speed up to its ends
+/// sheared the fluid at rest on the wall beside it and drew a particle into the corner
+/// there until its density left the bound (the separator's water valve at t = 1.14 s,
+/// docs/validation.md).
+fn valve_profile(segment: &Segment, t: Real) -> f64 {
+    let tau = ((t - segment.from) / segment.length()).clamp(0.0, 1.0) as f64;
+    6.0 * tau * (1.0 - tau)
 }
 
 /// The continuous role's phase: the role with the largest fraction that the inlet has.
@@ -1038,5 +1114,112 @@ mod tests {
         assert_eq!(p.n_fluid, 10 * 40);
         assert!(p.phase.iter().all(|&ph| ph == 0), "all water");
         assert!((o.mass_in()[0] - 400.0).abs() < 1e-9);
+    }
+    /// A valve's buffer moves as the flow in a pipe does: at rest by the segment's ends,
+    /// 1.5 times the mean in the middle, the mean `opening × max_flow_rate / length`. At
+    /// one speed up to its ends it drew the fluid at rest beside it into the corner there.
+    #[test]
+    fn a_valve_moves_its_buffer_in_a_parabola_that_vanishes_at_its_ends() {
+        let dx: Real = 2.5e-4;
+        let mut o = inlet(dx);
+        o.cfg.inlets.clear();
+        let initial = OutletSetPoint {
+            opening: 0.5,
+            pressure: f64::NAN,
+        };
+        o.cfg.outlets.push(OutletConfig {
+            name: "drain".into(),
+            segment: Segment {
+                side: 2,
+                from: 0.004,
+                to: 0.012,
+            },
+            control: OutletControl::Valve {
+                max_flow_rate: 8e-4,
+            },
+            initial,
+        });
+        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
+        // The zone's bottom row, one particle per column of the segment.
+        let new: Vec<NewParticle> = (0..32)
+            .map(|c| NewParticle {
+                kind: ParticleKind::Fluid,
+                phase: 0,
+                mass: 1.0,
+                pos: Vec2::new(0.004 + (c as Real + 0.5) * dx, 0.5 * dx),
+                vel: Vec2::ZERO,
+            })
+            .collect();
+        let mut p = Particles::default();
+        p.insert(&new);
+        o.claim_initial_buffers(&mut p, lo, hi);
+        let claimed = p.vel.clone();
+        o.advance(&mut p, lo, hi, &[], &[initial], 1e-9);
+        assert_eq!(p.vel, claimed, "the step keeps the start's velocities");
+        let mean = 0.5 * 8e-4 / 0.008; // m/s
+        let speeds: Vec<f64> = p.vel.iter().map(|v| -v.y as f64).collect();
+        assert!(p.vel.iter().all(|v| v.x == 0.0));
+        let average = speeds.iter().sum::<f64>() / 32.0;
+        assert!((average / mean - 1.0).abs() < 1e-3, "{average} {mean}");
+        for end in [speeds[0], speeds[31]] {
+            assert!(end < 0.1 * mean, "{end} at an end");
+        }
+        assert!((speeds[15] / mean - 1.5).abs() < 0.01, "{}", speeds[15]);
+    }
+    /// A pressure outlet lets out the mean of the characteristic that reaches it, not its
+    /// outward halves: a swing in and out lets nothing out, a steady outflow passes as it
+    /// is, and backflow held back is at most a Δx.
+    #[test]
+    fn a_pressure_outlet_pays_back_the_backflow_it_held_back() {
+        let dx: Real = 2.5e-4;
+        let mut o = inlet(dx);
+        o.cfg.inlets.clear();
+        o.cfg.outlets.push(OutletConfig {
+            name: "drain".into(),
+            segment: Segment {
+                side: 2,
+                from: 0.0,
+                to: dx,
+            },
+            control: OutletControl::Pressure,
+            initial: OutletSetPoint {
+                opening: f64::NAN,
+                pressure: 0.0,
+            },
+        });
+        o.state = Openings::new(o.cfg.clone()).state;
+        let let_out = |o: &mut Openings, w: f64, dt: f64| {
+            let mut bins = vec![vec![BinStats {
+                out_speed: w,
+                fluid: 1,
+                ..BinStats::default()
+            }]];
+            o.pay_withheld(&mut bins, dt);
+            assert!(bins[0][0].speed >= 0.0);
+            bins[0][0].speed * dt
+        };
+        // Sound of 1 cm/s at 100 Hz for ten periods, inward first: clamped alone it would
+        // let out 0.01 / π m/s on the mean, 3.2e-4 m in the 0.1 s.
+        let dt = 1e-5;
+        let swing: f64 = (0..10_000)
+            .map(|k| {
+                let w = -0.01 * (2.0 * std::f64::consts::PI * 100.0 * k as f64 * dt).sin();
+                let_out(&mut o, w, dt)
+            })
+            .sum();
+        assert!(swing.abs() < 1e-7, "the swing let out {swing} m");
+        // A steady outflow passes as it is once nothing is held back.
+        let steady = let_out(&mut o, 0.02, dt);
+        assert!((steady - 0.02 * dt).abs() < 1e-12, "{steady}");
+        // A long backflow is held back up to a Δx only: then the outflow moves again.
+        for _ in 0..5000 {
+            let_out(&mut o, -0.01, dt);
+        }
+        assert_eq!(o.state.outlets[0].withheld, vec![dx as f64]);
+        let paid: f64 = (0..5000).map(|_| let_out(&mut o, 0.01, dt)).sum();
+        assert!(
+            (paid - (0.01 * 5000.0 * dt - dx as f64)).abs() < 1e-12,
+            "{paid}"
+        );
     }
 }
