@@ -106,7 +106,7 @@ pub struct BenchReport {
     pub separator: Vec<SeparatorRow>,
 }
 
-/// The separator scene (`separator`, 5760 particles at the start) with its feed, valve and
+/// The separator scene (`separator`, 5785 particles at the start) with its feed, valve and
 /// outlets on: throughput and what the openings' passes cost.
 #[derive(Clone, Debug, Serialize)]
 pub struct SeparatorRow {
