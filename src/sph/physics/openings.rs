@@ -445,9 +445,7 @@ impl Openings {
                 .min(bins.len().saturating_sub(1)),
         );
         let speed = match outlet.control {
-            OutletControl::Valve { .. } => {
-                self.valve_speed(k, set_point.opening) * valve_profile(&outlet.segment, t)
-            }
+            OutletControl::Valve { .. } => self.valve_speed(k, set_point.opening, t),
             OutletControl::Pressure => {
                 let upstream = match bin {
                     Some(b) if b.fluid > 0 => b.speed,
@@ -568,13 +566,14 @@ impl Openings {
             .collect()
     }
 
-    /// A valve's mean outward speed, `opening × max_flow_rate / length` (0 for a pressure
-    /// outlet); [`valve_profile`] spreads it along the segment.
-    fn valve_speed(&self, k: usize, opening: f64) -> f64 {
+    /// A valve's outward speed at `t` along its segment: its mean `opening ×
+    /// max_flow_rate / length` spread by [`valve_profile`] (0 for a pressure outlet).
+    fn valve_speed(&self, k: usize, opening: f64, t: Real) -> f64 {
         let outlet = &self.cfg.outlets[k];
         match outlet.control {
             OutletControl::Valve { max_flow_rate } => {
                 opening * max_flow_rate as f64 / outlet.segment.length() as f64
+                    * valve_profile(&outlet.segment, t)
             }
             OutletControl::Pressure => 0.0,
         }
@@ -594,8 +593,7 @@ impl Openings {
                     p.kind[i] = ParticleKind::Buffer;
                     let outlet = &self.cfg.outlets[k];
                     let t = outlet.segment.local(lo, hi, p.pos[i]).1;
-                    let speed = self.valve_speed(k, outlet.initial.opening)
-                        * valve_profile(&outlet.segment, t);
+                    let speed = self.valve_speed(k, outlet.initial.opening, t);
                     p.vel[i] = -outlet.segment.inward() * speed as Real;
                 }
                 _ => {}
