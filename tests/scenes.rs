@@ -103,6 +103,8 @@ fn unknown_tag_is_named_with_the_allowed_ones() {
     assert!(e.contains("quintic") && e.contains("wendland_c2"), "{e}");
     let e = error("square_droplet", &["boundary.left=sticky"]);
     assert!(e.contains("sticky") && e.contains("free_slip"), "{e}");
+    let e = error("separator", &["wall.0.pressure=\"sticky\""]);
+    assert!(e.contains("sticky") && e.contains("summed"), "{e}");
     let e = error("square_droplet", &["viscosity.interface_average=geometric"]);
     assert!(e.contains("geometric") && e.contains("arithmetic"), "{e}");
     let e = error("square_droplet", &["surface_tension.curvature=magic"]);

@@ -536,19 +536,33 @@ output_interval = 0.01
     );
 }
 
-/// Known problem (issue 16, separator vessel): oil 20 mm deep under gas (40 kg/m³) in a box
-/// lined with wall particles, started uniform, gains motion: the fastest particle goes from
-/// about 0.08 m/s at t = 0.2 to 2 m/s at 0.3, kinetic energy doubling every 20 ms from
-/// t = 0.2. It is not the contact line: with periodic sides and wall particles at the floor
-/// only it grows too (kinetic energy 1e-4 J/m at t = 0.15 to 3.4e-3 at 0.39), as an
-/// acoustic mode of the oil over the floor wall (±1000 Pa by t = 0.4), with or without
-/// surface tension. Oil alone in the lined box stays bounded; with mirror floor and lid and
-/// hydrostatic ghosts instead of wall particles the pocket stays at 0.04 to 0.1 m/s to
-/// t = 0.4. Each phase seeing the wall's pressure of its own fluid (2026-12-17) did not
-/// change it. Run with `cargo test --release -- --ignored`.
+/// Oil 20 mm deep under gas (40 kg/m³) in a box lined with wall particles, started at
+/// rest, stays at rest when the walls' pressure is summed from their own number density:
+/// the fastest particle moves at 0.054 m/s at t = 0.3 (and 0.033 at 0.5, still falling).
+/// With the extrapolated (Adami) pressure the same box reaches 3.1 m/s at t = 0.3: the
+/// extrapolated push does net work on the oil over each cycle of a sound mode of the oil
+/// layer (measured per term: the walls' `P_w V_w²` share of the pressure force had done
+/// 3.6e-2 J/m of work by t = 0.29, when the kinetic energy was 2.6e-2 J/m), which a summed
+/// wall, its pressure a function of the particles' positions alone, cannot.
 #[test]
-#[ignore = "known problem: oil under gas over wall particles gains motion (docs/validation.md)"]
+fn oil_under_gas_in_a_box_of_summed_walls_stays_at_rest() {
+    let max_speed = lined_pocket_max_speed_at(0.3, "summed");
+    assert!(max_speed < 0.2, "max speed {max_speed} m/s");
+}
+
+/// Known problem: the same box with extrapolated wall pressure (the default) gains motion,
+/// 3.1 m/s at t = 0.3 (above). It is the walls' extrapolated pressure that feeds it: the
+/// same layer with a mirror floor, or with summed walls, stays at rest. Run with `cargo test
+/// --release -- --ignored`.
+#[test]
+#[ignore = "known problem: extrapolated walls feed sound under oil and gas (docs/validation.md)"]
 fn oil_under_gas_in_a_box_of_wall_particles_stays_at_rest() {
+    let max_speed = lined_pocket_max_speed_at(0.3, "extrapolated");
+    assert!(max_speed < 0.2, "max speed {max_speed} m/s");
+}
+
+/// The fastest particle at `time` in the lined pocket with walls of this `pressure`.
+fn lined_pocket_max_speed_at(time: f64, pressure: &str) -> f64 {
     let text = r#"
 name = "pocket"
 [domain]
@@ -577,12 +591,16 @@ phase = "oil"
 rectangle = { min = [0.0, 0.0], max = [0.09, 0.03] }
 [[wall]]
 rectangle = { min = [0.0, 0.0], max = [0.09, 0.01] }
+pressure = "PRESSURE"
 [[wall]]
 rectangle = { min = [0.0, 0.09], max = [0.09, 0.1] }
+pressure = "PRESSURE"
 [[wall]]
 rectangle = { min = [0.0, 0.01], max = [0.01, 0.09] }
+pressure = "PRESSURE"
 [[wall]]
 rectangle = { min = [0.08, 0.01], max = [0.09, 0.09] }
+pressure = "PRESSURE"
 [bodies]
 phases = ["gas"]
 [characteristic]
@@ -609,9 +627,9 @@ kernel = "gaussian"
 cfl = 0.25
 end_time = 0.3
 output_interval = 0.1
-"#;
-    let mut sim = Simulation::new(Scene::parse(text, "pocket", &[]).unwrap()).unwrap();
-    sim.advance_to(0.3).unwrap();
-    let max_speed = sim.diagnostics().max_speed;
-    assert!(max_speed < 0.2, "max speed {max_speed} m/s");
+"#
+    .replace("PRESSURE", pressure);
+    let mut sim = Simulation::new(Scene::parse(&text, "pocket", &[]).unwrap()).unwrap();
+    sim.advance_to(time).unwrap();
+    sim.diagnostics().max_speed
 }

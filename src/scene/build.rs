@@ -296,6 +296,7 @@ impl Scene {
             particles.add_walls(&[vec2(pos)], phase as u8, phase_mass[phase]);
             config.walls.velocity.push(vec2(spec.velocity));
             config.walls.no_slip.push(spec.slip == WallSlip::NoSlip);
+            config.walls.pressure.push(spec.pressure);
         }
         config.walls.facing = self.wall_facing(&wall_points, dx, config.kernel.support());
         if let Some(heat) = self.heat_on() {

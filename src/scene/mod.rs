@@ -19,6 +19,7 @@ use crate::sph::kernel::KernelKind;
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::shifting::ShiftNeighbours;
 use crate::sph::physics::surface_tension::CurvatureScheme;
+use crate::sph::physics::walls::WallPressure;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -446,7 +447,7 @@ pub struct Body {
 }
 
 /// `[[wall]]`: a shape filled with fixed wall particles (generalised wall boundary condition
-/// of Adami, Hu & Adams 2012).
+/// of Adami, Hu & Adams 2012, or a dynamic boundary with `pressure = "summed"`).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
@@ -465,6 +466,10 @@ pub struct WallSpec {
     /// `no_slip` (default) or `free_slip`.
     #[serde(default)]
     pub slip: WallSlip,
+    /// `extrapolated` (default: Adami's, hydrostatic to the face) or `summed` (from the
+    /// wall's own number density: conservative, for liquid under gas against the wall).
+    #[serde(default)]
+    pub pressure: WallPressure,
     /// Held at this temperature in K (with `[heat]`; default: adiabatic, unless a heater
     /// zone covers it).
     pub temperature: Option<f64>,

@@ -13,12 +13,21 @@
 //!
 //! Where two fluids meet a wall (a contact line) each wall particle also shows each phase a
 //! pressure of its own, extrapolated from that phase's fluid only ([`PressureSeen`]).
+//!
+//! A wall may instead take its pressure from its own number density (`pressure = "summed"`,
+//! the dynamic boundary of Crespo, Gómez-Gesteira & Dalrymple 2007): `P_w = P(m_w σ_w)`,
+//! `σ_w = Σ_j W_wj` over every neighbour. The extrapolated pressure is not a function of the
+//! particles' positions alone, so the wall's push can do net work on the fluid over a cycle
+//! of sound: under oil with gas above, it fed a mode of the oil layer that grew from
+//! 0.07 m/s to 2 m/s in 0.2 s (`tests/walls.rs`). A summed wall is a fixed particle of the
+//! Hamiltonian: it returns over a cycle what it took, and the same layer stays at rest.
 
 use crate::real::{Real, Vec2};
 use crate::sph::eos::Tait;
 use crate::sph::fields::GhostMap;
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// The walls' own settings, one entry per wall particle (in wall order). Solid particles
 /// come after the walls in the fixed range and have no entry: they are no-slip at rest.
@@ -28,9 +37,25 @@ pub struct Walls {
     pub velocity: Vec<Vec2>,
     /// True for no-slip, false for free-slip.
     pub no_slip: Vec<bool>,
+    /// How each particle's pressure is found (empty: every one extrapolated).
+    pub pressure: Vec<WallPressure>,
     /// Unit direction towards the open space the particle borders, or zero where it borders
     /// none or open space lies evenly around it (then every fluid neighbour counts).
     pub facing: Vec<Vec2>,
+}
+
+/// Where a wall particle's pressure comes from (`pressure` of a `[[wall]]`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallPressure {
+    /// Extrapolated from the fluid on its side with the body-force head (Adami, Hu & Adams
+    /// 2012): hydrostatic to the wall's face, but it can feed sound where a liquid under a
+    /// gas meets the wall.
+    #[default]
+    Extrapolated,
+    /// Its phase's EOS at its own number density, summed over every neighbour (a dynamic
+    /// boundary): conservative, with the head carried by the fluid's compression by the wall.
+    Summed,
 }
 
 /// Fluid whose direction from a wall particle makes a cosine below this with the particle's
@@ -76,9 +101,18 @@ impl Walls {
                     Some(fluid) => (fluid.pressure, fluid.velocity),
                     None => (tait.background(), Vec2::ZERO),
                 };
-                let pressure = pressure.max(0.0);
-                // Solids (after the walls) are no-slip and at rest.
                 let k = a - n;
+                let (pressure, sigma) = match self.pressure_of(k) {
+                    WallPressure::Extrapolated => {
+                        let pressure = pressure.max(0.0);
+                        (pressure, tait.density(pressure) / p.mass[a])
+                    }
+                    WallPressure::Summed => {
+                        let sigma = summed_number_density(p, nl, kernel, a);
+                        (tait.pressure(p.mass[a] * sigma).max(0.0), sigma)
+                    }
+                };
+                // Solids (after the walls) are no-slip and at rest.
                 let (no_slip, velocity) = match self.no_slip.get(k) {
                     Some(&no_slip) => (no_slip, self.velocity[k]),
                     None => (true, Vec2::ZERO),
@@ -88,7 +122,7 @@ impl Walls {
                 } else {
                     mean_velocity
                 };
-                (pressure, tait.density(pressure) / p.mass[a], vel)
+                (pressure, sigma, vel)
             })
             .collect();
         for (k, (pressure, sigma, vel)) in state.into_iter().enumerate() {
@@ -104,12 +138,22 @@ impl Walls {
             column.resize(n_real - n, 0.0);
             column.par_iter_mut().enumerate().for_each(|(r, shown)| {
                 let a = n + r;
+                if self.pressure_of(r) == WallPressure::Summed {
+                    *shown = q.pressure[a]; // one pressure, every phase
+                    return;
+                }
                 // A phase that is not around the particle takes the mixed value (no
                 // neighbour of that phase reads it).
                 let own = self.extrapolate_facing(q, nl, kernel, gravity, a, Some(k as u8));
                 *shown = own.map_or(q.pressure[a], |f| f.pressure.max(0.0));
             });
         }
+    }
+
+    /// How fixed particle `k` (counted from the first wall) finds its pressure; solids, after
+    /// the walls, extrapolate.
+    fn pressure_of(&self, k: usize) -> WallPressure {
+        self.pressure.get(k).copied().unwrap_or_default()
     }
 
     /// [`extrapolate`] for fixed particle `a` from the fluid on its own side (of `phase`
@@ -214,6 +258,14 @@ impl PressureSeen {
     }
 }
 
+/// `σ_a = Σ_j W_aj` of fixed particle `a` over every neighbour (fluid, walls, ghosts), self
+/// included, as the fluid's own number density is summed.
+fn summed_number_density(p: &Particles, nl: &NeighbourList, kernel: &Kernel, a: usize) -> Real {
+    nl.of(a).iter().fold(kernel.w(0.0), |sum, &j| {
+        sum + kernel.w((p.pos[a] - p.pos[j as usize]).length())
+    })
+}
+
 /// The fluid state extrapolated to a wall or buffer particle.
 pub struct Extrapolated {
     /// Pressure at `a`.
@@ -271,6 +323,11 @@ mod tests {
     /// Hydrostatic oil under gas right of x = 0, a wall of four columns left of it; the
     /// walls updated with per-phase rows.
     fn contact_line() -> (Particles, PressureSeen) {
+        contact_line_with(WallPressure::Extrapolated)
+    }
+
+    /// [`contact_line`] with walls whose pressure is found as `pressure` says.
+    fn contact_line_with(pressure: WallPressure) -> (Particles, PressureSeen) {
         let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * DX);
         let site = |a: i32, b: i32| Vec2::new((a as Real + 0.5) * DX, (b as Real + 0.5) * DX);
         let fluid: Vec<Vec2> = (0..12)
@@ -295,6 +352,7 @@ mod tests {
         let walls = Walls {
             velocity: vec![Vec2::ZERO; n_wall],
             no_slip: vec![true; n_wall],
+            pressure: vec![pressure; n_wall],
             facing: vec![Vec2::X; n_wall],
         };
         let eos: Vec<Tait> = RHO.iter().map(|&r| Tait::new(r, 7.0, 10.0, 0.0)).collect();
@@ -336,5 +394,38 @@ mod tests {
             .unwrap();
         assert_eq!(seen.get(far, 0), p.pressure[far]);
         assert_eq!(seen.get(far, 1), p.pressure[far]);
+    }
+    /// A summed wall's pressure is its phase's EOS at its own number density, summed over
+    /// every particle within the support (fluid and walls), and every phase sees that one
+    /// pressure: it depends on the positions alone, whatever the fluid's pressure says.
+    #[test]
+    fn a_summed_wall_takes_its_pressure_from_its_own_number_density() {
+        let (p, seen) = contact_line_with(WallPressure::Summed);
+        let kernel = Kernel::new(KernelKind::Gaussian, 1.4 * DX);
+        let tait = Tait::new(RHO[0], 7.0, 10.0, 0.0);
+        for w in p.n_fluid..p.n_real() {
+            let sigma: Real = (0..p.n_real())
+                .map(|j| kernel.w((p.pos[w] - p.pos[j]).length()))
+                .sum();
+            assert!((p.number_density[w] - sigma).abs() < 1e-9 * sigma);
+            let want = tait.pressure(p.mass[w] * sigma).max(0.0);
+            assert!(
+                (p.pressure[w] - want).abs() < 1e-9,
+                "{} vs {want}",
+                p.pressure[w]
+            );
+            for k in 0..RHO.len() {
+                assert_eq!(seen.get(w, k as u8), p.pressure[w]);
+            }
+        }
+        // On the lattice at rest density, away from the lattice's own edges, a summed wall
+        // shows about the EOS at rest: the fluid's head is carried by its compression, not
+        // extrapolated.
+        let inner = (p.n_fluid..p.n_real())
+            .find(|&w| p.pos[w].y.abs() < DX && p.pos[w].x > -DX)
+            .unwrap();
+        assert!(
+            (p.pressure[inner] - tait.pressure(RHO[0])).abs() < 0.05 * 10.0 * 10.0 * RHO[0] / 7.0
+        );
     }
 }
