@@ -19,7 +19,7 @@
 //! `σ_w = Σ_j W_wj` over every neighbour. The extrapolated pressure is not a function of the
 //! particles' positions alone, so the wall's push can do net work on the fluid over a cycle
 //! of sound: under oil with gas above, it fed a mode of the oil layer that grew from
-//! 0.07 m/s to 2 m/s in 0.2 s (`tests/walls.rs`). A summed wall is a fixed particle of the
+//! 0.09 m/s at t = 0.2 to 3.1 m/s at 0.3 (`tests/walls.rs`). A summed wall is a fixed particle of the
 //! Hamiltonian: it returns over a cycle what it took, and the same layer stays at rest.
 
 use crate::real::{Real, Vec2};
@@ -395,6 +395,7 @@ mod tests {
         assert_eq!(seen.get(far, 0), p.pressure[far]);
         assert_eq!(seen.get(far, 1), p.pressure[far]);
     }
+
     /// A summed wall's pressure is its phase's EOS at its own number density, summed over
     /// every particle within the support (fluid and walls), and every phase sees that one
     /// pressure: it depends on the positions alone, whatever the fluid's pressure says.
@@ -424,8 +425,7 @@ mod tests {
         let inner = (p.n_fluid..p.n_real())
             .find(|&w| p.pos[w].y.abs() < DX && p.pos[w].x > -DX)
             .unwrap();
-        assert!(
-            (p.pressure[inner] - tait.pressure(RHO[0])).abs() < 0.05 * 10.0 * 10.0 * RHO[0] / 7.0
-        );
+        let stiffness = 10.0 * 10.0 * RHO[0] / 7.0; // c0² ρ0 / γ of `tait`
+        assert!((p.pressure[inner] - tait.pressure(RHO[0])).abs() < 0.05 * stiffness);
     }
 }
