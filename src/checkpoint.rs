@@ -23,7 +23,8 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 const MAGIC: &[u8; 8] = b"BUBBLYCK";
-const FORMAT: u32 = 2;
+/// 3: an inlet's running state is per column (its buffer slows by its ends).
+const FORMAT: u32 = 3;
 
 /// Why a checkpoint cannot be written or used.
 #[derive(Debug, Error)]
@@ -239,14 +240,21 @@ impl Checkpoint {
         let header_len = r.u64().ok_or_else(truncated)? as usize;
         let header = std::str::from_utf8(r.take(header_len).ok_or_else(truncated)?)
             .map_err(|e| invalid(format!("bad header: {e}")))?;
-        let header: Header =
+        // The format first: another format's header may not parse as this one's.
+        #[derive(Deserialize)]
+        struct Format {
+            format: u32,
+        }
+        let format: Format =
             toml::from_str(header).map_err(|e| invalid(format!("bad header: {e}")))?;
-        if header.format != FORMAT {
+        if format.format != FORMAT {
             return Err(invalid(format!(
                 "format {} (this build reads {FORMAT})",
-                header.format
+                format.format
             )));
         }
+        let header: Header =
+            toml::from_str(header).map_err(|e| invalid(format!("bad header: {e}")))?;
         if header.real_bytes as usize != size_of::<Real>() {
             return Err(invalid(format!(
                 "written with {}-bit floats, this build uses {}-bit ones",

@@ -37,7 +37,7 @@ const MIXTURE: [&str; 16] = [
     "inlet.feed.fractions.oil=0.2",
     "inlet.feed.droplet_diameter=0.001",
     "inlet.feed.velocity=0.02",
-    "inlet.feed.max_velocity=0.04",
+    "inlet.feed.max_velocity=0.035",
     "body.0.velocity=[0.02, 0.0]",
     "numerics.dx=0.00025",
 ];
@@ -80,6 +80,28 @@ fn profile(sim: &Simulation, x0: f64, x1: f64, bins: usize) -> (Vec<f64>, f64) {
     let mean: Vec<f64> = sum.iter().zip(&count).map(|(s, &c)| s / c as f64).collect();
     let all = sum.iter().sum::<f64>() / count.iter().sum::<usize>() as f64;
     (mean, all)
+}
+
+/// An inlet with a start ramp lets in `ρ u W (t − ramp / 2)` by a time `t` past its ramp
+/// (the share `(1 − cos(π t / ramp)) / 2` averages a half over the ramp), to within a
+/// particle per column: 0.075 kg/m by t = 1 s with a ramp of 0.5 s, against 0.1 at once.
+#[test]
+fn an_inlet_with_a_start_ramp_lets_in_half_its_flow_over_the_ramp() {
+    // The water starts at rest, as the inlet does (a plug already moving would pull away
+    // from it).
+    let mut sim = channel(&["inlet.feed.start_ramp=0.5", "body.0.velocity=[0.0, 0.0]"]);
+    sim.advance_to(1.0).unwrap();
+    let (_, mass_in, _) = balance(&sim);
+    // Water at 1000 kg/m³, 0.01 m/s on the mean across the 10 mm channel; particles of
+    // 2.5e-4 kg/m, 20 columns.
+    let expected = 1000.0 * 0.01 * 0.01 * (1.0 - 0.25);
+    eprintln!("mass in {mass_in:.5} kg/m, expected {expected:.5}");
+    assert!(
+        (mass_in - expected).abs() <= 20.0 * 2.5e-4,
+        "mass in {mass_in} kg/m, expected {expected}"
+    );
+    // The command is the scene's, unscaled.
+    assert_eq!(sim.controls().inlets["feed"].velocity, 0.01);
 }
 
 #[test]
@@ -316,8 +338,8 @@ fn a_mixed_inflow_runs_the_same_on_one_and_two_threads_and_brings_its_fractions(
     let volume_water = mass_in[water] / 1000.0;
     let share = volume_oil / (volume_oil + volume_water);
     eprintln!(
-        "oil volume share of the inflow {share:.3} over {} rows",
-        openings.state().inlets[0].rows
+        "oil volume share of the inflow {share:.3} over {} particles",
+        openings.state().inlets[0].rows.iter().sum::<u64>()
     );
     // About ten droplets came in: the share is that of a small sample (the generator's own
     // accuracy is its unit test's).
@@ -520,7 +542,7 @@ fn the_gas_beside_an_inlet_is_not_drawn_into_it() {
 side = "left"
 range = [0.012, 0.028]
 velocity = 0.2
-max_velocity = 0.3
+max_velocity = 0.22
 phases = { gas = "gas" }
 fractions = { oil = 0.0, water = 0.0, gas = 1.0 }
 [outlet.vent]

@@ -97,6 +97,21 @@ fn unknown_key_is_named() {
     assert!(e.contains("kernal"), "{e}");
 }
 
+/// A start ramp is a valve's or an inlet's; a negative one, or one on a pressure outlet
+/// (which would do nothing), is refused by key.
+#[test]
+fn start_ramps_are_refused_where_they_would_do_nothing() {
+    let e = error("separator", &["outlet.gas.start_ramp=0.5"]);
+    assert!(
+        e.contains("outlet.gas.start_ramp") && e.contains("valve"),
+        "{e}"
+    );
+    let e = error("separator", &["inlet.feed.start_ramp=-1.0"]);
+    assert!(e.contains("inlet.feed.start_ramp"), "{e}");
+    let e = error("separator", &["outlet.water.start_ramp=-1.0"]);
+    assert!(e.contains("outlet.water.start_ramp"), "{e}");
+}
+
 #[test]
 fn unknown_tag_is_named_with_the_allowed_ones() {
     let e = error("square_droplet", &["numerics.kernel=quintic"]);

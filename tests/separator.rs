@@ -1,7 +1,7 @@
 //! The separator metrics on `/bubbly/metrics`, read on a constructed vessel at rest whose
 //! answers are known, and the `[separator]` table's errors by key.
 
-use bubbly::cosim::convert::separator_metrics;
+use bubbly::cosim::convert::{FlowMark, separator_metrics};
 use bubbly::{Scene, Simulation};
 
 /// A still vessel 100 × 60 mm at Δx 1 mm: water to 20 mm, oil to 32 mm, gas above, and an
@@ -107,6 +107,55 @@ fn a_still_vessel_reads_its_levels_layers_and_droplets() {
     assert!(m.separation_efficiency.is_nan() && m.residence_time.is_nan());
     assert_eq!(m.phases, ["gas", "oil", "water"]);
     assert!(m.mass_flow_in.is_empty() && m.mass_flow_out.iter().all(|f| f.is_nan()));
+}
+
+/// The outlets' cuts, flows and the residence time from known flows: the previous message's
+/// mark half a second back, with the vent (the oil outlet) having let out 0.17 kg/m of oil
+/// (2e-4 m²) and 0.05 kg/m of water (5e-5 m²) and the water valve 0.017 kg/m of oil (2e-5
+/// m²) and 0.3 kg/m of water (3e-4 m²) since. Gas flows count in no cut or residence.
+#[test]
+fn known_outflows_give_their_cuts_and_the_residence_time() {
+    let sim = Simulation::new(Scene::parse(VESSEL, "vessel", &[]).unwrap()).unwrap();
+    assert_eq!(sim.phase_names(), ["gas", "oil", "water"]);
+    // Nothing has left yet: the mark now is all zeros; the one before is what had left
+    // less what left since.
+    let before = FlowMark {
+        time: sim.time() - 0.5,
+        inlets: Vec::new(),
+        outlets: vec![vec![-0.004, -0.17, -0.05], vec![0.0, -0.017, -0.3]],
+    };
+    let (m, _) = separator_metrics(&sim, &sim.bodies(), "map", Some(&before));
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b.abs().max(1.0);
+    assert!(
+        close(m.mass_flow_out[1], 2.0 * (0.17 + 0.017)),
+        "{:?}",
+        m.mass_flow_out
+    );
+    assert!(
+        close(m.mass_flow_out[2], 2.0 * (0.05 + 0.3)),
+        "{:?}",
+        m.mass_flow_out
+    );
+    assert!(close(m.mass_flow_out[0], 0.008), "{:?}", m.mass_flow_out);
+    // A cut is of the liquid: the vent's 1e-4 m² of gas does not count.
+    assert!(
+        close(m.oil_outlet_water_cut, 5e-5 / (2e-4 + 5e-5)),
+        "{}",
+        m.oil_outlet_water_cut
+    );
+    assert!(
+        close(m.water_outlet_oil_cut, 2e-5 / (2e-5 + 3e-4)),
+        "{}",
+        m.water_outlet_oil_cut
+    );
+    // Liquid out at 2 (2e-4 + 5e-5 + 2e-5 + 3e-4) m²/s; held: the 32 mm liquid level times
+    // the 60 mm section.
+    let held = m.liquid_level * 0.06;
+    assert!((m.liquid_level - 0.032).abs() < 3e-4, "{}", m.liquid_level);
+    let out = 2.0 * (2e-4 + 5e-5 + 2e-5 + 3e-4);
+    assert!(close(m.residence_time, held / out), "{}", m.residence_time);
+    // No inlet: no oil came in, so no efficiency.
+    assert!(m.separation_efficiency.is_nan());
 }
 
 #[test]

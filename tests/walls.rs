@@ -450,10 +450,11 @@ output_interval = 0.1
 /// the weir (the baffle reaching into them), oil in the pocket beyond, gas above. With walls
 /// the hydrostatic start keeps the lattice and weighs each particle to its hydrostatic
 /// density. Measured at t = 0.05 (2026-12-17): kinetic energy 1.1e-5 J/m and fastest
-/// particle 0.027 m/s from the hydrostatic start; 3.5e-4 and 0.14 from the uniform one.
+/// particle 0.027 m/s from the hydrostatic start; 3.5e-4 and 0.14 from the uniform one;
+/// with summed walls (weighed at the start) 1.2e-5 and 0.026 (2026-12-18).
 #[test]
 fn a_vessel_with_a_weir_and_a_baffle_starts_at_rest_hydrostatically() {
-    let vessel = |hydrostatic: bool| {
+    let vessel = |hydrostatic: bool, pressure: &str| {
         let text = format!(
             r#"
 name = "weir"
@@ -490,9 +491,11 @@ rectangle = {{ min = [0.07, 0.0], max = [0.1, 0.016] }}
 [[wall]]
 name = "weir"
 rectangle = {{ min = [0.06, 0.0], max = [0.07, 0.03] }}
+pressure = "{pressure}"
 [[wall]]
 name = "baffle"
 rectangle = {{ min = [0.02, 0.012], max = [0.03, 0.06] }}
+pressure = "{pressure}"
 [characteristic]
 velocity = 0.1
 length = 0.03
@@ -523,11 +526,21 @@ output_interval = 0.01
         let d = sim.diagnostics();
         (d.kinetic_energy, d.max_speed)
     };
-    let (weighed, uniform) = (vessel(true), vessel(false));
-    eprintln!("kinetic energy and fastest particle: hydrostatic {weighed:?}, uniform {uniform:?}");
+    let (weighed, uniform) = (vessel(true, "extrapolated"), vessel(false, "extrapolated"));
+    let summed = vessel(true, "summed");
+    eprintln!(
+        "kinetic energy and fastest particle: hydrostatic {weighed:?}, uniform {uniform:?}, \
+         hydrostatic with summed walls {summed:?}"
+    );
     assert!(
         weighed.0 < 5e-5 && weighed.1 < 0.06,
         "from the hydrostatic start: {weighed:?}"
+    );
+    // Summed walls weighed at the start to the pressure extrapolated to them start as
+    // quietly (1.2e-5 J/m, 0.026 m/s); at their rest mass they pushed with P_b alone.
+    assert!(
+        summed.0 < 5e-5 && summed.1 < 0.06,
+        "from the hydrostatic start with summed walls: {summed:?}"
     );
     // The uniform start is what the hydrostatic one is measured against: it rings.
     assert!(

@@ -470,8 +470,15 @@ fn separator_readings(
         name.as_ref()
             .and_then(|name| outlets.iter().find(|o| &o.name == name))
     };
+    // A cut is a share of the liquid: the gas that leaves with it does not dilute it.
     let cut = |o: Option<&OutletFlow>, phase: Option<u8>| match (o, phase) {
-        (Some(o), Some(k)) => separator::volume_share(&o.mass_flow, &rho, k),
+        (Some(o), Some(k)) => {
+            let mut liquid = o.mass_flow.clone();
+            if let Some(g) = gas {
+                liquid[g as usize] = 0.0;
+            }
+            separator::volume_share(&liquid, &rho, k)
+        }
         _ => f64::NAN,
     };
     let (oil_outlet, water_outlet) = (outlet(&spec.oil_outlet), outlet(&spec.water_outlet));

@@ -12,7 +12,7 @@ use crate::sph::physics::heat::{HeaterZone, ThermalConfig, WallHeat, ZoneRegion}
 use crate::sph::physics::momentum::MomentumTerms;
 use crate::sph::physics::openings::{
     InflowSetPoint, InletConfig, OpeningsConfig, OutletConfig, OutletControl, OutletSetPoint,
-    Segment,
+    Segment, inlet_profile,
 };
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::repulsion::{Repulsion, RepulsionPressure};
@@ -340,14 +340,7 @@ impl Scene {
         }
         self.check_inlet_speeds(config)?;
         self.check_opening_zones(config)?;
-        let segment = |side: Side, range: Option<[f64; 2]>| {
-            let r = self.span(side, range);
-            Segment {
-                side: side.index(),
-                from: real(r[0]),
-                to: real(r[1]),
-            }
-        };
+        let segment = |side: Side, range: Option<[f64; 2]>| self.segment(side, range);
         let phase = |name: &str| phase_names.iter().position(|p| p == name).map(|k| k as u8);
         let inlets = self
             .inlet
@@ -362,6 +355,7 @@ impl Scene {
                     fractions: self.inflow_fractions(i),
                     droplet_diameter: i.droplet_diameter,
                 },
+                start_ramp: i.start_ramp,
             })
             .collect();
         let outlets = self
@@ -381,6 +375,7 @@ impl Scene {
                     opening: o.max_flow_rate.map_or(f64::NAN, |_| o.opening),
                     pressure: o.pressure.unwrap_or(f64::NAN),
                 },
+                start_ramp: o.start_ramp,
             })
             .collect();
         Ok(Some(OpeningsConfig {
@@ -394,8 +389,19 @@ impl Scene {
         }))
     }
 
-    /// The sound speeds are set for the characteristic velocity at Mach 0.1: an inlet may
-    /// not be commanded faster into the slowest phase it carries.
+    /// An opening's segment of its side.
+    fn segment(&self, side: Side, range: Option<[f64; 2]>) -> Segment {
+        let r = self.span(side, range);
+        Segment {
+            side: side.index(),
+            from: real(r[0]),
+            to: real(r[1]),
+        }
+    }
+
+    /// The sound speeds are set for the characteristic velocity at Mach 0.1: an inlet's
+    /// fastest column (its mean times the peak of its [`inlet_profile`]) may not be
+    /// commanded faster into the slowest phase it carries.
     fn check_inlet_speeds(&self, config: &SolverConfig) -> Result<(), SceneError> {
         let names = self.phase_names();
         for (name, inlet) in &self.inlet {
@@ -406,15 +412,20 @@ impl Scene {
                 .filter_map(|phase| names.iter().position(|p| p == phase))
                 .map(|k| config.phases[k].sound_speed as f64)
                 .fold(f64::INFINITY, f64::min);
-            if inlet.max_velocity > MAX_MACH * slowest {
+            let segment = self.segment(inlet.side, inlet.range);
+            let peak = inlet_profile(&segment, config.dx)
+                .into_iter()
+                .fold(0.0, f64::max);
+            if inlet.max_velocity * peak > MAX_MACH * slowest {
                 return Err(SceneError::Invalid {
                     file: self.name.clone(),
                     key: format!("inlet.{name}.max_velocity"),
                     value: inlet.max_velocity.to_string(),
                     allowed: format!(
                         "must be at most {MAX_MACH} of the slowest sound speed of its phases \
-                         ({slowest:.4} m/s): raise characteristic.velocity (or eos.sound_speed) \
-                         with it"
+                         ({slowest:.4} m/s) over {peak:.3}, its middle's speed over its mean \
+                         (it slows by its ends): raise characteristic.velocity (or \
+                         eos.sound_speed) with it"
                     ),
                 });
             }

@@ -279,6 +279,14 @@ pub struct InletSpec {
     /// Seed of the inflow's droplet generator.
     #[serde(default)]
     pub seed: u64,
+    /// Seconds over which the inflow rises smoothly from 0 to its set point at the start
+    /// (0: at once).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub start_ramp: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// `phases = { oil = "...", water = "...", gas = "..." }` of an inlet: scene phase names.
@@ -338,6 +346,10 @@ pub struct OutletSpec {
     /// A valve's opening at the start, in [0, 1].
     #[serde(default = "default_opening")]
     pub opening: f64,
+    /// A valve's: seconds over which its opening rises smoothly from 0 to its set point at
+    /// the start (0: at once).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub start_ramp: f64,
 }
 
 fn default_opening() -> f64 {

@@ -605,6 +605,7 @@ impl Scene {
             let key = |k: &str| format!("inlet.{name}.{k}");
             c.positive(&key("max_velocity"), inlet.max_velocity)?;
             c.within(&key("velocity"), inlet.velocity, 0.0, inlet.max_velocity)?;
+            c.non_negative(&key("start_ramp"), inlet.start_ramp)?;
             let roles = self.inflow_roles(inlet);
             for (role, phase) in ROLES.iter().zip(&roles) {
                 if let Some(phase) = phase {
@@ -695,6 +696,14 @@ impl Scene {
                 c.positive(&key("max_flow_rate"), q)?;
             }
             c.within(&key("opening"), outlet.opening, 0.0, 1.0)?;
+            c.non_negative(&key("start_ramp"), outlet.start_ramp)?;
+            c.require(
+                outlet.start_ramp == 0.0 || outlet.max_flow_rate.is_some(),
+                key("start_ramp"),
+                outlet.start_ramp,
+                "only a valve (max_flow_rate) opens over a ramp; a pressure outlet holds its \
+                 pressure from the start",
+            )?;
         }
         Ok(())
     }

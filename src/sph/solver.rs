@@ -464,6 +464,14 @@ impl Solver {
         };
         // Initial pressures, so the first outputs and dt are meaningful.
         solver.refresh();
+        if solver.cfg.walls.any_summed() {
+            let p = &mut solver.particles;
+            let cfg = &solver.cfg;
+            let gravity = cfg.momentum.gravity;
+            cfg.walls
+                .weigh_summed(p, &solver.neighbours, &cfg.kernel, &cfg.eos, gravity);
+            solver.evaluate();
+        }
         solver
     }
 
@@ -694,8 +702,9 @@ impl Solver {
         let started = Instant::now();
         let b = self.cfg.boundaries;
         let before = self.particles.n_fluid;
-        let (inflow, outflow) = (&self.set_points.inlet, &self.set_points.outlet);
-        let report = openings.advance(&mut self.particles, b.lo, b.hi, inflow, outflow, dt);
+        let (inflow, outflow) =
+            openings.ramped(&self.set_points.inlet, &self.set_points.outlet, self.time);
+        let report = openings.advance(&mut self.particles, b.lo, b.hi, &inflow, &outflow, dt);
         if report.created > 0
             && let Some(thermal) = &self.thermal
         {

@@ -122,6 +122,9 @@ pub struct InletConfig {
     pub seed: u64,
     /// The set point at the start (commands move it later).
     pub initial: InflowSetPoint,
+    /// Seconds over which its velocity rises from 0 to the set point's at the start of a
+    /// run ([`start_ramp_share`]; 0: at once).
+    pub start_ramp: f64,
 }
 
 /// What an outlet's set point asks: a valve's opening, or a pressure outlet's pressure.
@@ -167,6 +170,9 @@ pub struct OutletConfig {
     pub control: OutletControl,
     /// The set point at the start (commands move it later).
     pub initial: OutletSetPoint,
+    /// A valve's: seconds over which its opening rises from 0 to the set point's at the
+    /// start of a run ([`start_ramp_share`]; 0: at once).
+    pub start_ramp: f64,
 }
 
 /// The openings of a scene.
@@ -218,16 +224,17 @@ pub struct StreamDroplet {
     pub phase: u8,
 }
 
-/// An inlet's running state.
+/// An inlet's running state. Each column (one per Δx along the segment, from its `from`
+/// end) moves at its own speed ([`inlet_profile`]), so it makes its own rows.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct InletRun {
-    /// Distance of the last created row from the side, in m.
-    pub back: f64,
-    /// The velocity the buffer moves at in the coming step (the set point of the step
+    /// Per column, the distance of its last created particle from the side, in m.
+    pub back: Vec<f64>,
+    /// The mean velocity the buffer moves at in the coming step (the set point of the step
     /// before: a change reaches the buffer one step after it arrives).
     pub velocity: f64,
-    /// Rows created so far (row r sits at stream coordinate r Δx).
-    pub rows: u64,
+    /// Per column, the particles created so far (the r-th sits at stream coordinate r Δx).
+    pub rows: Vec<u64>,
     /// Stream generated so far, in m (droplets are laid out this far ahead).
     pub generated: f64,
     /// Blocks generated so far (each seeds its own generator).
@@ -284,6 +291,8 @@ pub struct OpeningsReport {
 pub struct Openings {
     cfg: OpeningsConfig,
     state: OpeningsState,
+    /// Per inlet, its [`inlet_profile`].
+    profiles: Vec<Vec<f64>>,
 }
 
 /// One Δx of an outlet, for its buffer's velocity: the fluid within two rows upstream of
@@ -344,7 +353,8 @@ impl Openings {
                 .inlets
                 .iter()
                 .map(|i| InletRun {
-                    back: 0.5 * cfg.dx as f64,
+                    back: vec![0.5 * cfg.dx as f64; inlet_columns(&i.segment, cfg.dx)],
+                    rows: vec![0; inlet_columns(&i.segment, cfg.dx)],
                     velocity: i.initial.velocity,
                     mass_in: vec![0.0; phases],
                     ..InletRun::default()
@@ -359,7 +369,25 @@ impl Openings {
                 })
                 .collect(),
         };
-        Openings { cfg, state }
+        let profiles = cfg
+            .inlets
+            .iter()
+            .map(|i| inlet_profile(&i.segment, cfg.dx))
+            .collect();
+        Openings {
+            cfg,
+            state,
+            profiles,
+        }
+    }
+
+    /// Inlet `k`'s speed at `t` along its segment over its mean: its column's
+    /// [`inlet_profile`].
+    fn inlet_share(&self, k: usize, t: Real) -> f64 {
+        let segment = &self.cfg.inlets[k].segment;
+        let profile = &self.profiles[k];
+        let column = ((t - segment.from) / segment.length() * profile.len() as Real).max(0.0);
+        profile[(column as usize).min(profile.len() - 1)]
     }
 
     /// Settings.
@@ -579,21 +607,53 @@ impl Openings {
         }
     }
 
+    /// The set points as the openings pass them at `time`: an inlet's velocity and a
+    /// valve's opening times their [`start_ramp_share`] (the set points themselves, as
+    /// commanded, are unchanged).
+    pub fn ramped(
+        &self,
+        inflow: &[InflowSetPoint],
+        outflow: &[OutletSetPoint],
+        time: f64,
+    ) -> (Vec<InflowSetPoint>, Vec<OutletSetPoint>) {
+        let inflow = inflow
+            .iter()
+            .zip(&self.cfg.inlets)
+            .map(|(s, i)| InflowSetPoint {
+                velocity: s.velocity * start_ramp_share(i.start_ramp, time),
+                ..*s
+            })
+            .collect();
+        let outflow = outflow
+            .iter()
+            .zip(&self.cfg.outlets)
+            .map(|(s, o)| OutletSetPoint {
+                opening: s.opening * start_ramp_share(o.start_ramp, time),
+                ..*s
+            })
+            .collect();
+        (inflow, outflow)
+    }
+
     /// Marks the fluid particles inside an outlet zone or an inlet's zone at the start as
-    /// buffer particles, with their opening's velocity.
+    /// buffer particles, with their opening's velocity (at rest where it ramps up).
     pub fn claim_initial_buffers(&self, p: &mut Particles, lo: Vec2, hi: Vec2) {
+        let (inflow, outflow) = self.initial_set_points();
+        let (inflow, outflow) = self.ramped(&inflow, &outflow, 0.0);
         for i in 0..p.n_fluid {
             match self.place(lo, hi, p.pos[i], p.kind[i]) {
                 Place::Inlet(k, _) => {
                     p.kind[i] = ParticleKind::Buffer;
                     let inlet = &self.cfg.inlets[k];
-                    p.vel[i] = inlet.segment.inward() * inlet.initial.velocity as Real;
+                    let t = inlet.segment.local(lo, hi, p.pos[i]).1;
+                    let speed = inflow[k].velocity * self.inlet_share(k, t);
+                    p.vel[i] = inlet.segment.inward() * speed as Real;
                 }
                 Place::Outlet(k, _) => {
                     p.kind[i] = ParticleKind::Buffer;
                     let outlet = &self.cfg.outlets[k];
                     let t = outlet.segment.local(lo, hi, p.pos[i]).1;
-                    let speed = self.valve_speed(k, outlet.initial.opening, t);
+                    let speed = self.valve_speed(k, outflow[k].opening, t);
                     p.vel[i] = -outlet.segment.inward() * speed as Real;
                 }
                 _ => {}
@@ -697,8 +757,10 @@ impl Openings {
                     // Fluid pushed back into the zone joins the buffer.
                     changed |= kind != ParticleKind::Buffer;
                     p.kind[i] = ParticleKind::Buffer;
-                    let speed = inflow[k].velocity as Real;
-                    p.vel[i] = self.cfg.inlets[k].segment.inward() * speed;
+                    let segment = self.cfg.inlets[k].segment;
+                    let t = segment.local(lo, hi, p.pos[i]).1;
+                    let speed = inflow[k].velocity * self.inlet_share(k, t);
+                    p.vel[i] = segment.inward() * speed as Real;
                 }
                 (ParticleKind::Fluid, Place::Outlet(k, _)) => {
                     p.kind[i] = ParticleKind::Buffer;
@@ -738,7 +800,8 @@ impl Openings {
         report
     }
 
-    /// Moves inlet `k`'s back row by `u dt` and creates the rows that opens up behind it.
+    /// Moves each column of inlet `k` by its speed times `dt` and creates the particles
+    /// that opens up behind them.
     fn feed(
         &mut self,
         k: usize,
@@ -751,21 +814,23 @@ impl Openings {
         let dx = self.cfg.dx as f64;
         let segment = self.cfg.inlets[k].segment;
         let inward = segment.inward();
-        let columns = ((segment.length() as f64 / dx).round() as usize).max(1);
+        let columns = inlet_columns(&segment, self.cfg.dx);
         let spacing = segment.length() as f64 / columns as f64;
         // The buffer moved at the velocity it was given last step; from now on it moves
         // at the set point's.
-        let run = &mut self.state.inlets[k];
-        run.back += run.velocity * dt;
-        run.velocity = set_point.velocity;
-        // A new row at the side as the front row leaves through the inner edge: the zone
-        // keeps `depth / Δx` rows, and the ghosts beyond the side continue them evenly.
-        while self.state.inlets[k].back >= dx {
-            let s = self.state.inlets[k].back - dx;
-            let q = self.state.inlets[k].rows as f64 * dx;
-            self.generate_ahead(k, q + dx, set_point);
-            for j in 0..columns {
-                let t = segment.from as f64 + (j as f64 + 0.5) * spacing;
+        let moved = self.state.inlets[k].velocity;
+        self.state.inlets[k].velocity = set_point.velocity;
+        for j in 0..columns {
+            let t = segment.from as f64 + (j as f64 + 0.5) * spacing;
+            let profile = self.profiles[k][j];
+            self.state.inlets[k].back[j] += moved * profile * dt;
+            // A new particle at the side as the column's front one leaves through the
+            // inner edge: the zone keeps `depth / Δx` rows, and the ghosts beyond the
+            // side continue each column evenly.
+            while self.state.inlets[k].back[j] >= dx {
+                let s = self.state.inlets[k].back[j] - dx;
+                let q = self.state.inlets[k].rows[j] as f64 * dx;
+                self.generate_ahead(k, q + dx, set_point);
                 let phase = self.stream_phase(k, q, t, set_point);
                 let mass = self.cfg.particle_mass[phase as usize];
                 self.state.inlets[k].mass_in[phase as usize] += mass as f64;
@@ -774,15 +839,18 @@ impl Openings {
                     phase,
                     mass,
                     pos: segment.point(lo, hi, s as Real, t as Real),
-                    vel: inward * set_point.velocity as Real,
+                    vel: inward * (set_point.velocity * profile) as Real,
                 });
+                let run = &mut self.state.inlets[k];
+                run.back[j] = s;
+                run.rows[j] += 1;
             }
-            let run = &mut self.state.inlets[k];
-            run.back = s;
-            run.rows += 1;
-            let passed = q - dx;
-            run.droplets.retain(|d| d.q + d.radius >= passed);
         }
+        // The slowest column has passed every droplet behind its stream coordinate.
+        let run = &mut self.state.inlets[k];
+        let slowest = run.rows.iter().copied().min().unwrap_or(0);
+        let passed = slowest as f64 * dx - 2.0 * dx;
+        run.droplets.retain(|d| d.q + d.radius >= passed);
     }
 
     fn stream_phase(&self, k: usize, q: f64, t: f64, set_point: &InflowSetPoint) -> u8 {
@@ -816,6 +884,43 @@ impl Openings {
             run.blocks += 1;
         }
     }
+}
+
+/// The share of its set point an opening with a start ramp of `ramp` s passes at `time`:
+/// `(1 − cos(π time / ramp)) / 2` up to `ramp`, 1 from then on (and with no ramp). A feed
+/// and a valve opened at once start the vessel's level sloshing: in the separator a seiche
+/// of about 8 mm, the section's liquid at 0.09 m/s on the mean by t = 0.35
+/// (docs/validation.md).
+pub fn start_ramp_share(ramp: f64, time: f64) -> f64 {
+    if ramp > 0.0 && time < ramp {
+        0.5 * (1.0 - (std::f64::consts::PI * time.max(0.0) / ramp).cos())
+    } else {
+        1.0
+    }
+}
+
+/// The columns an inlet makes its particles in: one per Δx along its segment.
+pub fn inlet_columns(segment: &Segment, dx: Real) -> usize {
+    ((segment.length() / dx).round() as usize).max(1)
+}
+
+/// An inlet's inward speed in each of its columns over its mean: rising linearly from 0
+/// at each end to a plateau `2 Δx` in (read at the columns' centres), scaled so that the
+/// columns' mean is 1: the commanded velocity is the mean, and the plateau is 1.25 times
+/// it on a segment 10 Δx long. An inlet that moved as one plug up to its ends sheared the
+/// fluid at rest on the wall beside it: the separator stopped in the corner under its feed
+/// and in the gas above it (docs/validation.md), as a valve at one speed had.
+pub fn inlet_profile(segment: &Segment, dx: Real) -> Vec<f64> {
+    let columns = inlet_columns(segment, dx);
+    let spacing = segment.length() as f64 / columns as f64;
+    let ramp: Vec<f64> = (0..columns)
+        .map(|j| {
+            let from_end = (j.min(columns - 1 - j) as f64 + 0.5) * spacing;
+            (from_end / (2.0 * dx as f64)).min(1.0)
+        })
+        .collect();
+    let mean = ramp.iter().sum::<f64>() / columns as f64;
+    ramp.into_iter().map(|r| r / mean).collect()
 }
 
 /// A valve's outward speed at `t` along its segment over its mean: the parabola
@@ -978,6 +1083,7 @@ mod tests {
                     fractions: [0.0, 1.0, 0.0],
                     droplet_diameter: 0.0,
                 },
+                start_ramp: 0.0,
             }],
             outlets: Vec::new(),
             depth: 5.0 * dx,
@@ -1029,11 +1135,14 @@ mod tests {
         let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
         for side in 0..4 {
             let mut o = inlet(dx);
-            o.cfg.inlets[0].segment = Segment {
+            let segment = Segment {
                 side,
                 from: 0.0025,
                 to: 0.005,
             };
+            o.cfg.inlets[0].segment = segment;
+            o.profiles = vec![inlet_profile(&segment, dx)];
+            o.state = Openings::new(o.cfg.clone()).state;
             let mut p = Particles::default();
             let set_point = InflowSetPoint {
                 velocity: 0.01,
@@ -1041,17 +1150,50 @@ mod tests {
                 droplet_diameter: 0.0,
             };
             o.state.inlets[0].velocity = 0.01;
-            // One Δx of inflow: one row, half a Δx from the side, ten columns.
+            // One Δx of inflow on the mean: each column moved its share of it from half a
+            // Δx, so the eight columns that moved at least half a Δx made a particle, at
+            // the distance from the side they moved past one Δx.
             o.advance(&mut p, lo, hi, &[set_point], &[], dx as f64 / 0.01);
-            assert_eq!(p.n_fluid, 10, "side {side}");
-            let inward = o.cfg.inlets[0].segment.inward();
+            assert_eq!(p.n_fluid, 8, "side {side}");
+            let inward = segment.inward();
             for i in 0..p.n_fluid {
-                let (s, t) = o.cfg.inlets[0].segment.local(lo, hi, p.pos[i]);
-                assert!((s - 0.5 * dx).abs() < 1e-9, "side {side}: s = {s}");
+                let (s, t) = segment.local(lo, hi, p.pos[i]);
+                let share = o.inlet_share(0, t);
+                assert!(share >= 0.5, "side {side}: t = {t}");
+                let expected = (share as Real - 0.5) * dx;
+                assert!((s - expected).abs() < 1e-9, "side {side}: s = {s}");
                 assert!((0.0025..0.005).contains(&t), "side {side}: t = {t}");
-                assert_eq!(p.vel[i], inward * 0.01);
+                assert_eq!(p.vel[i], inward * (0.01 * share) as Real);
                 assert_eq!(p.kind[i], ParticleKind::Buffer);
             }
+        }
+    }
+
+    /// The profile's mean is 1 (the commanded velocity is the inflow's), it rises from the
+    /// ends over two Δx and is flat between; a segment of one or two columns moves as one.
+    #[test]
+    fn an_inlet_slows_by_its_ends_and_keeps_its_mean() {
+        let dx: Real = 0.001;
+        let segment = |columns: usize| Segment {
+            side: 0,
+            from: 0.0,
+            to: columns as Real * dx,
+        };
+        let profile = inlet_profile(&segment(10), dx);
+        let mean = profile.iter().sum::<f64>() / 10.0;
+        assert!((mean - 1.0).abs() < 1e-12, "{mean}");
+        let expected = [0.3125, 0.9375, 1.25, 1.25, 1.25];
+        for (j, want) in expected.iter().enumerate() {
+            assert!((profile[j] - want).abs() < 1e-12, "{j}: {}", profile[j]);
+            assert!(
+                (profile[9 - j] - want).abs() < 1e-12,
+                "{j}: {}",
+                profile[9 - j]
+            );
+        }
+        for columns in [1, 2] {
+            let flat = inlet_profile(&segment(columns), dx);
+            assert!(flat.iter().all(|&s| (s - 1.0).abs() < 1e-12), "{flat:?}");
         }
     }
 
@@ -1075,7 +1217,12 @@ mod tests {
         let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
         o.advance(&mut p, lo, hi, &[set_point], &[], 1e-6);
         assert_eq!(p.kind[0], ParticleKind::Buffer);
-        assert_eq!(p.vel[0], Vec2::new(0.01, 0.0));
+        // Its column's speed: the plateau of a segment 40 Δx long, 1/0.95 of the mean.
+        assert_eq!(
+            p.vel[0],
+            Vec2::new((0.01 * o.inlet_share(0, 0.005)) as Real, 0.0)
+        );
+        assert!((o.inlet_share(0, 0.005) - 1.0 / 0.95).abs() < 1e-12);
         // Past the zone it is fluid again, and a fluid particle beyond one depth is left
         // alone even within the two depths where the inlet follows its buffer.
         p.pos[0].x = 6.0 * dx;
@@ -1086,7 +1233,7 @@ mod tests {
     }
 
     #[test]
-    fn an_inlet_creates_a_row_per_dx_of_inflow_and_counts_its_mass() {
+    fn an_inlet_creates_a_particle_per_dx_each_column_moves_and_counts_its_mass() {
         let dx = 2.5e-4;
         let mut o = inlet(dx);
         let mut p = Particles::default();
@@ -1097,7 +1244,8 @@ mod tests {
         };
         let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
         o.state.inlets[0].velocity = 0.01;
-        // 10 rows' worth of inflow in 100 steps.
+        // 10 rows' worth of inflow on the mean in 100 steps: each column, from half a Δx
+        // behind, made one particle per Δx it moved.
         for _ in 0..100 {
             o.advance(
                 &mut p,
@@ -1108,11 +1256,45 @@ mod tests {
                 (10.0 * dx / 0.01) / 100.0,
             );
         }
-        assert_eq!(o.state.inlets[0].rows, 10);
-        assert_eq!(p.n_fluid, 10 * 40);
+        let profile = inlet_profile(&o.cfg.inlets[0].segment, dx);
+        assert_eq!(profile.len(), 40);
+        let mut made = 0;
+        for (j, share) in profile.iter().enumerate() {
+            let expected = (0.5 + 10.0 * share).floor() as u64;
+            assert_eq!(o.state.inlets[0].rows[j], expected, "column {j}");
+            made += expected as usize;
+        }
+        // Within a particle per column of the mean's 400.
+        assert!(made.abs_diff(400) <= 40, "{made}");
+        assert_eq!(p.n_fluid, made);
         assert!(p.phase.iter().all(|&ph| ph == 0), "all water");
-        assert!((o.mass_in()[0] - 400.0).abs() < 1e-9);
+        assert!((o.mass_in()[0] - made as f64).abs() < 1e-9);
     }
+    /// A start ramp scales what the openings pass, smoothly from 0 to the set point, and
+    /// leaves the set point itself alone; after the ramp, and without one, the set point
+    /// passes whole.
+    #[test]
+    fn a_start_ramp_opens_an_inlet_smoothly_and_then_passes_its_set_point() {
+        assert_eq!(start_ramp_share(0.0, 0.0), 1.0);
+        assert_eq!(start_ramp_share(0.5, 0.0), 0.0);
+        assert!((start_ramp_share(0.5, 0.25) - 0.5).abs() < 1e-12);
+        assert_eq!(start_ramp_share(0.5, 0.5), 1.0);
+        assert_eq!(start_ramp_share(0.5, 2.0), 1.0);
+        let mut o = inlet(2.5e-4);
+        o.cfg.inlets[0].start_ramp = 0.5;
+        let set_point = InflowSetPoint {
+            velocity: 0.01,
+            fractions: [0.0, 1.0, 0.0],
+            droplet_diameter: 0.0,
+        };
+        let (early, _) = o.ramped(&[set_point], &[], 0.125);
+        let share = 0.5 * (1.0 - (std::f64::consts::PI / 4.0).cos());
+        assert!((early[0].velocity - 0.01 * share).abs() < 1e-15);
+        assert_eq!(early[0].fractions, set_point.fractions);
+        let (late, _) = o.ramped(&[set_point], &[], 0.6);
+        assert_eq!(late[0], set_point);
+    }
+
     /// A valve's buffer moves as the flow in a pipe does: at rest by the segment's ends,
     /// 1.5 times the mean in the middle, the mean `opening × max_flow_rate / length`. At
     /// one speed up to its ends it drew the fluid at rest beside it into the corner there.
@@ -1136,6 +1318,7 @@ mod tests {
                 max_flow_rate: 8e-4,
             },
             initial,
+            start_ramp: 0.0,
         });
         let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
         // The zone's bottom row, one particle per column of the segment.
@@ -1184,6 +1367,7 @@ mod tests {
                 opening: f64::NAN,
                 pressure: 0.0,
             },
+            start_ramp: 0.0,
         });
         o.state = Openings::new(o.cfg.clone()).state;
         let let_out = |o: &mut Openings, w: f64, dt: f64| {

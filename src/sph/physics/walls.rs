@@ -152,6 +152,44 @@ impl Walls {
 
     /// How fixed particle `k` (counted from the first wall) finds its pressure; solids, after
     /// the walls, extrapolate.
+    /// True when some wall particle sums its pressure.
+    pub fn any_summed(&self) -> bool {
+        self.pressure.contains(&WallPressure::Summed)
+    }
+
+    /// Weighs the summed walls at the start: each takes the mass at which its EOS, at its
+    /// number density now, gives the pressure extrapolated to it from the fluid on its side
+    /// (its phase's background where none is near). The fluid's pressures must be this
+    /// evaluation's. The mass is fixed from then on, so the wall stays conservative; it
+    /// starts carrying the head the fluid beside it has (a hydrostatic start stays at
+    /// rest), where a wall at its rest mass would push with the background pressure only.
+    pub fn weigh_summed(
+        &self,
+        p: &mut Particles,
+        nl: &NeighbourList,
+        kernel: &Kernel,
+        eos: &[Tait],
+        gravity: Vec2,
+    ) {
+        let n = p.n_fluid;
+        let masses: Vec<(usize, Real)> = (0..self.len())
+            .into_par_iter()
+            .filter(|&k| self.pressure_of(k) == WallPressure::Summed)
+            .map(|k| {
+                let a = n + k;
+                let tait = &eos[p.phase[a] as usize];
+                let pressure = self
+                    .extrapolate_facing(p, nl, kernel, gravity, a, None)
+                    .map_or(tait.background(), |f| f.pressure.max(0.0));
+                let sigma = summed_number_density(p, nl, kernel, a);
+                (a, tait.density(pressure) / sigma)
+            })
+            .collect();
+        for (a, mass) in masses {
+            p.mass[a] = mass;
+        }
+    }
+
     fn pressure_of(&self, k: usize) -> WallPressure {
         self.pressure.get(k).copied().unwrap_or_default()
     }
