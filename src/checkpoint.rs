@@ -158,14 +158,15 @@ impl Checkpoint {
         &self.header.extra
     }
 
-    /// Errors unless the checkpoint was written for `scene` (TOML, end time 0). The saved
-    /// scene is read back and written again as this version writes scenes first, so that a
-    /// checkpoint from before a scene key was added still matches: a new key's default must
-    /// keep the physics it had.
+    /// Errors unless the checkpoint was written for `scene` (as `simulation::scene_text`
+    /// writes it). The saved scene is read back and written again as this version writes
+    /// scenes first, so that a checkpoint from before a scene key was added still matches
+    /// (a new key's default must keep the physics it had), and one saved under another
+    /// density-error bound too.
     pub(crate) fn check_scene(&self, asked: &str, path: &Path) -> Result<(), CheckpointError> {
         let rewritten = toml::from_str::<crate::scene::Scene>(&self.header.scene)
             .ok()
-            .and_then(|scene| toml::to_string(&scene).ok());
+            .map(|scene| crate::simulation::scene_text(&scene));
         let saved = rewritten.as_deref().unwrap_or(&self.header.scene);
         if asked == saved {
             return Ok(());

@@ -283,11 +283,13 @@ impl Simulation {
     }
 }
 
-/// The scene as run, as TOML with its end time set to 0: what a checkpoint is matched against
-/// (a run may be continued to a later end).
+/// The scene as run, as TOML with its end time and its density-error bound set to 0: what a
+/// checkpoint is matched against. A run may be continued to a later end, or under another
+/// bound (it says when a run stops, not how it goes: a run stopped on it can go on past).
 pub(crate) fn scene_text(scene: &Scene) -> String {
     let mut scene = scene.clone();
     scene.numerics.end_time = 0.0;
+    scene.numerics.max_density_error = 0.0;
     toml::to_string(&scene).expect("a scene serialises")
 }
 

@@ -70,9 +70,10 @@ fn a_resumed_run_is_bit_identical_to_an_unbroken_one() {
     let checkpoint = Checkpoint::read(&path).unwrap();
     assert_eq!(checkpoint.extra()["note"].as_str(), Some("mine"));
     assert_eq!(checkpoint.step(), 13);
-    // A later end time is allowed: a run may be continued further.
-    let mut resumed =
-        Simulation::resume(scene(&["numerics.end_time=5.0"]), &checkpoint, &path).unwrap();
+    // A later end time and another density-error bound are allowed: a run may be continued
+    // further, or past the bound it stopped on.
+    let overrides = ["numerics.end_time=5.0", "numerics.max_density_error=0.3"];
+    let mut resumed = Simulation::resume(scene(&overrides), &checkpoint, &path).unwrap();
     assert_eq!(resumed.time().to_bits(), straight.time().to_bits());
     for _ in 0..17 {
         straight.step().unwrap();
