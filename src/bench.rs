@@ -362,13 +362,14 @@ fn dispersed(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<D
     Ok(cost)
 }
 
-/// The separator from its start, at each thread count: its first steps already carry the
-/// feed and the valve.
+/// The separator from its start, at each thread count, without its start ramps: its first
+/// steps already carry the whole feed and the valve's flow.
 fn separator(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Vec<SeparatorRow>> {
     let mut rows = Vec::new();
+    let at_once = ["inlet.feed.start_ramp=0.0", "outlet.water.start_ramp=0.0"].map(String::from);
     for &threads in &opts.threads {
         let (row, _) = pool(threads).install(|| -> anyhow::Result<_> {
-            let sim = Simulation::new(Scene::parse(SEPARATOR, "separator.toml", &[])?)?;
+            let sim = Simulation::new(Scene::parse(SEPARATOR, "separator.toml", &at_once)?)?;
             let steps = ((opts.work / sim.particle_count() as f64).round() as u64).max(3);
             time_steps("separator", sim, threads, steps)
         })?;
