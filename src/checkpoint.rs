@@ -158,7 +158,7 @@ impl Checkpoint {
         &self.header.extra
     }
 
-    /// Errors unless the checkpoint was written for `scene` (as `simulation::scene_text`
+    /// Errors unless the checkpoint was written for `scene` (as `Scene::checkpoint_text`
     /// writes it). The saved scene is read back and written again as this version writes
     /// scenes first, so that a checkpoint from before a scene key was added still matches
     /// (a new key's default must keep the physics it had), and one saved under another
@@ -166,7 +166,7 @@ impl Checkpoint {
     pub(crate) fn check_scene(&self, asked: &str, path: &Path) -> Result<(), CheckpointError> {
         let rewritten = toml::from_str::<crate::scene::Scene>(&self.header.scene)
             .ok()
-            .map(|scene| crate::simulation::scene_text(&scene));
+            .map(|scene| scene.checkpoint_text());
         let saved = rewritten.as_deref().unwrap_or(&self.header.scene);
         if asked == saved {
             return Ok(());
@@ -319,7 +319,7 @@ mod tests {
     fn scene_text(overrides: &[&str]) -> String {
         let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
         let path = Path::new("config/scenes/square_droplet.toml");
-        crate::simulation::scene_text(&Scene::load(path, &overrides).unwrap())
+        Scene::load(path, &overrides).unwrap().checkpoint_text()
     }
 
     fn checkpoint_of(scene: String) -> Checkpoint {

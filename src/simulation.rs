@@ -52,7 +52,7 @@ impl Simulation {
         checkpoint: &Checkpoint,
         path: &std::path::Path,
     ) -> Result<Self, SimulationError> {
-        checkpoint.check_scene(&scene_text(&scene), path)?;
+        checkpoint.check_scene(&scene.checkpoint_text(), path)?;
         let end = scene.numerics.end_time;
         if checkpoint.time() > end + Self::round_off(end) {
             return Err(CheckpointError::Invalid {
@@ -80,7 +80,7 @@ impl Simulation {
     /// The state now, with the caller's own `extra` state, for [`Simulation::resume`].
     pub fn checkpoint(&self, extra: toml::Value) -> Checkpoint {
         Checkpoint::new(
-            scene_text(&self.scene),
+            self.scene.checkpoint_text(),
             self.solver.clock(),
             &self.controls,
             self.solver.particles(),
@@ -281,16 +281,6 @@ impl Simulation {
     pub fn heat_diagnostics(&self) -> Option<HeatDiagnostics> {
         self.solver.heat_diagnostics()
     }
-}
-
-/// The scene as run, as TOML with its end time and its density-error bound set to 0: what a
-/// checkpoint is matched against. A run may be continued to a later end, or under another
-/// bound (it says when a run stops, not how it goes: a run stopped on it can go on past).
-pub(crate) fn scene_text(scene: &Scene) -> String {
-    let mut scene = scene.clone();
-    scene.numerics.end_time = 0.0;
-    scene.numerics.max_density_error = 0.0;
-    toml::to_string(&scene).expect("a scene serialises")
 }
 
 #[cfg(test)]

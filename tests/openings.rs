@@ -377,6 +377,67 @@ fn a_run_with_inflow_and_outflow_resumes_bit_identically() {
     );
 }
 
+/// The channel closed 6 mm past its end by a `[[wall]]` ("end"), its drain on that wall
+/// (`drain` is the outlet's table).
+fn channel_into_a_wall(drain: &str) -> String {
+    let text = std::fs::read_to_string("config/scenes/channel.toml").unwrap();
+    let domain = "[domain]\nmin = [0.0, 0.0]\nmax = [0.04, 0.01]";
+    let outlet = "[outlet.drain]\nside = \"right\"\npressure = 0.0";
+    assert!(text.contains(domain) && text.contains(outlet));
+    let wall = "[[wall]]\nname = \"end\"\nrectangle = { min = [0.04, 0.0], max = [0.046, 0.01] }";
+    text.replace(domain, "[domain]\nmin = [0.0, 0.0]\nmax = [0.046, 0.01]")
+        .replace(outlet, &format!("{wall}\n\n[outlet.drain]\n{drain}"))
+}
+
+/// A valve on a wall's face lets out what a valve on a box side does (the test above):
+/// its opening times its flow rate, here exactly the inflow, with mass accounted for to
+/// round-off; the fluid that crosses the face leaves.
+#[test]
+fn a_valve_on_an_internal_walls_face_lets_out_its_flow_rate() {
+    let text = channel_into_a_wall("wall = \"end\"\nside = \"left\"\nmax_flow_rate = 1e-4");
+    let mut sim = Simulation::new(Scene::parse(&text, "channel", &[]).unwrap()).unwrap();
+    let (held0, _, _) = balance(&sim);
+    let rate = outflow(&mut sim, 0.5, 1.0);
+    eprintln!("valve on the wall's face: {rate:.5} kg/s/m");
+    assert!((rate - 0.1).abs() < 0.005, "{rate}");
+    let (held, mass_in, mass_out) = balance(&sim);
+    assert!(mass_out > 0.09, "{mass_out}");
+    let imbalance = (held - held0) - (mass_in - mass_out);
+    assert!(imbalance.abs() < 1e-12, "{imbalance}");
+    // Nothing went on into the wall.
+    let p = sim.solver().particles();
+    let deepest = (0..p.n_fluid)
+        .map(|i| p.pos[i].x as f64)
+        .fold(0.0, f64::max);
+    assert!(deepest < 0.04, "a particle at x = {deepest}");
+}
+
+/// An outlet on a wall that does not exist, off the wall's face, or whose zone would
+/// leave the box, is refused by key.
+#[test]
+fn an_outlet_on_a_wall_that_does_not_exist_is_refused_by_key() {
+    let error = |drain: &str| {
+        let text = channel_into_a_wall(drain);
+        match Scene::parse(&text, "channel", &[]).and_then(|s| s.build().map(|_| ())) {
+            Ok(()) => panic!("{drain}: should fail"),
+            Err(e) => e.to_string(),
+        }
+    };
+    let e = error("wall = \"lid\"\nside = \"left\"\npressure = 0.0");
+    assert!(e.contains("outlet.drain.wall") && e.contains("end"), "{e}");
+    let e = error("wall = \"end\"\nside = \"left\"\nrange = [0.005, 0.012]\npressure = 0.0");
+    assert!(
+        e.contains("outlet.drain.range") && e.contains("face"),
+        "{e}"
+    );
+    // The wall's right face is the box's right side: its zone would leave the box.
+    let e = error("wall = \"end\"\nside = \"right\"\npressure = 0.0");
+    assert!(
+        e.contains("outlet.drain.side") && e.contains("inside the domain"),
+        "{e}"
+    );
+}
+
 /// A pressure outlet on the right side of a water column at rest holds its set point at the
 /// middle of its segment and the hydrostatic head above and below it, so that the column
 /// beside it is not drawn out at the bottom and pushed in at the top.

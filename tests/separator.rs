@@ -1,7 +1,7 @@
 //! The separator metrics on `/bubbly/metrics`, read on a constructed vessel at rest whose
 //! answers are known, and the `[separator]` table's errors by key.
 
-use bubbly::cosim::convert::{FlowMark, separator_metrics};
+use bubbly::cosim::convert::{FlowMark, separator_metrics, separator_metrics_with};
 use bubbly::{Scene, Simulation};
 
 /// A still vessel 100 × 60 mm at Δx 1 mm: water to 20 mm, oil to 32 mm, gas above, and an
@@ -156,6 +156,55 @@ fn known_outflows_give_their_cuts_and_the_residence_time() {
     assert!(close(m.residence_time, held / out), "{}", m.residence_time);
     // No inlet: no oil came in, so no efficiency.
     assert!(m.separation_efficiency.is_nan());
+}
+
+/// The separation efficiency from known masses: two feeds on the vessel's left had let in
+/// 0.2 and 0.14 kg/m of oil, the vent (the oil outlet) had let out 0.17 and the water valve
+/// 0.017. It is of all the oil that came in since the start, whatever the previous message.
+#[test]
+fn known_inflows_and_outflows_give_the_separation_efficiency() {
+    let feeds = r#"
+[inlet.upper]
+side = "left"
+range = [0.022, 0.03]
+max_velocity = 0.05
+[inlet.lower]
+side = "left"
+range = [0.004, 0.012]
+max_velocity = 0.05
+"#;
+    let text = VESSEL.replace("[outlet.vent]", &format!("{feeds}\n[outlet.vent]"));
+    let sim = Simulation::new(Scene::parse(&text, "vessel", &[]).unwrap()).unwrap();
+    assert_eq!(sim.phase_names(), ["gas", "oil", "water"]);
+    // Inlets and outlets in name order: lower, upper; vent, water.
+    let mark = FlowMark {
+        time: sim.time(),
+        inlets: vec![vec![0.0, 0.14, 0.5], vec![0.01, 0.2, 0.4]],
+        outlets: vec![vec![0.004, 0.17, 0.05], vec![0.0, 0.017, 0.3]],
+    };
+    let efficiency = |before: Option<&FlowMark>| {
+        let (m, _) = separator_metrics_with(&sim, &sim.bodies(), "map", mark.clone(), before);
+        m.separation_efficiency
+    };
+    let known = 0.17 / (0.2 + 0.14);
+    assert!(
+        (efficiency(None) - known).abs() < 1e-12,
+        "{}",
+        efficiency(None)
+    );
+    let before = FlowMark {
+        time: sim.time() - 0.5,
+        inlets: vec![vec![0.0, 0.1, 0.3], vec![0.0, 0.1, 0.3]],
+        outlets: vec![vec![0.0, 0.1, 0.0], vec![0.0, 0.0, 0.1]],
+    };
+    assert!((efficiency(Some(&before)) - known).abs() < 1e-12);
+    // Before any oil has come in there is no share to give.
+    let (m, _) = separator_metrics(&sim, &sim.bodies(), "map", None);
+    assert!(
+        m.separation_efficiency.is_nan(),
+        "{}",
+        m.separation_efficiency
+    );
 }
 
 #[test]

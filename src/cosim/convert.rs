@@ -306,7 +306,18 @@ pub fn separator_metrics(
     frame_id: &str,
     before: Option<&FlowMark>,
 ) -> (SeparatorMetrics, FlowMark) {
-    let mark = FlowMark::now(sim);
+    separator_metrics_with(sim, bodies, frame_id, FlowMark::now(sim), before)
+}
+
+/// [`separator_metrics`] with the masses through the openings taken from `mark` rather than
+/// from the solver (a constructed or replayed state; one entry per inlet and outlet).
+pub fn separator_metrics_with(
+    sim: &Simulation,
+    bodies: &[Body],
+    frame_id: &str,
+    mark: FlowMark,
+    before: Option<&FlowMark>,
+) -> (SeparatorMetrics, FlowMark) {
     let d = sim.diagnostics();
     let heat = sim.heat_diagnostics();
     let heat = heat.as_ref();

@@ -1,6 +1,7 @@
 //! From a validated scene to a solver configuration and the initial particles.
 
-use super::{Body, Scene, SceneError, Side, WallSlip};
+use super::validate::OpeningLine;
+use super::{Body, OutletSpec, Scene, SceneError, Side, WallSlip};
 use crate::real::{Real, Vec2, real, vec2};
 use crate::sph::boundary::{Boundaries, SideKind};
 use crate::sph::eos::{self, SoundSpeedInputs, Tait};
@@ -340,14 +341,13 @@ impl Scene {
         }
         self.check_inlet_speeds(config)?;
         self.check_opening_zones(config)?;
-        let segment = |side: Side, range: Option<[f64; 2]>| self.segment(side, range);
         let phase = |name: &str| phase_names.iter().position(|p| p == name).map(|k| k as u8);
         let inlets = self
             .inlet
             .iter()
             .map(|(name, i)| InletConfig {
                 name: name.clone(),
-                segment: segment(i.side, i.range),
+                segment: Self::segment(self.side_line(i.side), i.range),
                 roles: self.inflow_roles(i).map(|r| r.and_then(phase)),
                 seed: i.seed,
                 initial: InflowSetPoint {
@@ -363,7 +363,7 @@ impl Scene {
             .iter()
             .map(|(name, o)| OutletConfig {
                 name: name.clone(),
-                segment: segment(o.side, o.range),
+                segment: Self::segment(self.validated_outlet_line(o), o.range),
                 control: match o.max_flow_rate {
                     None => OutletControl::Pressure,
                     Some(q) => OutletControl::Valve {
@@ -389,14 +389,22 @@ impl Scene {
         }))
     }
 
-    /// An opening's segment of its side.
-    fn segment(&self, side: Side, range: Option<[f64; 2]>) -> Segment {
-        let r = self.span(side, range);
+    /// An opening's segment of its line (a box side or a wall's face).
+    fn segment(line: OpeningLine, range: Option<[f64; 2]>) -> Segment {
+        let r = range.unwrap_or(line.along);
         Segment {
-            side: side.index(),
+            side: line.faces.index(),
+            line: real(line.line),
             from: real(r[0]),
             to: real(r[1]),
+            behind: real(line.behind),
         }
+    }
+
+    /// Where an outlet opens (its wall was checked to exist when the scene was read).
+    fn validated_outlet_line(&self, outlet: &OutletSpec) -> OpeningLine {
+        self.outlet_line(outlet)
+            .expect("validated: the outlet's wall is a rectangle")
     }
 
     /// The sound speeds are set for the characteristic velocity at Mach 0.1: an inlet's
@@ -412,7 +420,7 @@ impl Scene {
                 .filter_map(|phase| names.iter().position(|p| p == phase))
                 .map(|k| config.phases[k].sound_speed as f64)
                 .fold(f64::INFINITY, f64::min);
-            let segment = self.segment(inlet.side, inlet.range);
+            let segment = Self::segment(self.side_line(inlet.side), inlet.range);
             let peak = inlet_profile(&segment, config.dx)
                 .into_iter()
                 .fold(0.0, f64::max);
@@ -458,14 +466,21 @@ impl Scene {
         let openings = self
             .inlet
             .iter()
-            .map(|(n, i)| (format!("inlet.{n}"), i.side, i.range, 2.0 * depth))
-            .chain(
-                self.outlet
-                    .iter()
-                    .map(|(n, o)| (format!("outlet.{n}"), o.side, o.range, depth)),
-            );
-        for (name, side, range, band) in openings {
-            let (along, r) = (self.along(side), self.span(side, range));
+            .map(|(n, i)| {
+                let line = self.side_line(i.side);
+                (format!("inlet.{n}"), line, i.range, 2.0 * depth)
+            })
+            .chain(self.outlet.iter().map(|(n, o)| {
+                (
+                    format!("outlet.{n}"),
+                    self.validated_outlet_line(o),
+                    o.range,
+                    depth,
+                )
+            }));
+        for (name, line, range, band) in openings {
+            let side = line.faces;
+            let (along, r) = (self.along(side), range.unwrap_or(line.along));
             let on_lattice = |x: f64| {
                 let cells = (x - along[0]) / dx;
                 (cells - cells.round()).abs() < 1e-6
@@ -482,24 +497,34 @@ impl Scene {
                 ));
             }
             // [x0, x1, y0, y1] of the zone.
+            let at = line.line;
             let zone = match side {
-                Side::Left => [lo[0], lo[0] + band, r[0], r[1]],
-                Side::Right => [hi[0] - band, hi[0], r[0], r[1]],
-                Side::Bottom => [r[0], r[1], lo[1], lo[1] + band],
-                Side::Top => [r[0], r[1], hi[1] - band, hi[1]],
+                Side::Left => [at, at + band, r[0], r[1]],
+                Side::Right => [at - band, at, r[0], r[1]],
+                Side::Bottom => [r[0], r[1], at, at + band],
+                Side::Top => [r[0], r[1], at - band, at],
             };
+            let tol = 1e-9 * dx;
             let normal = match side {
                 Side::Left | Side::Right => hi[0] - lo[0],
                 Side::Bottom | Side::Top => hi[1] - lo[1],
             };
-            if band >= normal {
+            // A wall face's zone must lie in the box; a box side's must leave fluid beyond.
+            let fits = if line.behind.is_infinite() {
+                band < normal
+            } else {
+                zone[0] >= lo[0] - tol
+                    && zone[1] <= hi[0] + tol
+                    && zone[2] >= lo[1] - tol
+                    && zone[3] <= hi[1] + tol
+            };
+            if !fits {
                 return Err(invalid(
                     format!("{name}.side"),
                     format!("{side:?}"),
                     format!("its zone, {band} m deep, must fit inside the domain ({normal} m)"),
                 ));
             }
-            let tol = 1e-9 * dx;
             let meets = |a: &[f64; 4], b: &[f64; 4]| {
                 a[0] < b[1] - tol && b[0] < a[1] - tol && a[2] < b[3] - tol && b[2] < a[3] - tol
             };

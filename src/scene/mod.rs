@@ -330,14 +330,18 @@ impl InflowFractions {
     }
 }
 
-/// `[outlet.NAME]`: an outflow opening on a side (or part of one), held at a pressure or
-/// metered by a valve.
+/// `[outlet.NAME]`: an outflow opening on a side (or part of one), or on a face of a named
+/// `[[wall]]` rectangle, held at a pressure or metered by a valve.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutletSpec {
-    /// The side it sits on.
+    /// The box side it sits on, or with `wall`, that face of the wall.
     pub side: Side,
-    /// Only this part of the side, `[from, to]` along it (default: all of it).
+    /// The `[[wall]]` (a rectangle) whose face it opens, rather than a box side: the fluid
+    /// that crosses the face leaves.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall: Option<String>,
+    /// Only this part of the side or face, `[from, to]` along it (default: all of it).
     pub range: Option<[f64; 2]>,
     /// A pressure outlet: its buffer's pressure in Pa.
     pub pressure: Option<f64>,
@@ -463,7 +467,8 @@ pub struct Body {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
-    /// Name by which heater zones refer to it (`heater.NAME.wall`); unique among the walls.
+    /// Name by which heater zones and outlets refer to it (`heater.NAME.wall`,
+    /// `outlet.NAME.wall`); unique among the walls.
     pub name: Option<String>,
     /// Axis-aligned rectangle (layers, lines, internal walls).
     pub rectangle: Option<Rectangle>,
@@ -876,6 +881,17 @@ impl Scene {
         };
         scene.validate(file)?;
         Ok(scene)
+    }
+
+    /// The scene as run, as TOML with its end time and its density-error bound set to 0:
+    /// what a checkpoint is matched against. A run may be continued to a later end, or
+    /// under another bound (it says when a run stops, not how it goes: a run stopped on it
+    /// can go on past).
+    pub fn checkpoint_text(&self) -> String {
+        let mut scene = self.clone();
+        scene.numerics.end_time = 0.0;
+        scene.numerics.max_density_error = 0.0;
+        toml::to_string(&scene).expect("a scene serialises")
     }
 
     /// The names of the named `[[wall]]`s, in order.

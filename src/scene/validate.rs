@@ -598,7 +598,36 @@ impl Scene {
             opening("inlet", name, inlet.side, inlet.range)?;
         }
         for (name, outlet) in &self.outlet {
-            opening("outlet", name, outlet.side, outlet.range)?;
+            let Some(wall) = &outlet.wall else {
+                opening("outlet", name, outlet.side, outlet.range)?;
+                continue;
+            };
+            let key = |k: &str| format!("outlet.{name}.{k}");
+            let walls: Vec<&str> = self
+                .wall
+                .iter()
+                .filter(|w| w.rectangle.is_some())
+                .filter_map(|w| w.name.as_deref())
+                .collect();
+            let Some(line) = self.outlet_line(outlet) else {
+                return c.require(
+                    false,
+                    key("wall"),
+                    wall,
+                    &format!("must name a [[wall]] rectangle: one of {walls:?}"),
+                );
+            };
+            let r = outlet.range.unwrap_or(line.along);
+            c.require(
+                r[1] > r[0] && r[0] >= line.along[0] && r[1] <= line.along[1],
+                key("range"),
+                fmt2(r),
+                &format!(
+                    "must be [from, to] with from < to inside the wall's {:?} face, {}",
+                    outlet.side,
+                    fmt2(line.along)
+                ),
+            )?;
         }
         let dx = self.numerics.dx;
         for (name, inlet) in &self.inlet {
@@ -722,6 +751,42 @@ impl Scene {
         range.unwrap_or(self.along(side))
     }
 
+    /// The line of a box side.
+    pub fn side_line(&self, side: super::Side) -> OpeningLine {
+        let (lo, hi) = (self.domain.min, self.domain.max);
+        OpeningLine {
+            faces: side,
+            line: [lo[0], hi[0], lo[1], hi[1]][side.index()],
+            along: self.along(side),
+            behind: f64::INFINITY,
+        }
+    }
+
+    /// The line an outlet opens: `side` of the box, or with `wall`, that face of the named
+    /// wall's rectangle (`None` where no such rectangle wall exists).
+    pub fn outlet_line(&self, outlet: &super::OutletSpec) -> Option<OpeningLine> {
+        use super::Side;
+        let Some(name) = &outlet.wall else {
+            return Some(self.side_line(outlet.side));
+        };
+        let wall = self.wall.iter().find(|w| w.name.as_ref() == Some(name))?;
+        let r = wall.rectangle.as_ref()?;
+        let (width, height) = (r.max[0] - r.min[0], r.max[1] - r.min[1]);
+        // The fluid lies beyond the face: a wall's top face opens as the box's bottom side.
+        let (faces, line, along, behind) = match outlet.side {
+            Side::Left => (Side::Right, r.min[0], [r.min[1], r.max[1]], width),
+            Side::Right => (Side::Left, r.max[0], [r.min[1], r.max[1]], width),
+            Side::Bottom => (Side::Top, r.min[1], [r.min[0], r.max[0]], height),
+            Side::Top => (Side::Bottom, r.max[1], [r.min[0], r.max[0]], height),
+        };
+        Some(OpeningLine {
+            faces,
+            line,
+            along,
+            behind,
+        })
+    }
+
     /// The scene phase of each of `[oil, water, gas]` at an inlet (default: the densest
     /// phase is water).
     pub fn inflow_roles<'a>(&'a self, inlet: &'a super::InletSpec) -> [Option<&'a str>; 3] {
@@ -805,3 +870,17 @@ pub const MIN_DROPLET_CELLS: f64 = 3.0;
 
 /// The largest share of an inflow its dispersed droplets may take.
 pub const MAX_DISPERSED_FRACTION: f64 = 0.4;
+
+/// Where an outlet opens: a line with the fluid on one side of it.
+#[derive(Clone, Copy, Debug)]
+pub struct OpeningLine {
+    /// The box side it opens as: the fluid lies inward of that side.
+    pub faces: super::Side,
+    /// Its coordinate across (x for left and right, y for bottom and top), in m.
+    pub line: f64,
+    /// `[from, to]` of the whole line.
+    pub along: [f64; 2],
+    /// How far the opening reaches behind the line: without bound at a box side, the
+    /// wall's thickness at a wall face.
+    pub behind: f64,
+}

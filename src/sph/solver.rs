@@ -401,7 +401,7 @@ impl Solver {
             .as_ref()
             .map_or_else(Vec::new, OpeningsConfig::open_segments);
         if let Some(o) = &openings {
-            o.claim_initial_buffers(&mut particles, boundaries.lo, boundaries.hi);
+            o.claim_initial_buffers(&mut particles);
         }
         let walls_by_phase = (particles.n_wall > 0 && cfg.phases.len() > 1)
             .then(|| PressureSeen::new(cfg.phases.iter().map(|ph| ph.rest_density).collect()));
@@ -700,11 +700,10 @@ impl Solver {
             return;
         };
         let started = Instant::now();
-        let b = self.cfg.boundaries;
         let before = self.particles.n_fluid;
         let (inflow, outflow) =
             openings.ramped(&self.set_points.inlet, &self.set_points.outlet, self.time);
-        let report = openings.advance(&mut self.particles, b.lo, b.hi, &inflow, &outflow, dt);
+        let report = openings.advance(&mut self.particles, &inflow, &outflow, dt);
         if report.created > 0
             && let Some(thermal) = &self.thermal
         {
@@ -1088,13 +1087,12 @@ impl Solver {
                 thermal.conduct(p, &self.neighbours);
             }
             Pass::BufferPressure => {
-                let b = self.cfg.boundaries;
                 let openings = self.openings.as_ref().expect("openings are on");
                 let fluid = FluidAround {
                     neighbours: &self.neighbours,
                     kernel: &self.cfg.kernel,
                 };
-                openings.set_buffer_pressure(p, &fluid, (b.lo, b.hi), &self.set_points.outlet);
+                openings.set_buffer_pressure(p, &fluid, &self.set_points.outlet);
             }
             Pass::Neighbours
             | Pass::Openings

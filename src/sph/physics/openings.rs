@@ -1,5 +1,6 @@
-//! Inlets and outlets: segments of the box's sides where fluid enters and leaves through
-//! buffer zones, as in DualSPHysics' and PySPH's inlet/outlet managers.
+//! Inlets and outlets: segments of the box's sides (an outlet also of a wall's face) where
+//! fluid enters and leaves through buffer zones, as in DualSPHysics' and PySPH's
+//! inlet/outlet managers.
 //!
 //! Each opening owns a zone one kernel support deep (`depth`, a whole number of rows) along
 //! its segment. Its buffer particles (kind [`ParticleKind::Buffer`], kept in the fluid run)
@@ -48,20 +49,44 @@ use serde::{Deserialize, Serialize};
 /// Which inflow role (`[oil, water, gas]` in commands) a phase plays.
 pub const ROLES: [&str; 3] = ["oil", "water", "gas"];
 
-/// A segment of a box side: the side (`0..4` as `[left, right, bottom, top]`) and `(from,
-/// to)` along it (y for left and right, x for bottom and top).
+/// A straight opening: a segment of a box side, or of a face of a `[[wall]]` rectangle.
+/// `side` says which way the fluid lies, as for the box's `[left, right, bottom, top]`
+/// (`0..4`): a wall's right face opens like the box's left side.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Segment {
-    /// Side index.
+    /// Side index: the fluid lies inward of it ([`Segment::inward`]).
     pub side: usize,
-    /// Start along the side in m.
+    /// Where its line lies across it: x for left and right, y for bottom and top.
+    pub line: Real,
+    /// Start along the line in m (y for left and right, x for bottom and top).
     pub from: Real,
-    /// End along the side in m.
+    /// End along the line in m.
     pub to: Real,
+    /// How far the opening reaches behind its line, in m: without bound at a box side
+    /// (nothing lies beyond it), a wall's thickness at a wall face (beyond the wall lies
+    /// fluid that is not the opening's).
+    pub behind: Real,
 }
 
 impl Segment {
-    /// Unit normal into the domain.
+    /// `(from, to)` of side `side` of the box `lo..hi`.
+    pub fn on_box_side(side: usize, from: Real, to: Real, lo: Vec2, hi: Vec2) -> Segment {
+        let line = [lo.x, hi.x, lo.y, hi.y][side];
+        Segment {
+            side,
+            line,
+            from,
+            to,
+            behind: Real::INFINITY,
+        }
+    }
+
+    /// True on a box side (where the mirror's ghosts continue the opening's stream).
+    pub fn on_box(&self) -> bool {
+        self.behind.is_infinite()
+    }
+
+    /// Unit normal into the fluid.
     pub fn inward(&self) -> Vec2 {
         match self.side {
             0 => Vec2::new(1.0, 0.0),
@@ -71,33 +96,34 @@ impl Segment {
         }
     }
 
-    /// `(s, t)` of `x`: distance inward from the side, coordinate along it.
-    fn local(&self, lo: Vec2, hi: Vec2, x: Vec2) -> (Real, Real) {
+    /// `(s, t)` of `x`: distance inward from the line, coordinate along it.
+    fn local(&self, x: Vec2) -> (Real, Real) {
         match self.side {
-            0 => (x.x - lo.x, x.y),
-            1 => (hi.x - x.x, x.y),
-            2 => (x.y - lo.y, x.x),
-            _ => (hi.y - x.y, x.x),
+            0 => (x.x - self.line, x.y),
+            1 => (self.line - x.x, x.y),
+            2 => (x.y - self.line, x.x),
+            _ => (self.line - x.y, x.x),
         }
     }
 
     /// The point at `(s, t)`.
-    fn point(&self, lo: Vec2, hi: Vec2, s: Real, t: Real) -> Vec2 {
+    fn point(&self, s: Real, t: Real) -> Vec2 {
         match self.side {
-            0 => Vec2::new(lo.x + s, t),
-            1 => Vec2::new(hi.x - s, t),
-            2 => Vec2::new(t, lo.y + s),
-            _ => Vec2::new(t, hi.y - s),
+            0 => Vec2::new(self.line + s, t),
+            1 => Vec2::new(self.line - s, t),
+            2 => Vec2::new(t, self.line + s),
+            _ => Vec2::new(t, self.line - s),
         }
     }
 
-    /// Length along the side in m.
+    /// Length along the line in m.
     pub fn length(&self) -> Real {
         self.to - self.from
     }
 
-    fn spans(&self, t: Real) -> bool {
-        t >= self.from && t <= self.to
+    /// True for `(s, t)` within its span and not behind its reach.
+    fn holds(&self, s: Real, t: Real) -> bool {
+        t >= self.from && t <= self.to && s >= -self.behind
     }
 }
 
@@ -195,11 +221,13 @@ pub struct OpeningsConfig {
 }
 
 impl OpeningsConfig {
-    /// Where the sides are open, for the ghosts: every inlet's and outlet's segment.
+    /// Where the sides are open, for the ghosts: every inlet's and outlet's segment on a box
+    /// side.
     pub fn open_segments(&self) -> Vec<OpenSegment> {
         let segments = self.inlets.iter().map(|i| i.segment);
         let segments = segments.chain(self.outlets.iter().map(|o| o.segment));
         segments
+            .filter(Segment::on_box)
             .map(|s| OpenSegment {
                 side: s.side,
                 from: s.from,
@@ -426,21 +454,21 @@ impl Openings {
     /// Which zone `x` lies in. An inlet's buffer particles are its own for two zone depths
     /// (so that one that passed the inner edge is seen and released); everything else
     /// belongs to a zone only within its depth.
-    fn place(&self, lo: Vec2, hi: Vec2, x: Vec2, kind: ParticleKind) -> Place {
+    fn place(&self, x: Vec2, kind: ParticleKind) -> Place {
         let reach = if kind == ParticleKind::Buffer {
             2.0
         } else {
             1.0
         } * self.cfg.depth;
         for (k, inlet) in self.cfg.inlets.iter().enumerate() {
-            let (s, t) = inlet.segment.local(lo, hi, x);
-            if inlet.segment.spans(t) && s <= reach {
+            let (s, t) = inlet.segment.local(x);
+            if inlet.segment.holds(s, t) && s <= reach {
                 return Place::Inlet(k, s);
             }
         }
         for (k, outlet) in self.cfg.outlets.iter().enumerate() {
-            let (s, t) = outlet.segment.local(lo, hi, x);
-            if outlet.segment.spans(t) && s <= self.cfg.depth {
+            let (s, t) = outlet.segment.local(x);
+            if outlet.segment.holds(s, t) && s <= self.cfg.depth {
                 return Place::Outlet(k, s);
             }
         }
@@ -540,12 +568,7 @@ impl Openings {
     /// Per pressure outlet, per Δx along it (per valve, over its whole segment): the fluid
     /// within two rows upstream of its zone and the buffer particles in it (see
     /// [`BinStats`]).
-    fn outlet_bins(
-        &self,
-        p: &Particles,
-        (lo, hi): (Vec2, Vec2),
-        set_points: &[OutletSetPoint],
-    ) -> Vec<Vec<BinStats>> {
+    fn outlet_bins(&self, p: &Particles, set_points: &[OutletSetPoint]) -> Vec<Vec<BinStats>> {
         let (depth, dx) = (self.cfg.depth, self.cfg.dx);
         self.cfg
             .outlets
@@ -564,8 +587,8 @@ impl Openings {
                 let mut bins = vec![BinStats::default(); n_bins];
                 let outward = -segment.inward();
                 for i in 0..p.n_fluid {
-                    let (s, t) = segment.local(lo, hi, p.pos[i]);
-                    if !segment.spans(t) || s > depth + 2.0 * dx {
+                    let (s, t) = segment.local(p.pos[i]);
+                    if !segment.holds(s, t) || s > depth + 2.0 * dx {
                         continue;
                     }
                     let b = &mut bins[self.bin(segment, t).min(n_bins - 1)];
@@ -577,7 +600,7 @@ impl Openings {
                         if pressure {
                             // The outgoing characteristic u + P / (ρ c) carried out, the
                             // incoming one set by the held pressure.
-                            let held = self.held_pressure(k, (lo, hi), &set_points[k], p, i);
+                            let held = self.held_pressure(k, &set_points[k], p, i);
                             let c = self.cfg.sound_speed[p.phase[i] as usize];
                             speed += (p.pressure[i] - held) / (p.density(i) * c);
                         }
@@ -637,22 +660,22 @@ impl Openings {
 
     /// Marks the fluid particles inside an outlet zone or an inlet's zone at the start as
     /// buffer particles, with their opening's velocity (at rest where it ramps up).
-    pub fn claim_initial_buffers(&self, p: &mut Particles, lo: Vec2, hi: Vec2) {
+    pub fn claim_initial_buffers(&self, p: &mut Particles) {
         let (inflow, outflow) = self.initial_set_points();
         let (inflow, outflow) = self.ramped(&inflow, &outflow, 0.0);
         for i in 0..p.n_fluid {
-            match self.place(lo, hi, p.pos[i], p.kind[i]) {
+            match self.place(p.pos[i], p.kind[i]) {
                 Place::Inlet(k, _) => {
                     p.kind[i] = ParticleKind::Buffer;
                     let inlet = &self.cfg.inlets[k];
-                    let t = inlet.segment.local(lo, hi, p.pos[i]).1;
+                    let t = inlet.segment.local(p.pos[i]).1;
                     let speed = inflow[k].velocity * self.inlet_share(k, t);
                     p.vel[i] = inlet.segment.inward() * speed as Real;
                 }
                 Place::Outlet(k, _) => {
                     p.kind[i] = ParticleKind::Buffer;
                     let outlet = &self.cfg.outlets[k];
-                    let t = outlet.segment.local(lo, hi, p.pos[i]).1;
+                    let t = outlet.segment.local(p.pos[i]).1;
                     let speed = self.valve_speed(k, outflow[k].opening, t);
                     p.vel[i] = -outlet.segment.inward() * speed as Real;
                 }
@@ -672,7 +695,6 @@ impl Openings {
         &self,
         p: &mut Particles,
         fluid: &FluidAround,
-        (lo, hi): (Vec2, Vec2),
         set_points: &[OutletSetPoint],
     ) {
         let buffers: Vec<usize> = (0..p.n_fluid)
@@ -681,10 +703,10 @@ impl Openings {
         let pressures: Vec<Real> = buffers
             .par_iter()
             .map(|&i| {
-                if let Place::Outlet(k, _) = self.place(lo, hi, p.pos[i], p.kind[i])
+                if let Place::Outlet(k, _) = self.place(p.pos[i], p.kind[i])
                     && self.cfg.outlets[k].control == OutletControl::Pressure
                 {
-                    return self.held_pressure(k, (lo, hi), &set_points[k], p, i);
+                    return self.held_pressure(k, &set_points[k], p, i);
                 }
                 // The buffers themselves do not count: they carry no pressure of their own.
                 let beside = |j: usize, _: Vec2, _: Real| p.kind[j] != ParticleKind::Buffer;
@@ -708,16 +730,9 @@ impl Openings {
 
     /// What pressure outlet `k` holds at particle `i`: its set point at the middle of the
     /// segment plus the head of `i`'s density.
-    fn held_pressure(
-        &self,
-        k: usize,
-        (lo, hi): (Vec2, Vec2),
-        set_point: &OutletSetPoint,
-        p: &Particles,
-        i: usize,
-    ) -> Real {
+    fn held_pressure(&self, k: usize, set_point: &OutletSetPoint, p: &Particles, i: usize) -> Real {
         let segment = &self.cfg.outlets[k].segment;
-        let middle = segment.point(lo, hi, 0.0, 0.5 * (segment.from + segment.to));
+        let middle = segment.point(0.0, 0.5 * (segment.from + segment.to));
         set_point.pressure as Real + p.density(i) * self.cfg.gravity.dot(p.pos[i] - middle)
     }
 
@@ -734,8 +749,6 @@ impl Openings {
     pub fn advance(
         &mut self,
         p: &mut Particles,
-        lo: Vec2,
-        hi: Vec2,
         inflow: &[InflowSetPoint],
         outflow: &[OutletSetPoint],
         dt: f64,
@@ -744,10 +757,10 @@ impl Openings {
         let depth = self.cfg.depth;
         let mut gone = Vec::new();
         let mut changed = false;
-        let mut bins = self.outlet_bins(p, (lo, hi), outflow);
+        let mut bins = self.outlet_bins(p, outflow);
         self.pay_withheld(&mut bins, dt);
         for i in 0..p.n_fluid {
-            let place = self.place(lo, hi, p.pos[i], p.kind[i]);
+            let place = self.place(p.pos[i], p.kind[i]);
             match (p.kind[i], place) {
                 (ParticleKind::Buffer, Place::Inlet(_, s)) if s > depth => {
                     p.kind[i] = ParticleKind::Fluid;
@@ -758,13 +771,13 @@ impl Openings {
                     changed |= kind != ParticleKind::Buffer;
                     p.kind[i] = ParticleKind::Buffer;
                     let segment = self.cfg.inlets[k].segment;
-                    let t = segment.local(lo, hi, p.pos[i]).1;
+                    let t = segment.local(p.pos[i]).1;
                     let speed = inflow[k].velocity * self.inlet_share(k, t);
                     p.vel[i] = segment.inward() * speed as Real;
                 }
                 (ParticleKind::Fluid, Place::Outlet(k, _)) => {
                     p.kind[i] = ParticleKind::Buffer;
-                    let t = self.cfg.outlets[k].segment.local(lo, hi, p.pos[i]).1;
+                    let t = self.cfg.outlets[k].segment.local(p.pos[i]).1;
                     p.vel[i] = self.outlet_velocity(k, t, p.vel[i], &bins[k], &outflow[k]);
                     changed = true;
                 }
@@ -774,7 +787,7 @@ impl Openings {
                         self.state.outlets[k].mass_out[phase] += p.mass[i] as f64;
                         gone.push(i);
                     } else {
-                        let t = self.cfg.outlets[k].segment.local(lo, hi, p.pos[i]).1;
+                        let t = self.cfg.outlets[k].segment.local(p.pos[i]).1;
                         let v = self.outlet_velocity(k, t, p.vel[i], &bins[k], &outflow[k]);
                         p.vel[i] = v;
                     }
@@ -784,7 +797,7 @@ impl Openings {
         }
         let mut new = Vec::new();
         for (k, set_point) in inflow.iter().enumerate() {
-            self.feed(k, lo, hi, set_point, dt, &mut new);
+            self.feed(k, set_point, dt, &mut new);
         }
         if changed || !gone.is_empty() || !new.is_empty() {
             p.clear_ghosts();
@@ -802,15 +815,7 @@ impl Openings {
 
     /// Moves each column of inlet `k` by its speed times `dt` and creates the particles
     /// that opens up behind them.
-    fn feed(
-        &mut self,
-        k: usize,
-        lo: Vec2,
-        hi: Vec2,
-        set_point: &InflowSetPoint,
-        dt: f64,
-        new: &mut Vec<NewParticle>,
-    ) {
+    fn feed(&mut self, k: usize, set_point: &InflowSetPoint, dt: f64, new: &mut Vec<NewParticle>) {
         let dx = self.cfg.dx as f64;
         let segment = self.cfg.inlets[k].segment;
         let inward = segment.inward();
@@ -838,7 +843,7 @@ impl Openings {
                     kind: ParticleKind::Buffer,
                     phase,
                     mass,
-                    pos: segment.point(lo, hi, s as Real, t as Real),
+                    pos: segment.point(s as Real, t as Real),
                     vel: inward * (set_point.velocity * profile) as Real,
                 });
                 let run = &mut self.state.inlets[k];
@@ -1067,15 +1072,15 @@ fn sum_columns<'a>(columns: impl Iterator<Item = &'a Vec<f64>>) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    /// The box the tests' openings sit on.
+    const LO: Vec2 = Vec2::ZERO;
+    const HI: Vec2 = Vec2::new(0.02, 0.01);
+
     fn inlet(dx: Real) -> Openings {
         Openings::new(OpeningsConfig {
             inlets: vec![InletConfig {
                 name: "feed".into(),
-                segment: Segment {
-                    side: 0,
-                    from: 0.0,
-                    to: 0.01,
-                },
+                segment: Segment::on_box_side(0, 0.0, 0.01, LO, HI),
                 roles: [Some(1), Some(0), Some(2)],
                 seed: 3,
                 initial: InflowSetPoint {
@@ -1132,14 +1137,9 @@ mod tests {
     #[test]
     fn each_side_makes_its_rows_at_the_side_and_moves_them_inward() {
         let dx: Real = 2.5e-4;
-        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
         for side in 0..4 {
             let mut o = inlet(dx);
-            let segment = Segment {
-                side,
-                from: 0.0025,
-                to: 0.005,
-            };
+            let segment = Segment::on_box_side(side, 0.0025, 0.005, LO, HI);
             o.cfg.inlets[0].segment = segment;
             o.profiles = vec![inlet_profile(&segment, dx)];
             o.state = Openings::new(o.cfg.clone()).state;
@@ -1153,11 +1153,11 @@ mod tests {
             // One Δx of inflow on the mean: each column moved its share of it from half a
             // Δx, so the eight columns that moved at least half a Δx made a particle, at
             // the distance from the side they moved past one Δx.
-            o.advance(&mut p, lo, hi, &[set_point], &[], dx as f64 / 0.01);
+            o.advance(&mut p, &[set_point], &[], dx as f64 / 0.01);
             assert_eq!(p.n_fluid, 8, "side {side}");
             let inward = segment.inward();
             for i in 0..p.n_fluid {
-                let (s, t) = segment.local(lo, hi, p.pos[i]);
+                let (s, t) = segment.local(p.pos[i]);
                 let share = o.inlet_share(0, t);
                 assert!(share >= 0.5, "side {side}: t = {t}");
                 let expected = (share as Real - 0.5) * dx;
@@ -1174,11 +1174,7 @@ mod tests {
     #[test]
     fn an_inlet_slows_by_its_ends_and_keeps_its_mean() {
         let dx: Real = 0.001;
-        let segment = |columns: usize| Segment {
-            side: 0,
-            from: 0.0,
-            to: columns as Real * dx,
-        };
+        let segment = |columns: usize| Segment::on_box_side(0, 0.0, columns as Real * dx, LO, HI);
         let profile = inlet_profile(&segment(10), dx);
         let mean = profile.iter().sum::<f64>() / 10.0;
         assert!((mean - 1.0).abs() < 1e-12, "{mean}");
@@ -1214,8 +1210,7 @@ mod tests {
             fractions: [0.0, 1.0, 0.0],
             droplet_diameter: 0.0,
         };
-        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
-        o.advance(&mut p, lo, hi, &[set_point], &[], 1e-6);
+        o.advance(&mut p, &[set_point], &[], 1e-6);
         assert_eq!(p.kind[0], ParticleKind::Buffer);
         // Its column's speed: the plateau of a segment 40 Δx long, 1/0.95 of the mean.
         assert_eq!(
@@ -1226,9 +1221,9 @@ mod tests {
         // Past the zone it is fluid again, and a fluid particle beyond one depth is left
         // alone even within the two depths where the inlet follows its buffer.
         p.pos[0].x = 6.0 * dx;
-        o.advance(&mut p, lo, hi, &[set_point], &[], 1e-6);
+        o.advance(&mut p, &[set_point], &[], 1e-6);
         assert_eq!(p.kind[0], ParticleKind::Fluid);
-        o.advance(&mut p, lo, hi, &[set_point], &[], 1e-6);
+        o.advance(&mut p, &[set_point], &[], 1e-6);
         assert_eq!(p.kind[0], ParticleKind::Fluid);
     }
 
@@ -1242,19 +1237,11 @@ mod tests {
             fractions: [0.0, 1.0, 0.0],
             droplet_diameter: 0.0,
         };
-        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
         o.state.inlets[0].velocity = 0.01;
         // 10 rows' worth of inflow on the mean in 100 steps: each column, from half a Δx
         // behind, made one particle per Δx it moved.
         for _ in 0..100 {
-            o.advance(
-                &mut p,
-                lo,
-                hi,
-                &[set_point],
-                &[],
-                (10.0 * dx / 0.01) / 100.0,
-            );
+            o.advance(&mut p, &[set_point], &[], (10.0 * dx / 0.01) / 100.0);
         }
         let profile = inlet_profile(&o.cfg.inlets[0].segment, dx);
         assert_eq!(profile.len(), 40);
@@ -1309,18 +1296,13 @@ mod tests {
         };
         o.cfg.outlets.push(OutletConfig {
             name: "drain".into(),
-            segment: Segment {
-                side: 2,
-                from: 0.004,
-                to: 0.012,
-            },
+            segment: Segment::on_box_side(2, 0.004, 0.012, LO, HI),
             control: OutletControl::Valve {
                 max_flow_rate: 8e-4,
             },
             initial,
             start_ramp: 0.0,
         });
-        let (lo, hi) = (Vec2::ZERO, Vec2::new(0.02, 0.01));
         // The zone's bottom row, one particle per column of the segment.
         let new: Vec<NewParticle> = (0..32)
             .map(|c| NewParticle {
@@ -1333,9 +1315,9 @@ mod tests {
             .collect();
         let mut p = Particles::default();
         p.insert(&new);
-        o.claim_initial_buffers(&mut p, lo, hi);
+        o.claim_initial_buffers(&mut p);
         let claimed = p.vel.clone();
-        o.advance(&mut p, lo, hi, &[], &[initial], 1e-9);
+        o.advance(&mut p, &[], &[initial], 1e-9);
         assert_eq!(p.vel, claimed, "the step keeps the start's velocities");
         let mean = 0.5 * 8e-4 / 0.008; // m/s
         let speeds: Vec<f64> = p.vel.iter().map(|v| -v.y as f64).collect();
@@ -1347,6 +1329,42 @@ mod tests {
         }
         assert!((speeds[15] / mean - 1.5).abs() < 0.01, "{}", speeds[15]);
     }
+    /// An outlet on the top face of a wall 2 mm thick at y = 5 mm takes the fluid in front
+    /// of the face and what has just crossed it, never the fluid under the wall.
+    #[test]
+    fn an_outlet_on_a_walls_face_reaches_only_through_the_wall() {
+        let dx: Real = 2.5e-4;
+        let mut o = inlet(dx);
+        o.cfg.inlets.clear();
+        let segment = Segment {
+            side: 2,
+            line: 0.005,
+            from: 0.004,
+            to: 0.008,
+            behind: 0.002,
+        };
+        assert!(!segment.on_box());
+        o.cfg.outlets.push(OutletConfig {
+            name: "drain".into(),
+            segment,
+            control: OutletControl::Pressure,
+            initial: OutletSetPoint {
+                opening: f64::NAN,
+                pressure: 0.0,
+            },
+            start_ramp: 0.0,
+        });
+        assert!(
+            o.cfg.open_segments().is_empty(),
+            "no ghosts at a wall's face"
+        );
+        let at = |y: Real| o.place(Vec2::new(0.006, y), ParticleKind::Buffer);
+        assert!(matches!(at(0.0055), Place::Outlet(0, s) if (s - 0.0005).abs() < 1e-9));
+        assert!(matches!(at(0.0049), Place::Outlet(0, s) if s < 0.0));
+        assert!(matches!(at(0.0029), Place::Elsewhere), "under the wall");
+        assert!(matches!(at(0.0063), Place::Elsewhere), "beyond the zone");
+    }
+
     /// A pressure outlet lets out the mean of the characteristic that reaches it, not its
     /// outward halves: a swing in and out lets nothing out, a steady outflow passes as it
     /// is, and backflow held back is at most a Δx.
@@ -1357,11 +1375,7 @@ mod tests {
         o.cfg.inlets.clear();
         o.cfg.outlets.push(OutletConfig {
             name: "drain".into(),
-            segment: Segment {
-                side: 2,
-                from: 0.0,
-                to: dx,
-            },
+            segment: Segment::on_box_side(2, 0.0, dx, LO, HI),
             control: OutletControl::Pressure,
             initial: OutletSetPoint {
                 opening: f64::NAN,
