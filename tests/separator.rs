@@ -84,16 +84,18 @@ fn a_still_vessel_reads_its_levels_layers_and_droplets() {
     assert!((m.water_level - 0.019333).abs() < 2e-4, "{}", m.water_level);
     assert!((m.liquid_level - 0.032).abs() < 3e-4, "{}", m.liquid_level);
     assert!((m.oil_layer_thickness - (0.032 - 0.019333)).abs() < 3e-4);
-    // Below 19.33 mm: 19 rows of 60, the droplet's 40 among them.
+    // The layers are cut in strips of 10 Δx at their own levels: in the droplet's strip
+    // (x 10 to 20 mm) the water stands to 16 mm, in the five others to 20. Below: 16 rows
+    // of 10 with the droplet's 40, and 20 rows of 10 five times.
     assert!(
-        (m.oil_in_water - 40.0 / 1140.0).abs() < 2e-3,
+        (m.oil_in_water - 40.0 / 1160.0).abs() < 2e-3,
         "{}",
         m.oil_in_water
     );
-    // Between 19.33 and 32 mm: the rows at 19.5 (water: the droplet's oil lowered the flat
-    // water level below them) to 31.5 mm, 13 of 60.
+    // Between the levels: in the droplet's strip the rows at 16.5 to 31.5 mm, the four
+    // up to 19.5 water; elsewhere 12 rows of oil.
     assert!(
-        (m.water_in_oil - 60.0 / 780.0).abs() < 2e-3,
+        (m.water_in_oil - 40.0 / 760.0).abs() < 2e-3,
         "{}",
         m.water_in_oil
     );

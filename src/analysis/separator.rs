@@ -7,8 +7,11 @@
 //! section's floor, that the water's area (the water's and oil's, for the liquid level)
 //! would fill over the section's length if it lay flat. Bubbles in the liquid do not raise
 //! the liquid level (their gas is the holdup), and droplets count with their own phase
-//! wherever they are. The layers are then cut at those levels: the water layer below the
-//! water level, the oil layer between the two.
+//! wherever they are. The layers are cut at the local levels: the section is read in
+//! vertical strips, each cut at its own flat-equivalent levels, the water layer below the
+//! water level, the oil layer between the two. An interface that slopes along the vessel
+//! (drawn down over a water outlet) is then not read as oil in the water: cut at the
+//! section's mean level, the oil under it by the weir counted as impurity.
 
 use crate::analysis::bodies::Body;
 use crate::real::{Real, Vec2};
@@ -25,7 +28,7 @@ pub struct Roles {
 }
 
 /// The settling section, where levels are read: `x` from `x0` to `x1`, heights from the
-/// floor at `bottom`.
+/// floor at `bottom`, in `strips` strips of equal width for the layers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Section {
     /// Upstream end in m.
@@ -34,6 +37,21 @@ pub struct Section {
     pub x1: Real,
     /// Height of the floor in m.
     pub bottom: Real,
+    /// How many strips the layers are cut in, each at its own levels (at least 1).
+    pub strips: usize,
+}
+
+impl Section {
+    /// Strips of about this width (m) over the section.
+    pub fn strips_of(x0: Real, x1: Real, bottom: Real, width: Real) -> Section {
+        let strips = ((x1 - x0) / width).round().max(1.0) as usize;
+        Section {
+            x0,
+            x1,
+            bottom,
+            strips,
+        }
+    }
 }
 
 /// The interface levels and the layers' composition in the settling section. NaN where a
@@ -64,34 +82,45 @@ pub fn levels(
     roles: Roles,
     section: Section,
 ) -> Levels {
-    let inside = |i: &usize| pos[*i].x >= section.x0 && pos[*i].x <= section.x1;
-    let area_of = |role: Option<u8>| -> Option<f64> {
-        let k = role?;
-        Some(
-            (0..pos.len())
-                .filter(inside)
-                .filter(|&i| phase[i] == k)
-                .map(|i| volume[i] as f64)
-                .sum(),
-        )
+    let strips = section.strips.max(1);
+    let (x0, length) = (section.x0 as f64, (section.x1 - section.x0) as f64);
+    let width = length / strips as f64;
+    let strip_of = |i: usize| -> Option<usize> {
+        let x = pos[i].x as f64;
+        (x >= x0 && x <= section.x1 as f64).then(|| (((x - x0) / width) as usize).min(strips - 1))
     };
-    let length = (section.x1 - section.x0) as f64;
+    // Per strip, the area of each role.
+    let mut area = vec![[0.0f64; 2]; strips];
+    let role_index = |k: u8| match (roles.water, roles.oil) {
+        (Some(w), _) if w == k => Some(0),
+        (_, Some(o)) if o == k => Some(1),
+        _ => None,
+    };
+    for i in 0..pos.len() {
+        if let (Some(s), Some(r)) = (strip_of(i), role_index(phase[i])) {
+            area[s][r] += volume[i] as f64;
+        }
+    }
     let bottom = section.bottom as f64;
-    let water = area_of(roles.water);
-    let oil = area_of(roles.oil);
-    let water_level = water.map_or(f64::NAN, |a| bottom + a / length);
-    let liquid = match (water, oil) {
-        (None, None) => None,
-        (w, o) => Some(w.unwrap_or(0.0) + o.unwrap_or(0.0)),
+    let level = |a: f64, w: f64| bottom + a / w;
+    let water_in = |s: usize| level(area[s][0], width);
+    let liquid_in = |s: usize| level(area[s][0] + area[s][1], width);
+    let total = |r: usize| area.iter().map(|a| a[r]).sum::<f64>();
+    let water_level = roles.water.map_or(f64::NAN, |_| level(total(0), length));
+    let liquid_level = if roles.water.is_none() && roles.oil.is_none() {
+        f64::NAN
+    } else {
+        level(total(0) + total(1), length)
     };
-    let liquid_level = liquid.map_or(f64::NAN, |a| bottom + a / length);
-    // The volume fraction of `role` among the particles of the section between two heights.
-    let share = |role: Option<u8>, below: f64, above: f64| -> f64 {
+    // The volume fraction of `role` among the particles of the section between two heights
+    // of each strip.
+    let share = |role: Option<u8>, below: &dyn Fn(usize) -> f64, above: &dyn Fn(usize) -> f64| {
         let Some(k) = role else { return f64::NAN };
         let (mut of_role, mut all) = (0.0, 0.0);
-        for i in (0..pos.len()).filter(inside) {
+        for i in 0..pos.len() {
+            let Some(s) = strip_of(i) else { continue };
             let y = pos[i].y as f64;
-            if y >= below && y < above {
+            if y >= below(s) && y < above(s) {
                 all += volume[i] as f64;
                 if phase[i] == k {
                     of_role += volume[i] as f64;
@@ -100,17 +129,17 @@ pub fn levels(
         }
         if all > 0.0 { of_role / all } else { f64::NAN }
     };
-    let floor = if water.is_some() { bottom } else { f64::NAN };
+    let floor = |_: usize| bottom;
     Levels {
         water_level,
         liquid_level,
-        oil_thickness: match oil {
-            Some(_) => liquid_level - water.map_or(bottom, |_| water_level),
+        oil_thickness: match roles.oil {
+            Some(_) => liquid_level - roles.water.map_or(bottom, |_| water_level),
             None => f64::NAN,
         },
-        oil_in_water: share(roles.oil, floor, water_level),
-        water_in_oil: share(roles.water, water_level, liquid_level),
-        gas_holdup: share(roles.gas, bottom, liquid_level),
+        oil_in_water: share(roles.oil, &floor, &water_in),
+        water_in_oil: share(roles.water, &water_in, &liquid_in),
+        gas_holdup: share(roles.gas, &floor, &liquid_in),
     }
 }
 
@@ -178,6 +207,7 @@ mod tests {
         x0: 0.0,
         x1: 0.1,
         bottom: 0.0,
+        strips: 1,
     };
 
     /// Water to 20 mm, oil to 32 mm, gas above.
@@ -232,6 +262,42 @@ mod tests {
         assert!((l.gas_holdup - 16.0 / 3200.0).abs() < 1e-12, "{l:?}");
         // Between 19.54 and 31.84 mm: rows 20.5 to 31.5 (1200 particles), 10 of them water.
         assert!((l.water_in_oil - 10.0 / 1200.0).abs() < 1e-12, "{l:?}");
+    }
+
+    /// An interface that falls from 30 mm at the upstream end to 10 mm at the downstream
+    /// one, clean water under clean oil: cut at the section's mean level (20 mm) the oil
+    /// under it over the downstream half, a triangle of 50 × 10 mm, reads as an eighth of
+    /// the water layer; cut in strips 10 mm wide at their own levels, a wedge of a tenth
+    /// of that in each strip, it reads as about a hundredth.
+    #[test]
+    fn a_sloping_interface_is_cut_at_its_local_level() {
+        let (pos, phase, volume) = lattice(|x| {
+            let interface = 0.03 - 0.2 * x.x;
+            if x.y < interface {
+                0
+            } else if x.y < 0.04 {
+                1
+            } else {
+                2
+            }
+        });
+        let mean = levels(&pos, &phase, &volume, ROLES, SECTION);
+        assert!((mean.water_level - 0.02).abs() < 2e-4, "{mean:?}");
+        assert!((mean.oil_in_water - 0.125).abs() < 0.01, "{mean:?}");
+        let strips = Section {
+            strips: 10,
+            ..SECTION
+        };
+        let local = levels(&pos, &phase, &volume, ROLES, strips);
+        eprintln!(
+            "oil in water {:.4} at the mean level, {:.4} in strips; water in oil {:.4}, {:.4}",
+            mean.oil_in_water, local.oil_in_water, mean.water_in_oil, local.water_in_oil
+        );
+        assert!((local.water_level - mean.water_level).abs() < 1e-12);
+        assert!((local.liquid_level - mean.liquid_level).abs() < 1e-12);
+        assert!(local.oil_in_water < 0.02, "{local:?}");
+        assert!(local.water_in_oil < 0.02, "{local:?}");
+        assert!(mean.water_in_oil > 0.1, "{mean:?}");
     }
 
     #[test]

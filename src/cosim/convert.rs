@@ -460,11 +460,9 @@ fn separator_readings(
         .map(|n| n.and_then(|n| sim.phase_index(n)));
     let domain = &sim.scene().domain;
     let [x0, x1] = spec.section.unwrap_or([domain.min[0], domain.max[0]]);
-    let section = Section {
-        x0: x0 as Real,
-        x1: x1 as Real,
-        bottom: domain.min[1] as Real,
-    };
+    // The layers are cut in strips about 10 Δx wide, each at its own levels.
+    let strip = 10.0 * sim.solver().config().dx;
+    let section = Section::strips_of(x0 as Real, x1 as Real, domain.min[1] as Real, strip);
     let p = sim.solver().particles();
     let n = p.n_fluid;
     let volume: Vec<Real> = p.number_density[..n].iter().map(|nd| 1.0 / nd).collect();
