@@ -7,6 +7,11 @@
 //! holding most of that parent's particles keeps it and the others get new ids. A body with
 //! two or more parents is a coalescence; a parent with two or more children a breakup. A body
 //! without a parent (the first frame, an inflow) gets a new id. Ids are never reused.
+//!
+//! A body that is not seen in a frame (its contour lost for a moment: the separator's oil
+//! layer, spilling over the weir into the bucket's oil, went missing for one output and came
+//! back under a new id) is remembered for [`MISSING_FRAMES`] frames and may be a parent
+//! again within them.
 
 use super::bodies::Body;
 use std::collections::HashMap;
@@ -14,6 +19,9 @@ use std::collections::HashMap;
 /// The share of a body's particles a parent must hold: below it, a few particles swapped
 /// at a contact are not a descent.
 pub const MIN_SHARE: f64 = 0.05;
+
+/// For how many frames a body that was not seen is remembered as a parent.
+pub const MISSING_FRAMES: u32 = 2;
 
 /// What happened between two frames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -54,19 +62,25 @@ pub struct BodyEvent {
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tracker {
     next_id: u32,
-    /// `(id, phase, particle ids ascending)` of the last frame.
+    /// `(id, phase, particle ids ascending)` of the last frame, then of the bodies missing
+    /// from it (the last `missing.len()` entries).
     last: Vec<(u32, u8, Vec<u32>)>,
+    /// For each missing body at the end of `last`, the frames it has been missing.
+    #[serde(default)]
+    missing: Vec<u32>,
 }
 
 impl Tracker {
     /// The ids of the bodies of a new frame at `time` (in their order), and the events since
     /// the last frame.
     pub fn update(&mut self, time: f64, bodies: &[Body]) -> (Vec<u32>, Vec<BodyEvent>) {
-        // Which last-frame body holds each particle.
+        // Which last-frame body holds each particle (a body seen in the last frame before
+        // a missing one: they come first, and later entries of the map win).
         let owner: HashMap<u32, usize> = self
             .last
             .iter()
             .enumerate()
+            .rev()
             .flat_map(|(k, (_, _, particles))| particles.iter().map(move |&id| (id, k)))
             .collect();
         // Each new body's parents: last-frame bodies of its phase holding enough of it, with
@@ -145,11 +159,22 @@ impl Tracker {
                 });
             }
         }
-        self.last = bodies
+        // Those with no child now are missing, for a while.
+        let seen = self.last.len() - self.missing.len();
+        let frames_missing = |k: usize| if k < seen { 0 } else { self.missing[k - seen] };
+        let childless: Vec<(usize, u32)> = (0..self.last.len())
+            .filter(|&k| !parents.iter().flatten().any(|(p, _)| *p == k))
+            .map(|k| (k, frames_missing(k) + 1))
+            .filter(|&(_, frames)| frames <= MISSING_FRAMES)
+            .collect();
+        let mut last: Vec<(u32, u8, Vec<u32>)> = bodies
             .iter()
             .zip(&ids)
             .map(|(b, &id)| (id, b.phase, b.particles.clone()))
             .collect();
+        last.extend(childless.iter().map(|&(k, _)| self.last[k].clone()));
+        self.missing = childless.iter().map(|&(_, frames)| frames).collect();
+        self.last = last;
         (ids, events)
     }
 }
@@ -221,6 +246,28 @@ mod tests {
         let (_, _) = t.update(0.2, &[body(1, 50..150)]);
         let (fresh, _) = t.update(0.3, &[body(1, 50..150), body(1, 200..260)]);
         assert_eq!(fresh, vec![1, 3]);
+    }
+
+    /// Regression: the separator's oil layer went missing from the contours for one output
+    /// and came back under a new id. A body unseen for up to two frames keeps its id.
+    #[test]
+    fn a_body_missing_for_a_frame_or_two_keeps_its_id() {
+        let mut t = Tracker::default();
+        t.update(0.0, &[body(1, 0..100), body(1, 100..150)]);
+        let (ids, _) = t.update(0.1, &[body(1, 100..150)]);
+        assert_eq!(ids, vec![2]);
+        let (ids, events) = t.update(0.2, &[body(1, 100..150), body(1, 0..100)]);
+        assert_eq!((ids, events.len()), (vec![2, 1], 0));
+        // Missing for two frames, then back: still 1; for three, it is gone.
+        t.update(0.3, &[]);
+        t.update(0.4, &[]);
+        let (ids, _) = t.update(0.5, &[body(1, 0..100)]);
+        assert_eq!(ids, vec![1]);
+        for k in 0..3 {
+            t.update(0.6 + 0.1 * k as f64, &[]);
+        }
+        let (ids, _) = t.update(0.9, &[body(1, 0..100)]);
+        assert_eq!(ids, vec![3]);
     }
 
     #[test]
