@@ -289,10 +289,6 @@ mod tests {
             ..SECTION
         };
         let local = levels(&pos, &phase, &volume, ROLES, strips);
-        eprintln!(
-            "oil in water {:.4} at the mean level, {:.4} in strips; water in oil {:.4}, {:.4}",
-            mean.oil_in_water, local.oil_in_water, mean.water_in_oil, local.water_in_oil
-        );
         assert!((local.water_level - mean.water_level).abs() < 1e-12);
         assert!((local.liquid_level - mean.liquid_level).abs() < 1e-12);
         assert!(local.oil_in_water < 0.02, "{local:?}");

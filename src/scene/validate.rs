@@ -574,60 +574,58 @@ impl Scene {
         // Zones that meet (on one side or at a corner) are refused when the scene is built,
         // where the zone depth is known.
         let b = &self.boundary;
-        let opening = |kind: &str, name: &str, side: super::Side, range: Option<[f64; 2]>| {
-            let key = |k: &str| format!("{kind}.{name}.{k}");
-            let side_kind = [b.left, b.right, b.bottom, b.top][side.index()];
-            c.require(
-                side_kind != SideKind::Periodic,
-                key("side"),
-                format!("{side:?}"),
-                "must be a wall side, not a periodic one",
-            )?;
-            let (along, r) = (self.along(side), self.span(side, range));
+        // An opening's range lies on its line; a box side's must be a wall side.
+        let opening = |key: &dyn Fn(&str) -> String,
+                       side: super::Side,
+                       line: OpeningLine,
+                       range: Option<[f64; 2]>,
+                       on: &str| {
+            if line.behind.is_infinite() {
+                let side_kind = [b.left, b.right, b.bottom, b.top][side.index()];
+                c.require(
+                    side_kind != SideKind::Periodic,
+                    key("side"),
+                    format!("{side:?}"),
+                    "must be a wall side, not a periodic one",
+                )?;
+            }
+            let (along, r) = (line.along, range.unwrap_or(line.along));
             c.require(
                 r[1] > r[0] && r[0] >= along[0] && r[1] <= along[1],
                 key("range"),
                 fmt2(r),
                 &format!(
-                    "must be [from, to] with from < to inside the side, {}",
+                    "must be [from, to] with from < to inside {on}, {}",
                     fmt2(along)
                 ),
             )
         };
         for (name, inlet) in &self.inlet {
-            opening("inlet", name, inlet.side, inlet.range)?;
+            let key = |k: &str| format!("inlet.{name}.{k}");
+            let line = self.side_line(inlet.side);
+            opening(&key, inlet.side, line, inlet.range, "the side")?;
         }
         for (name, outlet) in &self.outlet {
-            let Some(wall) = &outlet.wall else {
-                opening("outlet", name, outlet.side, outlet.range)?;
-                continue;
-            };
             let key = |k: &str| format!("outlet.{name}.{k}");
-            let walls: Vec<&str> = self
-                .wall
-                .iter()
-                .filter(|w| w.rectangle.is_some())
-                .filter_map(|w| w.name.as_deref())
-                .collect();
             let Some(line) = self.outlet_line(outlet) else {
+                let walls: Vec<&str> = self
+                    .wall
+                    .iter()
+                    .filter(|w| w.rectangle.is_some())
+                    .filter_map(|w| w.name.as_deref())
+                    .collect();
                 return c.require(
                     false,
                     key("wall"),
-                    wall,
+                    outlet.wall.as_deref().unwrap_or_default(),
                     &format!("must name a [[wall]] rectangle: one of {walls:?}"),
                 );
             };
-            let r = outlet.range.unwrap_or(line.along);
-            c.require(
-                r[1] > r[0] && r[0] >= line.along[0] && r[1] <= line.along[1],
-                key("range"),
-                fmt2(r),
-                &format!(
-                    "must be [from, to] with from < to inside the wall's {:?} face, {}",
-                    outlet.side,
-                    fmt2(line.along)
-                ),
-            )?;
+            let on = match outlet.wall {
+                Some(_) => format!("the wall's {:?} face", outlet.side),
+                None => "the side".to_string(),
+            };
+            opening(&key, outlet.side, line, outlet.range, &on)?;
         }
         let dx = self.numerics.dx;
         for (name, inlet) in &self.inlet {
