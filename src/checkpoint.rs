@@ -30,12 +30,12 @@ const FORMAT: u32 = 3;
 #[derive(Debug, Error)]
 pub enum CheckpointError {
     /// Reading or writing the file failed.
-    #[error("checkpoint {path}: {source}")]
+    #[error("checkpoint {path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message, so not a `source`: a chain would print it twice).
+        cause: std::io::Error,
     },
     /// Not a checkpoint, or a damaged one.
     #[error("checkpoint {path} is not usable: {reason}")]
@@ -193,9 +193,9 @@ impl Checkpoint {
     /// Writes the checkpoint to `path` (through `path` + `.tmp`, so a stop mid-write keeps
     /// the previous checkpoint).
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
-        let io = |source| CheckpointError::Io {
+        let io = |cause| CheckpointError::Io {
             path: path.to_path_buf(),
-            source,
+            cause,
         };
         let mut tmp = path.as_os_str().to_owned();
         tmp.push(".tmp");
@@ -229,9 +229,9 @@ impl Checkpoint {
         let mut bytes = Vec::new();
         std::fs::File::open(path)
             .and_then(|mut f| f.read_to_end(&mut bytes))
-            .map_err(|source| CheckpointError::Io {
+            .map_err(|cause| CheckpointError::Io {
                 path: path.to_path_buf(),
-                source,
+                cause,
             })?;
         let mut r = ByteReader(&bytes);
         if r.take(8) != Some(MAGIC.as_slice()) {

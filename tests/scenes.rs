@@ -451,3 +451,17 @@ fn the_small_separator_runs_its_first_steps_with_its_metrics() {
     let d = sim.diagnostics();
     assert!(d.max_density_error < 0.1, "{}", d.max_density_error);
 }
+
+/// Regression: a missing scene or node file printed its cause twice ("No such file or
+/// directory (os error 2): No such file or directory (os error 2)"), once in the message and
+/// once as the error's source in the command line's chain.
+#[test]
+fn an_unreadable_file_names_its_cause_once() {
+    let scene = Scene::load("config/scenes/no_such_scene.toml".as_ref(), &[]).unwrap_err();
+    let node = bubbly::contract::NodeConfig::load("config/no_such_node.toml".as_ref()).unwrap_err();
+    let chain = |e: anyhow::Error| format!("{e:#}");
+    for message in [chain(scene.into()), chain(node.into())] {
+        assert!(message.contains("no_such_"), "{message}");
+        assert_eq!(message.matches("os error").count(), 1, "{message}");
+    }
+}

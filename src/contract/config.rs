@@ -165,12 +165,12 @@ pub struct FoxgloveConfig {
 #[derive(Debug, thiserror::Error)]
 pub enum NodeConfigError {
     /// Unreadable file.
-    #[error("cannot read node config {file}: {source}")]
+    #[error("cannot read node config {file}: {cause}")]
     Io {
         /// File.
         file: String,
-        /// Cause.
-        source: std::io::Error,
+        /// Cause (in the message, so not a `source`: a chain would print it twice).
+        cause: std::io::Error,
     },
     /// Syntax, unknown key or bad value.
     #[error("node config {file}: {message}")]
@@ -192,9 +192,9 @@ impl NodeConfig {
     /// Reads a file; options it leaves out keep the shipped defaults.
     pub fn load(path: &Path) -> Result<NodeConfig, NodeConfigError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| NodeConfigError::Io {
+        let text = std::fs::read_to_string(path).map_err(|cause| NodeConfigError::Io {
             file: file.clone(),
-            source,
+            cause,
         })?;
         NodeConfig::parse(&text, &file)
     }

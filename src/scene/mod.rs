@@ -29,12 +29,12 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum SceneError {
     /// The file could not be read.
-    #[error("cannot read scene {file}: {source}")]
+    #[error("cannot read scene {file}: {cause}")]
     Io {
         /// File name.
         file: String,
-        /// Cause.
-        source: std::io::Error,
+        /// Cause (in the message, so not a `source`: a chain would print it twice).
+        cause: std::io::Error,
     },
     /// TOML syntax, an unknown key, an unknown tag or a wrongly typed value.
     #[error("scene {file}: {message}")]
@@ -856,9 +856,9 @@ impl Scene {
     /// Reads, overrides (`KEY=VALUE` each) and validates a scene file.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        let text = std::fs::read_to_string(path).map_err(|cause| SceneError::Io {
             file: file.clone(),
-            source,
+            cause,
         })?;
         Scene::parse(&text, &file, overrides)
     }
