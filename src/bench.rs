@@ -74,6 +74,18 @@ pub struct BenchRow {
     pub pass_shares: Vec<(String, f64)>,
 }
 
+impl BenchRow {
+    /// `    step time by pass: name share %, …`, largest first.
+    fn pass_line(&self) -> String {
+        let shares: Vec<String> = self
+            .pass_shares
+            .iter()
+            .map(|(name, share)| format!("{name} {:.1} %", 100.0 * share))
+            .collect();
+        format!("    step time by pass: {}", shares.join(", "))
+    }
+}
+
 /// The side-by-side with PySPH.
 #[derive(Clone, Debug, Serialize)]
 pub struct PeerComparison {
@@ -104,6 +116,27 @@ pub struct BenchReport {
     pub dispersed: Option<DispersedCost>,
     /// The separator scene with its feed and outlets on, one row per thread count.
     pub separator: Vec<SeparatorRow>,
+    /// A scene file of the user's (`bench --scene`), one row per thread count.
+    pub scene: Vec<SceneRow>,
+}
+
+/// A scene from its start: throughput, and how long its whole run would take at that rate.
+/// The projection assumes the timed steps' mean length holds to the end: a flow that speeds
+/// up shortens the acoustic step, so the whole run can take longer.
+#[derive(Clone, Debug, Serialize)]
+pub struct SceneRow {
+    /// Throughput and pass shares.
+    pub row: BenchRow,
+    /// Mean step length of the timed steps (s).
+    pub mean_dt: f64,
+    /// The limit that set the last timed step.
+    pub limited_by: String,
+    /// The scene's end time (s).
+    pub end_time: f64,
+    /// `end_time / mean_dt`.
+    pub projected_steps: f64,
+    /// `projected_steps × wall_s / steps`: the run to the end time at this rate (s).
+    pub projected_wall_s: f64,
 }
 
 /// The separator scene (`separator`, 5785 particles at the start) with its feed, valve and
@@ -212,6 +245,10 @@ pub struct BenchOptions {
     pub dispersed: bool,
     /// Run the separator benchmark (about a minute).
     pub separator: bool,
+    /// A scene file to bench from its start, with its `--set` overrides.
+    pub scene: Option<(std::path::PathBuf, Vec<String>)>,
+    /// Steps to time per row of `scene` (default: `work / particles`, at least 3).
+    pub scene_steps: Option<u64>,
 }
 
 impl Default for BenchOptions {
@@ -224,6 +261,8 @@ impl Default for BenchOptions {
             node: true,
             dispersed: true,
             separator: true,
+            scene: None,
+            scene_steps: None,
         }
     }
 }
@@ -270,15 +309,26 @@ fn bubble_set(three: bool) -> anyhow::Result<Simulation> {
 /// Times `steps` steps of a fresh `sim` after one warm-up step (buffers reach their size).
 fn time_steps(
     case: &str,
+    sim: Simulation,
+    threads: usize,
+    steps: u64,
+) -> anyhow::Result<(BenchRow, Simulation)> {
+    time_steps_with(case, sim, threads, steps, &mut |_| {})
+}
+
+/// [`time_steps`], handing each timed step's report to `each`.
+fn time_steps_with(
+    case: &str,
     mut sim: Simulation,
     threads: usize,
     steps: u64,
+    each: &mut dyn FnMut(&crate::sph::solver::StepReport),
 ) -> anyhow::Result<(BenchRow, Simulation)> {
     let n = sim.particle_count();
     sim.step()?;
     let start = Instant::now();
     for _ in 0..steps {
-        sim.step()?;
+        each(&sim.step()?);
     }
     let wall_s = start.elapsed().as_secs_f64();
     let row = BenchRow {
@@ -395,6 +445,55 @@ fn separator(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<V
     Ok(rows)
 }
 
+/// The user's scene from its start at each thread count, with the run time it projects.
+fn scene(
+    path: &std::path::Path,
+    overrides: &[String],
+    opts: &BenchOptions,
+    log: &mut dyn FnMut(&str),
+) -> anyhow::Result<Vec<SceneRow>> {
+    let mut rows = Vec::new();
+    for &threads in &opts.threads {
+        let scene = Scene::load(path, overrides)?;
+        let (name, end_time) = (scene.name.clone(), scene.numerics.end_time);
+        let (mut dt_sum, mut limited_by) = (0.0, "");
+        let (row, _) = pool(threads).install(|| -> anyhow::Result<_> {
+            let sim = Simulation::new(scene)?;
+            let steps = opts.scene_steps.unwrap_or_else(|| {
+                ((opts.work / sim.particle_count() as f64).round() as u64).max(3)
+            });
+            time_steps_with(&name, sim, threads, steps, &mut |step| {
+                dt_sum += step.dt;
+                limited_by = step.limited_by;
+            })
+        })?;
+        let mean_dt = dt_sum / row.steps as f64;
+        let projected_steps = end_time / mean_dt;
+        let projected_wall_s = projected_steps * row.wall_s / row.steps as f64;
+        log(&format!(
+            "{name} {:>8} particles, {} thread(s), {} steps: {:.3e} particle-steps/s, {:.0} B/particle; \
+             mean dt {mean_dt:.3e} s ({limited_by}): to its end time, {end_time} s, about {projected_steps:.0} steps, \
+             {:.2} h at this rate (a projection)",
+            row.particles,
+            row.threads,
+            row.steps,
+            row.particle_steps_per_s,
+            row.bytes_per_particle,
+            projected_wall_s / 3600.0
+        ));
+        log(&row.pass_line());
+        rows.push(SceneRow {
+            row,
+            mean_dt,
+            limited_by: limited_by.to_string(),
+            end_time,
+            projected_steps,
+            projected_wall_s,
+        });
+    }
+    Ok(rows)
+}
+
 fn pass_shares(counters: &crate::sph::solver::Counters) -> Vec<(String, f64)> {
     counters
         .shares()
@@ -416,12 +515,7 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
                 "square_droplet {:>8} particles, {} thread(s): {:.3e} particle-steps/s, {:.0} B/particle",
                 row.particles, row.threads, row.particle_steps_per_s, row.bytes_per_particle
             ));
-            let shares: Vec<String> = row
-                .pass_shares
-                .iter()
-                .map(|(name, share)| format!("{name} {:.1} %", 100.0 * share))
-                .collect();
-            log(&format!("    step time by pass: {}", shares.join(", ")));
+            log(&row.pass_line());
             rows.push(row);
         }
     }
@@ -514,9 +608,14 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
     } else {
         Vec::new()
     };
+    let scene = match &opts.scene {
+        Some((path, overrides)) => scene(path, overrides, opts, log)?,
+        None => Vec::new(),
+    };
     Ok(BenchReport {
         dispersed,
         separator,
+        scene,
         square_droplet: rows,
         pysph_square: peer,
         node,
@@ -736,4 +835,41 @@ fn frame_throughput(particles: usize) -> anyhow::Result<Option<FrameThroughput>>
 #[cfg(not(feature = "shm"))]
 fn frame_throughput(_particles: usize) -> anyhow::Result<Option<FrameThroughput>> {
     Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scene's row projects its end time from the timed steps' own mean length.
+    #[test]
+    fn a_scene_projects_its_run_from_the_timed_steps() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("config/scenes/square_droplet.toml");
+        let opts = BenchOptions {
+            threads: vec![1],
+            scene: None,
+            scene_steps: Some(5),
+            ..Default::default()
+        };
+        let overrides = [
+            "numerics.dx=0.1".to_string(),
+            "numerics.end_time=0.5".into(),
+        ];
+        let rows = scene(&path, &overrides, &opts, &mut |_| {}).expect("the scene benches");
+        assert_eq!(rows.len(), 1);
+        let r = &rows[0];
+        assert_eq!((r.row.steps, r.row.threads, r.end_time), (5, 1, 0.5));
+        // The square droplet starts at rest: its first steps have one length.
+        let mut sim = Simulation::new(Scene::load(&path, &overrides).unwrap()).unwrap();
+        let first = sim.step().unwrap();
+        let dt = first.dt;
+        assert_eq!(r.limited_by, first.limited_by);
+        assert!((r.mean_dt - dt).abs() < 1e-3 * dt, "{} vs {dt}", r.mean_dt);
+        assert!((r.projected_steps - 0.5 / r.mean_dt).abs() < 1e-9 * r.projected_steps);
+        let per_step = r.row.wall_s / 5.0;
+        assert!(
+            (r.projected_wall_s - r.projected_steps * per_step).abs() < 1e-9 * r.projected_wall_s
+        );
+    }
 }

@@ -132,26 +132,41 @@ enum Command {
         width: u32,
     },
     /// Measure throughput and memory per particle.
-    Bench {
-        /// Print the report as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Only 10^4 and 10^5 particles, no PySPH side-by-side, no node or bubble-set
-        /// benchmarks.
-        #[arg(long)]
-        quick: bool,
-        /// Only the node benchmarks (publishing and recording overhead, iceoryx2 frames).
-        #[arg(long)]
-        node: bool,
-        /// Only the bubble-set benchmarks (80 000 particles, two against three phases, the
-        /// cost of finding and tracking the bodies per output).
-        #[arg(long)]
-        dispersed: bool,
-        /// Only the separator benchmark (its feed and outlets on; the openings' share of
-        /// the step time).
-        #[arg(long)]
-        separator: bool,
-    },
+    Bench(BenchArgs),
+}
+
+/// What `bubbly bench` measures.
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Only 10^4 and 10^5 particles, no PySPH side-by-side, no node or bubble-set
+    /// benchmarks.
+    #[arg(long)]
+    quick: bool,
+    /// Only the node benchmarks (publishing and recording overhead, iceoryx2 frames).
+    #[arg(long)]
+    node: bool,
+    /// Only the bubble-set benchmarks (80 000 particles, two against three phases, the
+    /// cost of finding and tracking the bodies per output).
+    #[arg(long)]
+    dispersed: bool,
+    /// Only the separator benchmark (its feed and outlets on; the openings' share of
+    /// the step time).
+    #[arg(long)]
+    separator: bool,
+    /// Only this scene file, from its start: throughput at 1 and 2 threads and how long
+    /// its run to the end time would take at that rate (a projection).
+    #[arg(long, value_name = "SCENE")]
+    scene: Option<PathBuf>,
+    /// Override a value of --scene's scene, as `run --set` does (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", requires = "scene")]
+    overrides: Vec<String>,
+    /// Steps to time per thread count with --scene (default: 1.5e7 particle-steps' worth,
+    /// at least 3).
+    #[arg(long, requires = "scene")]
+    steps: Option<u64>,
 }
 
 fn main() -> std::process::ExitCode {
@@ -213,13 +228,7 @@ fn dispatch(command: Command) -> Result<()> {
             color,
             width,
         } => render(&recording, time, &out, RenderOptions { color, width }),
-        Command::Bench {
-            json,
-            quick,
-            node,
-            dispersed,
-            separator,
-        } => run_bench(json, quick, node, dispersed, separator),
+        Command::Bench(args) => run_bench(args),
     }
 }
 
@@ -535,13 +544,17 @@ fn render(recording: &Path, time: f64, out: &Path, options: RenderOptions) -> Re
     Ok(())
 }
 
-fn run_bench(
-    json: bool,
-    quick: bool,
-    node_only: bool,
-    dispersed_only: bool,
-    separator_only: bool,
-) -> Result<()> {
+fn run_bench(args: BenchArgs) -> Result<()> {
+    let BenchArgs {
+        json,
+        quick,
+        node: node_only,
+        dispersed: dispersed_only,
+        separator: separator_only,
+        scene,
+        overrides,
+        steps,
+    } = args;
     let mut opts = bench::BenchOptions::default();
     if quick {
         opts.sizes = vec![10_000, 100_000];
@@ -550,13 +563,15 @@ fn run_bench(
         opts.dispersed = false;
         opts.separator = false;
     }
-    if node_only || dispersed_only || separator_only {
+    if node_only || dispersed_only || separator_only || scene.is_some() {
         opts.sizes.clear();
         opts.peer = false;
         opts.node = node_only;
         opts.dispersed = dispersed_only;
         opts.separator = separator_only;
     }
+    opts.scene = scene.map(|path| (path, overrides));
+    opts.scene_steps = steps;
     let report = bench::run(&opts, &mut |line| eprintln!("{line}"))?;
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
