@@ -446,7 +446,7 @@ fn separator(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<V
 }
 
 /// The user's scene from its start at each thread count, with the run time it projects.
-fn scene(
+fn scene_rows(
     path: &std::path::Path,
     overrides: &[String],
     opts: &BenchOptions,
@@ -609,7 +609,7 @@ pub fn run(opts: &BenchOptions, log: &mut dyn FnMut(&str)) -> anyhow::Result<Ben
         Vec::new()
     };
     let scene = match &opts.scene {
-        Some((path, overrides)) => scene(path, overrides, opts, log)?,
+        Some((path, overrides)) => scene_rows(path, overrides, opts, log)?,
         None => Vec::new(),
     };
     Ok(BenchReport {
@@ -848,7 +848,6 @@ mod tests {
             .join("config/scenes/square_droplet.toml");
         let opts = BenchOptions {
             threads: vec![1],
-            scene: None,
             scene_steps: Some(5),
             ..Default::default()
         };
@@ -856,7 +855,7 @@ mod tests {
             "numerics.dx=0.1".to_string(),
             "numerics.end_time=0.5".into(),
         ];
-        let rows = scene(&path, &overrides, &opts, &mut |_| {}).expect("the scene benches");
+        let rows = scene_rows(&path, &overrides, &opts, &mut |_| {}).expect("the scene benches");
         assert_eq!(rows.len(), 1);
         let r = &rows[0];
         assert_eq!((r.row.steps, r.row.threads, r.end_time), (5, 1, 0.5));
