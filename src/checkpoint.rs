@@ -220,6 +220,40 @@ impl Checkpoint {
         std::fs::rename(&tmp, path).map_err(io)
     }
 
+    /// SHA-256 (hex) of the evolving state: the clock, the particle counts, every state
+    /// column's bits, the controls and the openings. Two runs with the same hash are
+    /// bit-identical; the scene text and the caller's own state are left out, so that
+    /// checkpoints of the same state written by two builds or at two paths hash alike.
+    pub fn state_hash(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let h = &self.header;
+        let mut hasher = Sha256::new();
+        hasher.update(h.time.to_le_bytes());
+        hasher.update(h.step.to_le_bytes());
+        hasher.update(h.last_dt.to_le_bytes());
+        for count in [self.state.n, self.state.walls, self.state.next_id as usize] {
+            hasher.update((count as u64).to_le_bytes());
+        }
+        let mut body = Vec::new();
+        for (name, data) in &self.state.columns {
+            hasher.update(name.as_bytes());
+            body.clear();
+            data.write_le(&mut body);
+            hasher.update(&body);
+        }
+        let controls = toml::to_string(&h.controls).expect("the controls serialise");
+        hasher.update(controls.as_bytes());
+        if let Some(openings) = &h.openings {
+            let text = toml::to_string(openings).expect("the openings serialise");
+            hasher.update(text.as_bytes());
+        }
+        hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
     /// Reads a checkpoint written by [`Checkpoint::write`] with the same float width.
     pub fn read(path: &Path) -> Result<Self, CheckpointError> {
         let invalid = |reason: String| CheckpointError::Invalid {

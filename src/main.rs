@@ -167,6 +167,29 @@ struct BenchArgs {
     /// at least 3).
     #[arg(long, requires = "scene")]
     steps: Option<u64>,
+    /// Thread counts of the throughput rows (default: 1,2).
+    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    threads: Option<Vec<usize>>,
+    /// Time this build against another one: `bench ARGS --json` of each in turn (other,
+    /// this, other, this, ...), then the median and range of the per-pair ratios of every
+    /// throughput row and of the processes' CPU and wall time. ARGS follow `--`
+    /// (default: --quick).
+    #[arg(long, value_name = "OTHER_BINARY")]
+    compare: Option<PathBuf>,
+    /// Pairs of runs with --compare.
+    #[arg(long, default_value_t = 3, requires = "compare")]
+    pairs: usize,
+    /// Print the state hash after this many steps of --scene (default: the square droplet
+    /// at 10^4 particles) at each thread count; exits with 1 when they differ.
+    #[arg(long, value_name = "N")]
+    hash_steps: Option<u64>,
+    /// Print the state hash of a checkpoint file (as `run --checkpoint` writes it, by this
+    /// version or an earlier one of the same format): compares builds bit for bit.
+    #[arg(long, value_name = "CHECKPOINT")]
+    hash_checkpoint: Vec<PathBuf>,
+    /// The bench arguments of --compare.
+    #[arg(last = true, value_name = "ARGS")]
+    compare_args: Vec<String>,
 }
 
 fn main() -> std::process::ExitCode {
@@ -554,8 +577,66 @@ fn run_bench(args: BenchArgs) -> Result<()> {
         scene,
         overrides,
         steps,
+        threads,
+        compare,
+        pairs,
+        hash_steps,
+        hash_checkpoint,
+        compare_args,
     } = args;
+    if let Some(other) = compare {
+        let args = if compare_args.is_empty() {
+            vec!["--quick".to_string()]
+        } else {
+            compare_args
+        };
+        let this = std::env::current_exe().context("cannot find this binary")?;
+        let report = bench::compare::compare(&this, &other, &args, pairs, &mut |line| {
+            eprintln!("{line}")
+        })?;
+        if json {
+            println!("{}", serde_json::to_string_pretty(&report)?);
+        } else {
+            print!("{}", report.table());
+        }
+        return Ok(());
+    }
+    if !hash_checkpoint.is_empty() {
+        for path in &hash_checkpoint {
+            let saved = bubbly::checkpoint::Checkpoint::read(path)?;
+            println!(
+                "{}  {} (t = {} s, step {})",
+                saved.state_hash(),
+                path.display(),
+                saved.time(),
+                saved.step()
+            );
+        }
+        return Ok(());
+    }
+    if let Some(n) = hash_steps {
+        let scene = match &scene {
+            Some(path) => Scene::load(path, &overrides)?,
+            None => bench::hash_scene(),
+        };
+        let threads = threads.unwrap_or_else(|| vec![1, 2]);
+        let hashes = bench::state_hashes(&scene, n, &threads)?;
+        for (t, hash) in &hashes {
+            println!("{hash}  {} after {n} steps, {t} thread(s)", scene.name);
+        }
+        if hashes.windows(2).any(|w| w[0].1 != w[1].1) {
+            bail!("the state after {n} steps depends on the thread count");
+        }
+        return Ok(());
+    }
     let mut opts = bench::BenchOptions::default();
+    if let Some(threads) = threads {
+        anyhow::ensure!(
+            !threads.is_empty() && !threads.contains(&0),
+            "--threads takes thread counts of at least 1"
+        );
+        opts.threads = threads;
+    }
     if quick {
         opts.sizes = vec![10_000, 100_000];
         opts.peer = false;

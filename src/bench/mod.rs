@@ -3,6 +3,8 @@
 //! co-simulation node's cost: publishing and recording at the default rates as a share of
 //! the step time, and iceoryx2 frame throughput at 10^6 particles.
 
+pub mod compare;
+
 use crate::cases::{self, CaseOptions};
 use crate::{Scene, Simulation};
 use serde::Serialize;
@@ -10,7 +12,7 @@ use std::time::Instant;
 
 /// The peer's measured figure that the side-by-side compares with: an input with its
 /// source and date (`config/peers/pysph_square.toml`), not a measurement of this run.
-pub const PYSPH_SQUARE_TOML: &str = include_str!("../config/peers/pysph_square.toml");
+pub const PYSPH_SQUARE_TOML: &str = include_str!("../../config/peers/pysph_square.toml");
 
 /// A peer's throughput as measured once, with where and how.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -49,9 +51,9 @@ impl PeerFigure {
     }
 }
 
-const SQUARE_DROPLET: &str = include_str!("../config/scenes/square_droplet.toml");
-const BUBBLE_SET: &str = include_str!("../config/scenes/bubble_set.toml");
-const SEPARATOR: &str = include_str!("../config/scenes/separator.toml");
+const SQUARE_DROPLET: &str = include_str!("../../config/scenes/square_droplet.toml");
+const BUBBLE_SET: &str = include_str!("../../config/scenes/bubble_set.toml");
+const SEPARATOR: &str = include_str!("../../config/scenes/separator.toml");
 
 /// One throughput measurement.
 #[derive(Clone, Debug, Serialize)]
@@ -494,6 +496,35 @@ fn scene_rows(
     Ok(rows)
 }
 
+/// The state hash ([`crate::checkpoint::Checkpoint::state_hash`]) of `scene` after `steps`
+/// steps, once per thread count: equal hashes mean bit-identical runs.
+pub fn state_hashes(
+    scene: &Scene,
+    steps: u64,
+    threads: &[usize],
+) -> anyhow::Result<Vec<(usize, String)>> {
+    threads
+        .iter()
+        .map(|&t| {
+            pool(t).install(|| -> anyhow::Result<_> {
+                let mut sim = Simulation::new(scene.clone())?;
+                for _ in 0..steps {
+                    sim.step()?;
+                }
+                let extra = toml::Value::Table(Default::default());
+                Ok((t, sim.checkpoint(extra).state_hash()))
+            })
+        })
+        .collect()
+}
+
+/// The square droplet at 10^4 particles, the default scene of `bench --hash-steps`.
+pub fn hash_scene() -> Scene {
+    let dx = 2.0 / 100.0;
+    Scene::parse(SQUARE_DROPLET, "square_droplet.toml", &[format!("numerics.dx={dx}")])
+        .expect("shipped scene")
+}
+
 fn pass_shares(counters: &crate::sph::solver::Counters) -> Vec<(String, f64)> {
     counters
         .shares()
@@ -737,7 +768,7 @@ fn output_paths() -> anyhow::Result<Vec<OutputPathCost>> {
     Ok(out)
 }
 
-const HYSING1: &str = include_str!("../config/scenes/hysing1.toml");
+const HYSING1: &str = include_str!("../../config/scenes/hysing1.toml");
 
 /// The Hysing bubble at R/Δx = 25 (20 000 particles) for 0.15 s of simulated time, once with
 /// no outputs and once as a node at the default rates with every transport and the recorder.
