@@ -574,8 +574,18 @@ pub fn heap_bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * size_of::<T>()
 }
 
+/// Resizes `v` to `n` elements, holding no more than `n` when it has to grow (so that
+/// bytes per particle count what is used, not the growth policy's reserve). Elements kept
+/// keep their values; new ones are `value`.
+pub fn resize_exact<T: Clone>(v: &mut Vec<T>, n: usize, value: T) {
+    if n > v.capacity() {
+        v.reserve_exact(n - v.len());
+    }
+    v.resize(n, value);
+}
+
 fn append_ghosts<T: Element>(v: &mut Vec<T>, maps: &[GhostMap], rule: GhostRule) {
-    v.reserve(maps.len());
+    v.reserve_exact(maps.len());
     for m in maps {
         let value = v[m.source as usize].imaged(m, rule);
         v.push(value);

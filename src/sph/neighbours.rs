@@ -5,6 +5,7 @@
 //! ascending index within a cell), so sums over it do not depend on the thread count.
 
 use crate::real::{Real, Vec2};
+use crate::sph::fields::resize_exact;
 use rayon::prelude::*;
 
 /// Query particles per parallel work item; fixed so the result never depends on threads.
@@ -72,7 +73,6 @@ pub struct NeighbourList {
     cell_start: Vec<u32>,
     cell_members: Vec<u32>,
     particle_cell: Vec<u32>,
-    chunk_lists: Vec<(Vec<u32>, Vec<u32>)>,
     radius: Real,
     /// Per pair, `F_ij = W'(r)/r` so that `∇_i W_ij = F_ij r_ij` (0 beyond the support):
     /// filled by the density pass, then read by every later pass of the stage.
@@ -82,69 +82,75 @@ pub struct NeighbourList {
 impl NeighbourList {
     /// Rebuilds the lists: for each `i < n_query`, every `j != i` with `|r_i - r_j| < radius`.
     /// All positions must lie in `[lo, hi]` (points outside are clamped to the edge cells).
+    ///
+    /// Two passes over the same cells: one counts each particle's neighbours, the second
+    /// writes them into their final place, so the lists are held once and at their exact size.
     pub fn build(&mut self, pos: &[Vec2], n_query: usize, radius: Real, lo: Vec2, hi: Vec2) {
         let grid = Grid::new(lo, hi, radius);
         self.radius = radius;
         self.bin(pos, &grid);
+        let cells = Cells {
+            grid,
+            start: &self.cell_start,
+            members: &self.cell_members,
+            r2: radius * radius,
+        };
 
-        let r2 = radius * radius;
-        let n_chunks = n_query.div_ceil(CHUNK);
-        self.chunk_lists.resize_with(n_chunks, Default::default);
-        let (cell_start, cell_members) = (&self.cell_start, &self.cell_members);
-        self.chunk_lists
-            .par_iter_mut()
+        resize_exact(&mut self.offsets, n_query + 1, 0);
+        self.offsets[0] = 0;
+        self.offsets[1..]
+            .par_chunks_mut(CHUNK)
             .enumerate()
-            .for_each(|(c, (counts, list))| {
-                counts.clear();
-                list.clear();
-                for i in c * CHUNK..((c + 1) * CHUNK).min(n_query) {
-                    let before = list.len();
-                    let p = pos[i];
-                    let (cx, cy) = grid.coords(p);
-                    for y in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
-                        for x in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
-                            let cell = y * grid.nx + x;
-                            let members = &cell_members
-                                [cell_start[cell] as usize..cell_start[cell + 1] as usize];
-                            for &j in members {
-                                if j as usize != i && (pos[j as usize] - p).length_squared() < r2 {
-                                    list.push(j);
-                                }
-                            }
-                        }
-                    }
-                    counts.push((list.len() - before) as u32);
+            .for_each(|(c, counts)| {
+                for (k, count) in counts.iter_mut().enumerate() {
+                    let i = c * CHUNK + k;
+                    let mut n = 0;
+                    cells.for_each_neighbour(pos, i, |_| n += 1);
+                    *count = n;
                 }
             });
-
-        self.offsets.clear();
-        self.offsets.push(0);
-        self.indices.clear();
-        let mut total = 0u32;
-        for (counts, list) in &self.chunk_lists[..n_chunks] {
-            for &k in counts {
-                total += k;
-                self.offsets.push(total);
-            }
-            self.indices.extend_from_slice(list);
+        for i in 0..n_query {
+            self.offsets[i + 1] += self.offsets[i];
         }
+
+        let total = self.offsets[n_query] as usize;
+        self.indices.clear();
+        resize_exact(&mut self.indices, total, 0);
+        let offsets = &self.offsets;
+        let mut rest = &mut self.indices[..];
+        let mut parts = Vec::with_capacity(n_query.div_ceil(CHUNK));
+        for c in 0..n_query.div_ceil(CHUNK) {
+            let (a, b) = (offsets[c * CHUNK], offsets[((c + 1) * CHUNK).min(n_query)]);
+            let (part, tail) = rest.split_at_mut((b - a) as usize);
+            parts.push(part);
+            rest = tail;
+        }
+        parts.into_par_iter().enumerate().for_each(|(c, part)| {
+            let mut k = 0;
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n_query) {
+                cells.for_each_neighbour(pos, i, |j| {
+                    part[k] = j;
+                    k += 1;
+                });
+            }
+        });
     }
 
     /// Counting sort of all particles into cells (ascending index within each cell).
     fn bin(&mut self, pos: &[Vec2], grid: &Grid) {
-        self.particle_cell.clear();
-        self.particle_cell
-            .par_extend(pos.par_iter().map(|&p| grid.cell_of(p) as u32));
+        resize_exact(&mut self.particle_cell, pos.len(), 0);
+        (&mut self.particle_cell[..], pos)
+            .into_par_iter()
+            .for_each(|(c, &p)| *c = grid.cell_of(p) as u32);
         self.cell_start.clear();
-        self.cell_start.resize(grid.len() + 1, 0);
+        resize_exact(&mut self.cell_start, grid.len() + 1, 0);
         for &c in &self.particle_cell {
             self.cell_start[c as usize + 1] += 1;
         }
         for c in 0..grid.len() {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        self.cell_members.clear();
-        self.cell_members.resize(pos.len(), 0);
+        resize_exact(&mut self.cell_members, pos.len(), 0);
         // Fill from the back with a decrementing cursor in cell_start[c+1], then shift back.
         for (k, &c) in self.particle_cell.iter().enumerate().rev() {
             let slot = &mut self.cell_start[c as usize + 1];
@@ -177,7 +183,7 @@ impl NeighbourList {
     ) {
         let n = self.n_query();
         assert_eq!(out.len(), n);
-        self.factors.resize(self.indices.len(), 0.0);
+        resize_exact(&mut self.factors, self.indices.len(), 0.0);
         let (offsets, indices) = (&self.offsets[..], &self.indices[..]);
         split_recursively(offsets, indices, 0..n, out, &mut self.factors, &f);
     }
@@ -205,11 +211,37 @@ impl NeighbourList {
             + self.cell_members.capacity()
             + self.particle_cell.capacity())
             + self.factors.capacity() * size_of::<Real>()
-            + self
-                .chunk_lists
-                .iter()
-                .map(|(a, b)| 4 * (a.capacity() + b.capacity()))
-                .sum::<usize>()
+    }
+}
+
+/// The binned cells, as the two passes of a build read them.
+struct Cells<'a> {
+    grid: Grid,
+    start: &'a [u32],
+    members: &'a [u32],
+    r2: Real,
+}
+
+impl Cells<'_> {
+    /// Calls `f(j)` for every `j != i` closer to `pos[i]` than the radius, cells row by row
+    /// and ascending index within a cell: the lists' fixed order.
+    #[inline]
+    fn for_each_neighbour(&self, pos: &[Vec2], i: usize, mut f: impl FnMut(u32)) {
+        let grid = &self.grid;
+        let p = pos[i];
+        let (cx, cy) = grid.coords(p);
+        for y in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
+            for x in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
+                let cell = y * grid.nx + x;
+                let members =
+                    &self.members[self.start[cell] as usize..self.start[cell + 1] as usize];
+                for &j in members {
+                    if j as usize != i && (pos[j as usize] - p).length_squared() < self.r2 {
+                        f(j);
+                    }
+                }
+            }
+        }
     }
 }
 

@@ -12,7 +12,7 @@
 use crate::real::{PI, Real, Vec2};
 use crate::sph::boundary::{Boundaries, OpenSegment};
 use crate::sph::eos::Tait;
-use crate::sph::fields::GhostMap;
+use crate::sph::fields::{GhostMap, resize_exact};
 use crate::sph::fields::ParticleKind;
 use crate::sph::health::SimError;
 use crate::sph::kernel::Kernel;
@@ -597,10 +597,10 @@ impl Solver {
 
         // Predictor: half step.
         let started = Instant::now();
-        self.pos0.clear();
-        self.pos0.extend_from_slice(&self.particles.pos[..n]);
-        self.vel0.clear();
-        self.vel0.extend_from_slice(&self.particles.vel[..n]);
+        resize_exact(&mut self.pos0, n, Vec2::ZERO);
+        self.pos0.copy_from_slice(&self.particles.pos[..n]);
+        resize_exact(&mut self.vel0, n, Vec2::ZERO);
+        self.vel0.copy_from_slice(&self.particles.vel[..n]);
         let half = 0.5 * dt_r;
         let (pos, vel) = (&mut self.particles.pos[..n], &mut self.particles.vel[..n]);
         (pos, vel, &self.pos0[..], &self.vel0[..], &self.acc[..])
@@ -978,7 +978,7 @@ impl Solver {
             b.lo - margin,
             b.hi + margin,
         );
-        self.acc.resize(n, Vec2::ZERO);
+        resize_exact(&mut self.acc, n, Vec2::ZERO);
         self.counters.list_builds += 1;
         self.counters.add(Pass::Neighbours, started);
     }

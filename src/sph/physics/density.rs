@@ -1,17 +1,23 @@
 //! Number-density summation over all phases (Eq 15): `σ_i = Σ_j W_ij`, self included.
 
 use crate::real::{Real, Vec2};
-use crate::sph::{kernel::Kernel, neighbours::NeighbourList};
+use crate::sph::kernel::{Kernel, Shape, with_shape};
+use crate::sph::neighbours::NeighbourList;
 
 /// Fills `out[i] = σ_i` for the fluid particles (ghosts are copied from their sources later)
 /// and, on the way, each pair's kernel-gradient factor for the later passes of the stage.
 pub fn number_density(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out: &mut [Real]) {
-    let w0 = kernel.w(0.0);
+    with_shape!(kernel, S => sum::<S>(pos, nl, kernel, out))
+}
+
+/// [`number_density`] for one kernel shape, chosen at compile time.
+fn sum<S: Shape>(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out: &mut [Real]) {
+    let w0 = S::w(kernel, 0.0);
     nl.for_each_filling_factors(out, |i, neighbours, sigma, factors| {
         let pi = pos[i];
         let mut sum = w0;
         for (&j, factor) in neighbours.iter().zip(factors.iter_mut()) {
-            let (w, f) = kernel.w_and_factor((pi - pos[j as usize]).length_squared());
+            let (w, f) = S::w_and_factor(kernel, (pi - pos[j as usize]).length_squared());
             sum += w;
             *factor = f;
         }

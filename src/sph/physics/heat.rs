@@ -20,7 +20,9 @@
 use super::enthalpy::ThermalLaw;
 use crate::real::{Real, Vec2};
 use crate::sph::boundary::Boundaries;
-use crate::sph::fields::{FieldId, FieldSpec, FieldType, GhostMap, GhostRule, ParticleKind, Role};
+use crate::sph::fields::{
+    FieldId, FieldSpec, FieldType, GhostMap, GhostRule, ParticleKind, Role, resize_exact,
+};
 use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
 
@@ -241,7 +243,7 @@ impl Thermal {
         let mut temperature = p.extra.take(self.temperature);
         let mut conductivity = p.extra.take(self.conductivity);
         let mut fraction = self.liquid_fraction.map(|id| p.extra.take(id));
-        self.zone_of.resize(p.len(), NO_ZONE);
+        resize_exact(&mut self.zone_of, p.len(), NO_ZONE);
         let h = p.extra.get(self.enthalpy);
         let laws = &self.cfg.laws;
         let zone_t = &self.zone_temperature;
@@ -346,7 +348,7 @@ impl Thermal {
     /// The conduction pass: `dh/dt` of every fluid and solid particle.
     pub fn conduct(&mut self, p: &Particles, nl: &NeighbourList) {
         let mut rate = std::mem::take(&mut self.rate);
-        rate.resize(p.n_real(), 0.0);
+        resize_exact(&mut rate, p.n_real(), 0.0);
         rate.par_iter_mut().enumerate().for_each(|(i, rate)| {
             let mut sum = 0.0;
             if p.kind[i] != ParticleKind::Wall {

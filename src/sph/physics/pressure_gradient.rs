@@ -1,5 +1,6 @@
 //! Hu–Adams pressure gradient (Eq 17): `m_i a_i = -Σ_j (P_i V_i² + P_j V_j²) ∇_i W_ij`.
 
+use crate::sph::fields::resize_exact;
 use crate::real::{Real, Vec2};
 use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
@@ -55,7 +56,7 @@ pub fn background_displacement(
     out: &mut Vec<Vec2>,
 ) {
     let n = p.n_fluid;
-    out.resize(n, Vec2::ZERO);
+    resize_exact(out, n, Vec2::ZERO);
     out.par_iter_mut().enumerate().for_each(|(i, dr)| {
         let vol_i = 1.0 / p.number_density[i];
         let mut force = Vec2::ZERO;

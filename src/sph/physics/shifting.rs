@@ -3,6 +3,7 @@
 //! Shifting across an interface mixes the phases, so by default only same-phase neighbours
 //! push (`neighbours = "same_phase"`); `"all"` uses every neighbour.
 
+use crate::sph::fields::resize_exact;
 use crate::real::{Real, Vec2};
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
@@ -35,7 +36,7 @@ impl Shifting {
     /// Computes the displacements for a step of length `dt` from the current positions.
     pub fn compute(&mut self, p: &Particles, nl: &NeighbourList, kernel: &Kernel, dt: Real) {
         let n = p.n_fluid;
-        self.displacement.resize(n, Vec2::ZERO);
+        resize_exact(&mut self.displacement, n, Vec2::ZERO);
         let scale = self.coefficient * self.velocity * dt;
         let support = kernel.support();
         let same_phase = self.neighbours == ShiftNeighbours::SamePhase;

@@ -17,6 +17,7 @@ use crate::real::{Mat2, Real, Vec2};
 use crate::sph::fields::GhostMap;
 use crate::sph::fields::{FieldId, FieldSpec, FieldType, GhostRule, Role};
 use crate::sph::phase_matrix::PhaseMatrix;
+use crate::sph::fields::resize_exact;
 use crate::sph::physics::correction::{SINGULAR_DET, invert_or_identity, outer};
 use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
@@ -114,8 +115,11 @@ pub struct SurfaceTension {
     threshold: Real,
     slots: Vec<Boundary>,
     /// Kernel-gradient correction `L_i` (work array of the normal pass, read by the
-    /// curvature pass of the same evaluation). It does not depend on the slot.
+    /// curvature pass of the same evaluation). It does not depend on the slot: the first
+    /// slot that needs it at a particle computes it, the later ones read it.
     correction: Vec<Mat2>,
+    /// True where `correction` holds this evaluation's `L_i`.
+    corrected: Vec<bool>,
     scheme: CurvatureScheme,
 }
 
@@ -184,6 +188,7 @@ impl SurfaceTension {
             threshold: 0.01 / h,
             slots,
             correction: Vec::new(),
+            corrected: Vec::new(),
         }
     }
 
@@ -216,6 +221,10 @@ impl SurfaceTension {
     /// Colour gradients, normals and correction matrices of the fluid particles, boundary by
     /// boundary, then ghost normals by their mirror maps.
     pub fn compute_normals(&mut self, p: &mut Particles, nl: &NeighbourList, maps: &[GhostMap]) {
+        let n = p.n_fluid;
+        resize_exact(&mut self.correction, n, Mat2::IDENTITY);
+        self.corrected.clear();
+        resize_exact(&mut self.corrected, n, false);
         for s in 0..self.slots.len() {
             self.compute_slot_normals(s, p, nl, maps);
         }
@@ -229,16 +238,16 @@ impl SurfaceTension {
         maps: &[GhostMap],
     ) {
         let n = p.n_fluid;
-        self.correction.resize(n, Mat2::IDENTITY);
         let threshold = self.threshold;
         let f = self.slots[s];
         let k = f.phase;
         let (mut grad_c, mut normal) = (p.extra.take(f.grad_c), p.extra.take(f.normal));
         let q = &*p;
-        (&mut grad_c[..n], &mut self.correction[..], &mut normal[..n])
+        let corrections = (&mut self.correction[..], &mut self.corrected[..]);
+        (&mut grad_c[..n], corrections, &mut normal[..n])
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (grad_c, corr, normal))| {
+            .for_each(|(i, (grad_c, (corr, corrected), normal))| {
                 let p = q;
                 // Across the boundary of phase k: from inside, any other phase; from outside, k.
                 let inside = p.phase[i] == k;
@@ -255,6 +264,7 @@ impl SurfaceTension {
                 let rho_i = p.density(i);
                 let mut m = Mat2::ZERO;
                 let mut g = Vec2::ZERO;
+                let needs_correction = !*corrected;
                 for (&j, &factor) in nbrs.iter().zip(nl.factors(i)) {
                     if factor == 0.0 {
                         continue;
@@ -265,7 +275,9 @@ impl SurfaceTension {
                     let vol_j = 1.0 / p.number_density[j];
                     // M = Σ V_j ∇W ⊗ (r_j - r_i): the corrected gradient L ∇W with L = M⁻¹
                     // makes Σ V_j (f_j - f_i) L ∇W exact for linear f.
-                    m += outer(grad * vol_j, -rij);
+                    if needs_correction {
+                        m += outer(grad * vol_j, -rij);
+                    }
                     if other(j) {
                         let rho_j = p.density(j);
                         // (c_ij / 2) with Adami's density-weighted colour c_ij = 2ρ_i/(ρ_i+ρ_j).
@@ -273,8 +285,11 @@ impl SurfaceTension {
                         g += (vol_i * vol_i + vol_j * vol_j) * half_c * grad;
                     }
                 }
-                // Every slot computes the same L_i: it sums over all neighbours.
-                *corr = invert_or_identity(m);
+                // Every slot would compute the same L_i: it sums over all neighbours.
+                if needs_correction {
+                    *corr = invert_or_identity(m);
+                    *corrected = true;
+                }
                 let gc = *corr * g / vol_i;
                 let len = gc.length();
                 *grad_c = len;
@@ -373,6 +388,7 @@ impl SurfaceTension {
     /// Bytes held by the module's work array (its fields are counted with the particles).
     pub fn heap_bytes(&self) -> usize {
         self.correction.capacity() * size_of::<Mat2>()
+            + self.corrected.capacity()
     }
 }
 

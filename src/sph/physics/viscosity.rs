@@ -8,6 +8,7 @@
 //! interface (the shear from the tangential variation of the normal velocity). Type 1's stress
 //! is `μ(∇v + ∇vᵀ + (∇·v)I)`: the right one plus a bulk term that vanishes as `∇·v → 0`.
 
+use crate::sph::fields::resize_exact;
 use crate::real::{Real, Vec2};
 use crate::sph::neighbours::NeighbourList;
 use crate::sph::particles::{Particles, PhaseProps};
@@ -186,7 +187,7 @@ impl TransposeShear {
     pub fn compute(&mut self, p: &Particles, nl: &NeighbourList) {
         let (mu, share) = (&self.mu[..], &self.share[..]);
         let n_phases = mu.len();
-        self.force.resize(p.n_fluid, Vec2::ZERO);
+        resize_exact(&mut self.force, p.n_fluid, Vec2::ZERO);
         self.force.par_iter_mut().enumerate().for_each(|(i, f)| {
             let ph_i = p.phase[i] as usize;
             let mu_i = mu[ph_i];
