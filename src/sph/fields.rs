@@ -338,6 +338,11 @@ impl ColumnMut<'_> {
         with_column!(self, ColumnMut, v => append_ghosts(v, maps, rule))
     }
 
+    /// Sets the ghost values after the first `n_real` from their sources under `rule`.
+    pub fn refresh_ghosts(&mut self, n_real: usize, maps: &[GhostMap], rule: GhostRule) {
+        with_column!(self, ColumnMut, v => refresh_ghosts(v, n_real, maps, rule))
+    }
+
     /// Reorders the first `order.len()` values so that new index `k` holds old `order[k]`.
     pub fn permute(&mut self, order: &[u32]) {
         with_column!(self, ColumnMut, v => permute(v, order))

@@ -1,8 +1,9 @@
 //! Cell-linked-list neighbour search: particles binned by a counting sort, lists in CSR form.
 //!
-//! Lists are built once per step with a small skin beyond the kernel support and reused by
-//! every pass of both integrator stages. Each list is in a fixed order (cells row by row,
-//! ascending index within a cell), so sums over it do not depend on the thread count.
+//! Lists are built with a small skin beyond the kernel support and kept over the steps while
+//! no particle has moved more than half of it (the solver checks). Each list is in ascending
+//! index order, so sums over it depend neither on the thread count nor on when the list was
+//! built: a pair beyond the support adds nothing.
 
 use crate::real::{Real, Vec2};
 use crate::sph::fields::resize_exact;
@@ -128,10 +129,13 @@ impl NeighbourList {
         parts.into_par_iter().enumerate().for_each(|(c, part)| {
             let mut k = 0;
             for i in c * CHUNK..((c + 1) * CHUNK).min(n_query) {
+                let first = k;
                 cells.for_each_neighbour(pos, i, |j| {
                     part[k] = j;
                     k += 1;
                 });
+                // Index order: the same pairs in the same order whenever the list is built.
+                part[first..k].sort_unstable();
             }
         });
     }
@@ -224,7 +228,7 @@ struct Cells<'a> {
 
 impl Cells<'_> {
     /// Calls `f(j)` for every `j != i` closer to `pos[i]` than the radius, cells row by row
-    /// and ascending index within a cell: the lists' fixed order.
+    /// and ascending index within a cell.
     #[inline]
     fn for_each_neighbour(&self, pos: &[Vec2], i: usize, mut f: impl FnMut(u32)) {
         let grid = &self.grid;
@@ -313,8 +317,7 @@ mod tests {
         nl.build(&pos, 2000, radius, lo, hi);
         assert_eq!(nl.n_query(), 2000);
         for i in 0..2000 {
-            let mut got: Vec<u32> = nl.of(i).to_vec();
-            got.sort();
+            let got: Vec<u32> = nl.of(i).to_vec();
             let want: Vec<u32> = (0..pos.len() as u32)
                 .filter(|&j| j as usize != i && (pos[j as usize] - pos[i]).length() < radius)
                 .collect();

@@ -284,6 +284,18 @@ impl Particles {
         }
     }
 
+    /// Sets every ghost's values from its source by the same maps, as [`Self::make_ghosts`]
+    /// would, in place: for lists kept from an earlier step.
+    pub fn refresh_ghosts(&mut self, maps: &[GhostMap]) {
+        let n = self.n_real();
+        debug_assert_eq!(self.len(), n + maps.len(), "the ghosts of these maps");
+        for (spec, mut column) in self.columns_mut() {
+            if spec.ghosts != GhostRule::None {
+                column.refresh_ghosts(n, maps, spec.ghosts);
+            }
+        }
+    }
+
     /// Moves the ghosts with their sources (positions and velocities).
     pub fn refresh_ghost_kinematics(&mut self, maps: &[GhostMap]) {
         let n = self.n_real();

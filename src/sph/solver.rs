@@ -32,9 +32,11 @@ use crate::sph::physics::walls::{PressureSeen, Walls};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
-/// Neighbour lists reach this fraction of the support beyond it, so that lists built at the
-/// start of a step still hold every pair at the half step. Checked every step: when two
-/// particles may have closed more than the skin, the lists are rebuilt at the half step.
+/// Neighbour lists reach this fraction of the support beyond it, so that lists built at one
+/// step still hold every pair within the support while no particle has moved more than half
+/// of it since (checked at every half and whole step; the lists, ghosts and cell order are
+/// kept until then). Every pass sees a pair beyond the support as exactly nothing, and each
+/// list is in index order, so when the lists were built never changes a result.
 const SKIN: Real = 0.08;
 
 /// Everything the solver needs, resolved from a scene.
@@ -238,7 +240,8 @@ impl Pass {
 pub struct Counters {
     /// Steps counted.
     pub steps: u64,
-    /// Neighbour-list builds (one per step, plus skin rebuilds).
+    /// Neighbour-list builds (when particles outran the skin, the particle set changed or
+    /// the cell order was due).
     pub list_builds: u64,
     /// Rebuilds at the half step because particles moved further than the skin allows.
     pub skin_rebuilds: u64,
@@ -343,6 +346,13 @@ pub struct Solver {
     /// This step's transport-velocity displacement, when `P_b` acts through the advection.
     transport: Option<Vec<Vec2>>,
     acc: Vec<Vec2>,
+    /// The fluid run's positions when the lists were last built.
+    list_pos: Vec<Vec2>,
+    /// True when the particle set changed since the lists were built (inserted, removed,
+    /// melted, created or removed at an opening): they must be built again.
+    lists_stale: bool,
+    /// Build the lists at every refresh (to show that keeping them changes nothing).
+    always_rebuild: bool,
     pos0: Vec<Vec2>,
     vel0: Vec<Vec2>,
     order: Vec<u32>,
@@ -445,6 +455,9 @@ impl Solver {
             thermal,
             transport,
             acc: Vec::new(),
+            list_pos: Vec::new(),
+            lists_stale: true,
+            always_rebuild: false,
             pos0: Vec::new(),
             vel0: Vec::new(),
             order: Vec::new(),
@@ -473,6 +486,12 @@ impl Solver {
             solver.evaluate();
         }
         solver
+    }
+
+    /// Builds the neighbour lists again at every step instead of keeping them while the
+    /// skin allows: the results are the same bit for bit (tested), only slower.
+    pub fn rebuild_lists_every_step(&mut self) {
+        self.always_rebuild = true;
     }
 
     /// Configuration in use.
@@ -704,6 +723,9 @@ impl Solver {
         let (inflow, outflow) =
             openings.ramped(&self.set_points.inlet, &self.set_points.outlet, self.time);
         let report = openings.advance(&mut self.particles, &inflow, &outflow, dt);
+        if report.created + report.removed > 0 {
+            self.lists_stale = true;
+        }
         if report.created > 0
             && let Some(thermal) = &self.thermal
         {
@@ -755,6 +777,7 @@ impl Solver {
         let melted = thermal.melted(&self.particles);
         if !melted.is_empty() {
             self.particles.clear_ghosts();
+            self.lists_stale = true;
             self.particles.melt(&melted);
             tracing::debug!(
                 "t = {:.6} s: {} solid particles melted",
@@ -766,10 +789,12 @@ impl Solver {
     }
 
     /// True when two particles may have closed by more than the skin since the lists were
-    /// built (each moved at most the largest displacement).
+    /// built (each moved at most the largest displacement; a particle brought back across a
+    /// periodic side moved by the domain's length).
     fn skin_exceeded(&self) -> bool {
         let n = self.particles.n_fluid;
-        let largest = (&self.particles.pos[..n], &self.pos0[..])
+        debug_assert_eq!(self.list_pos.len(), n, "the lists are of this particle set");
+        let largest = (&self.particles.pos[..n], &self.list_pos[..])
             .into_par_iter()
             .map(|(x, x0)| (*x - *x0).length())
             .reduce(|| 0.0, Real::max);
@@ -847,6 +872,7 @@ impl Solver {
             });
         }
         self.particles.clear_ghosts();
+        self.lists_stale = true;
         let first = self.particles.insert(new);
         if let Some(thermal) = &self.thermal {
             // They arrive at the reference temperature (inflow sets its own later).
@@ -862,6 +888,7 @@ impl Solver {
     pub fn remove(&mut self, ids: &[u32]) -> usize {
         let gone: std::collections::HashSet<u32> = ids.iter().copied().collect();
         self.particles.clear_ghosts();
+        self.lists_stale = true;
         let removed: Vec<usize> = (0..self.particles.n_fluid)
             .filter(|&i| gone.contains(&self.particles.id[i]))
             .collect();
@@ -936,11 +963,19 @@ impl Solver {
         self.time = time;
     }
 
-    /// Reorder (when due), ghosts, lists and one evaluation at the current positions.
+    /// Reorder (when due), ghosts and lists when they must be built again, and one
+    /// evaluation at the current positions. The reorder's steps are fixed (every
+    /// `reorder_interval`), so a run resumed from a checkpoint reorders where it did.
     fn refresh(&mut self) {
         let due =
             self.cfg.reorder_interval > 0 && self.step.is_multiple_of(self.cfg.reorder_interval);
-        self.build_lists(due);
+        if due || self.lists_stale || self.always_rebuild || self.skin_exceeded() {
+            self.build_lists(due);
+        } else {
+            let started = Instant::now();
+            self.particles.refresh_ghosts(&self.ghost_maps);
+            self.counters.add(Pass::Neighbours, started);
+        }
         self.evaluate();
         self.evaluated = true;
     }
@@ -979,6 +1014,9 @@ impl Solver {
             b.hi + margin,
         );
         resize_exact(&mut self.acc, n, Vec2::ZERO);
+        resize_exact(&mut self.list_pos, n, Vec2::ZERO);
+        self.list_pos.copy_from_slice(&self.particles.pos[..n]);
+        self.lists_stale = false;
         self.counters.list_builds += 1;
         self.counters.add(Pass::Neighbours, started);
     }
@@ -1245,6 +1283,7 @@ impl Solver {
         self.particles.heap_bytes()
             + self.neighbours.heap_bytes()
             + work(&self.acc)
+            + work(&self.list_pos)
             + work(&self.pos0)
             + work(&self.vel0)
             + self.ghost_maps.capacity() * size_of::<GhostMap>()
@@ -1383,7 +1422,63 @@ mod tests {
             calm.step(None).unwrap();
         }
         assert_eq!(calm.counters.skin_rebuilds, 0);
-        assert_eq!(calm.counters.list_builds, 6, "one per step, plus the first");
+        assert_eq!(calm.counters.list_builds, 1, "the first lists hold for five calm steps");
+    }
+
+    fn solver_of(scene: &str, overrides: &[&str]) -> Solver {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let scene = Scene::load(scene.as_ref(), &overrides).unwrap();
+        let built = scene.build().unwrap();
+        Solver::new(built.config, built.particles)
+    }
+
+    /// Runs two solvers from `make`, one as it is and one that builds its lists at every
+    /// step, `steps` steps each; asserts that their states are the same bit for bit while
+    /// the first built fewer lists, and returns it.
+    fn same_with_lists_kept(make: impl Fn() -> Solver, steps: usize) -> Solver {
+        let (mut kept, mut rebuilt) = (make(), make());
+        rebuilt.rebuild_lists_every_step();
+        for _ in 0..steps {
+            kept.step(None).unwrap();
+            rebuilt.step(None).unwrap();
+        }
+        let bits = |s: &Solver| {
+            let p = &s.particles;
+            let n = p.n_real();
+            let v2 = |v: &[Vec2]| -> Vec<u64> {
+                v[..n].iter().flat_map(|x| [x.x.to_bits(), x.y.to_bits()]).collect()
+            };
+            let r = |v: &[Real]| -> Vec<u64> { v[..n].iter().map(|x| x.to_bits()).collect() };
+            (v2(&p.pos), v2(&p.vel), r(&p.number_density), r(&p.pressure), s.time)
+        };
+        assert!(bits(&kept) == bits(&rebuilt), "the kept lists changed the state");
+        let (k, r) = (kept.counters.list_builds, rebuilt.counters.list_builds);
+        assert!(k < r, "{k} builds with the lists kept, {r} without");
+        kept
+    }
+
+    #[test]
+    fn keeping_the_lists_changes_no_bit() {
+        // Walls by mirror ghosts and surface tension.
+        same_with_lists_kept(|| coarse_droplet(0.25), 30);
+        // Periodic sides with the whole fluid carried across one of them: wrapped particles
+        // have moved a domain's length since the lists were built.
+        let overrides = ["numerics.dx=0.0004", "numerics.reorder_interval=0"];
+        let pushed = || {
+            let mut s = solver_of("config/scenes/bubble_set_coarse.toml", &overrides);
+            let push = Vec2::new(0.1 * s.max_sound_speed, 0.0);
+            let n = s.particles.n_fluid;
+            s.particles.vel[..n].iter_mut().for_each(|v| *v += push);
+            s.refresh();
+            s
+        };
+        let x0 = pushed().particles.pos.clone();
+        let moved = same_with_lists_kept(pushed, 60);
+        let n = moved.particles.n_fluid;
+        let wrapped = (0..n).filter(|&i| moved.particles.pos[i].x < x0[i].x).count();
+        assert!(wrapped > 0, "no particle crossed the periodic side");
+        // Inlets and outlets: particles created and removed.
+        same_with_lists_kept(|| solver_of("config/scenes/separator_small.toml", &[]), 40);
     }
 
     #[test]
