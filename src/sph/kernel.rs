@@ -40,45 +40,97 @@ pub struct Kernel {
 const GAUSS_C0: Real = 1.234_098_040_866_796e-4;
 
 /// `e^x` for the Gaussian's arguments (`x` in `[-9, 0]`, and any finite `x ≤ 0` down to
-/// -700), inlined in the pair loops instead of a call into the C library: `x = k ln 2 + r`
-/// with `|r| ≤ ln 2 / 2` (Cody–Waite: `ln 2` in two parts, `k ln2_hi` exact), `e^r` by its
-/// Taylor polynomial of degree 13 (truncation below `r^14/14! < 5e-18`), scaled by `2^k` built
-/// in the exponent bits. Relative error at most 4e-16 (a few units in the last place; the
-/// test measures it against the library's `exp` over `[-9, 0]`). Branch-free, so a loop of
-/// it vectorises.
+/// -700), inlined in the pair loops instead of a call into the C library. `x = (64k + j)
+/// ln2/64 + r` with `|r| ≤ ln2/128` (Cody–Waite: `ln2/64` in two parts, the high one exact
+/// in products with integers below 2^21), so `e^x = 2^k 2^(j/64) e^r`: `2^(j/64)` from a
+/// table rounded to the nearest double, `e^r` by its Taylor polynomial of degree 5
+/// (truncation below `r^6/6! < 4e-17`), `2^k` built in the exponent bits. Relative error at
+/// most 6e-16 (a few units in the last place; the test measures it against the library's
+/// `exp` over `[-9, 0]`).
 #[inline(always)]
 pub fn exp_kernel(x: Real) -> Real {
-    const LOG2E: Real = std::f64::consts::LOG2_E;
-    // ln 2 = LN2_HI + LN2_LO, LN2_HI with its low 21 bits zero so that k · LN2_HI is exact.
-    const LN2_HI: Real = 0.693_147_180_369_123_8;
-    const LN2_LO: Real = 1.908_214_929_270_587_7e-10;
+    const PER_LN2: Real = 64.0 * std::f64::consts::LOG2_E;
+    // ln2/64 = STEP_HI + STEP_LO; STEP_HI has its low 21 bits zero.
+    const STEP_HI: Real = 0.693_147_180_369_123_8 / 64.0;
+    const STEP_LO: Real = 1.908_214_929_270_587_7e-10 / 64.0;
     // Adding and subtracting 1.5 · 2^52 rounds to the nearest integer in SSE2 arithmetic.
     const ROUND: Real = 6_755_399_441_055_744.0;
-    let k = (x * LOG2E + ROUND) - ROUND;
-    let r = (x - k * LN2_HI) - k * LN2_LO;
-    const C: [Real; 14] = [
-        1.0,
-        1.0,
-        1.0 / 2.0,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40_320.0,
-        1.0 / 362_880.0,
-        1.0 / 3_628_800.0,
-        1.0 / 39_916_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 6_227_020_800.0,
-    ];
-    let mut poly = C[13];
-    for c in C[..13].iter().rev() {
-        poly = poly * r + c;
-    }
-    let scale = Real::from_bits(((k as i64 + 1023) as u64) << 52);
-    poly * scale
+    let nf = (x * PER_LN2 + ROUND) - ROUND;
+    let r = (x - nf * STEP_HI) - nf * STEP_LO;
+    let n = nf as i64;
+    let (k, j) = (n >> 6, (n & 63) as usize);
+    let poly = 1.0 + r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r / 120.0))));
+    let scale = Real::from_bits(((k + 1023) as u64) << 52);
+    EXP2_J64[j] * poly * scale
 }
+
+/// `2^(j/64)` for `j` in `0..64`, rounded to the nearest double (computed to 50 digits).
+const EXP2_J64: [Real; 64] = [
+    1.0,
+    1.0108892860517005,
+    1.0218971486541166,
+    1.0330248790212284,
+    1.0442737824274138,
+    1.0556451783605572,
+    1.0671404006768237,
+    1.0787607977571199,
+    1.0905077326652577,
+    1.102382583307841,
+    1.1143867425958924,
+    1.1265216186082418,
+    1.1387886347566916,
+    1.1511892299529827,
+    1.1637248587775775,
+    1.1763969916502812,
+    1.189207115002721,
+    1.202156731452703,
+    1.215247359980469,
+    1.22848053610687,
+    1.241857812073484,
+    1.255380757024691,
+    1.2690509571917332,
+    1.2828700160787783,
+    1.2968395546510096,
+    1.3109612115247644,
+    1.3252366431597413,
+    1.339667524053303,
+    1.3542555469368927,
+    1.3690024229745905,
+    1.383909881963832,
+    1.3989796725383112,
+    1.4142135623730951,
+    1.42961333839197,
+    1.4451808069770467,
+    1.460917794180647,
+    1.4768261459394993,
+    1.4929077282912648,
+    1.5091644275934228,
+    1.5255981507445384,
+    1.5422108254079407,
+    1.559004400237837,
+    1.5759808451078865,
+    1.593142151342267,
+    1.6104903319492543,
+    1.6280274218573478,
+    1.645755478153965,
+    1.6636765803267364,
+    1.681792830507429,
+    1.7001063537185235,
+    1.718619298122478,
+    1.7373338352737062,
+    1.7562521603732995,
+    1.7753764925265212,
+    1.7947090750031072,
+    1.8142521755003989,
+    1.8340080864093424,
+    1.8539791250833855,
+    1.8741676341103,
+    1.8945759815869656,
+    1.9152065613971474,
+    1.9360617934922943,
+    1.9571441241754002,
+    1.978456026387951,
+];
 
 /// Runs `$body` with `$S` standing for the [`Shape`] of `$kernel`'s kind, so that a pair loop
 /// in `$body` calls `S::w_and_factor(kernel, r2)` compiled for that one kernel instead of
@@ -198,7 +250,7 @@ impl Shape for Gaussian {
         if q >= 3.0 {
             0.0
         } else {
-            k.norm * ((-q * q).exp() - GAUSS_C0)
+            k.norm * (exp_kernel(-q * q) - GAUSS_C0)
         }
     }
 
@@ -208,7 +260,7 @@ impl Shape for Gaussian {
         if q >= 3.0 {
             0.0
         } else {
-            -2.0 * q * (-q * q).exp() * (k.norm * k.inv_h)
+            -2.0 * q * exp_kernel(-q * q) * (k.norm * k.inv_h)
         }
     }
 
@@ -218,7 +270,7 @@ impl Shape for Gaussian {
         if q >= 3.0 {
             return (0.0, 0.0);
         }
-        let e = (-q * q).exp();
+        let e = exp_kernel(-q * q);
         (k.norm * (e - GAUSS_C0), -2.0 * q * e * k.norm * k.inv_h)
     }
 
@@ -228,7 +280,7 @@ impl Shape for Gaussian {
         if q2 >= 9.0 {
             return (0.0, 0.0);
         }
-        let e = (-q2).exp();
+        let e = exp_kernel(-q2);
         (
             k.norm * (e - GAUSS_C0),
             -2.0 * e * k.norm * k.inv_h * k.inv_h,
@@ -325,11 +377,11 @@ mod tests {
             let (fast, exact) = (exp_kernel(x), x.exp());
             worst = worst.max(((fast - exact) / exact).abs());
         }
-        assert!(worst < 4e-16, "largest relative error {worst:e}");
+        assert!(worst < 6e-16, "largest relative error {worst:e}");
         assert_eq!(exp_kernel(0.0), 1.0);
         for x in [-50.0, -300.0, -700.0] {
             let (fast, exact) = (exp_kernel(x), Real::exp(x));
-            assert!(((fast - exact) / exact).abs() < 4e-16, "{x}");
+            assert!(((fast - exact) / exact).abs() < 6e-16, "{x}");
         }
     }
 
