@@ -163,9 +163,33 @@ fn the_state_after_a_step_is_the_state_of_its_positions() {
     }
     let fresh = saved_and_resumed(&sim, "state.ck");
     let (a, b) = (sim.solver().particles(), fresh.solver().particles());
-    assert_eq!(a.pressure, b.pressure);
-    assert_eq!(a.number_density, b.number_density);
-    assert_eq!(a.pos, b.pos, "ghosts are at the new positions too");
+    let n = a.n_real();
+    assert_eq!(a.pressure[..n], b.pressure[..n]);
+    assert_eq!(a.number_density[..n], b.number_density[..n]);
+    assert_eq!(a.pos[..n], b.pos[..n]);
+    // The run keeps the ghosts of its last list build (moved with their sources); the
+    // restored one makes them afresh. Those within the support of the box are the ones any
+    // particle can feel: the same ghosts, at the new positions, with the same state.
+    let cfg = sim.solver().config();
+    let (lo, hi, support) = (cfg.boundaries.lo, cfg.boundaries.hi, cfg.kernel.support());
+    let felt = |p: &bubbly::sph::particles::Particles| {
+        let mut ghosts: Vec<[u64; 4]> = (p.n_real()..p.len())
+            .filter(|&g| {
+                let x = p.pos[g];
+                let outside = (lo - x).max(x - hi).max(Vec2::ZERO);
+                outside.length() < support
+            })
+            .map(|g| {
+                let (x, rho) = (p.pos[g], p.number_density[g]);
+                [x.x, x.y, rho, p.pressure[g]].map(|v| (v as f64).to_bits())
+            })
+            .collect();
+        ghosts.sort();
+        ghosts
+    };
+    let (kept, made) = (felt(a), felt(b));
+    assert!(!made.is_empty(), "the coarse droplet's walls have ghosts");
+    assert!(kept == made, "{} ghosts felt in the run, {} after a restore", kept.len(), made.len());
 }
 
 #[test]

@@ -95,13 +95,14 @@ fn coarse_droplet_state(text: &str) -> u64 {
 }
 
 /// Three-phase surface tension keeps a two-phase scene's arithmetic: the coarse droplet's
-/// state at t = 0.05 is the one of the version before the σ matrix (5641157, whose
-/// checkpoint of this run is byte-identical to today's), and naming the one pair in
+/// state at t = 0.05 is the one recorded when the neighbour lists went to index order and
+/// the Gaussian's `exp` was inlined (2026-12-23; from 5641157, the version before the σ
+/// matrix, until then it was 0xaf27_77cb_02f4_496a), and naming the one pair in
 /// `[surface_tension.pairs]` instead of `coefficient` changes no bit. A change meant to move
 /// two-phase results updates the recorded hash and says so in its commit.
 #[test]
 fn two_phase_scenes_keep_their_bits() {
-    const RECORDED: u64 = 0xaf27_77cb_02f4_496a;
+    const RECORDED: u64 = 0x18ac_c485_90f3_dbfb;
     let text = std::fs::read_to_string("config/scenes/square_droplet.toml").unwrap();
     let coefficient = coarse_droplet_state(&text);
     assert_eq!(coefficient, RECORDED, "state hash {coefficient:#018x}");

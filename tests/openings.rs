@@ -154,11 +154,7 @@ fn an_unchanged_outlet_set_point_does_not_redo_the_evaluation() {
         sim.step().unwrap();
     }
     let c = sim.solver().counters();
-    assert_eq!(
-        c.list_builds,
-        51 + c.skin_rebuilds,
-        "one list build per step"
-    );
+    assert_eq!(c.evaluations, 1 + 2 * 50, "two evaluations per step");
 }
 
 #[test]

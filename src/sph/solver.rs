@@ -245,6 +245,9 @@ pub struct Counters {
     pub list_builds: u64,
     /// Rebuilds at the half step because particles moved further than the skin allows.
     pub skin_rebuilds: u64,
+    /// Evaluations of the pass list (two per step: at the half step and at the new
+    /// positions; one more when a change of particles or set points made the state stale).
+    pub evaluations: u64,
     /// Fluid particles turned back at a mirror side they had crossed.
     pub mirror_reflections: u64,
     time: [Duration; Pass::ALL.len()],
@@ -788,6 +791,17 @@ impl Solver {
         self.counters.add(Pass::Melting, started);
     }
 
+    /// True while the lists and ghosts are of the current particle set: nothing was inserted,
+    /// removed or melted since they were built, and nothing cleared the ghosts (an opening
+    /// does when a particle changes kind).
+    fn lists_fit(&self) -> bool {
+        let p = &self.particles;
+        !self.lists_stale
+            && p.len() == p.n_real() + self.ghost_maps.len()
+            && self.list_pos.len() == p.n_fluid
+            && self.neighbours.n_query() == p.n_real()
+    }
+
     /// True when two particles may have closed by more than the skin since the lists were
     /// built (each moved at most the largest displacement; a particle brought back across a
     /// periodic side moved by the domain's length).
@@ -969,7 +983,7 @@ impl Solver {
     fn refresh(&mut self) {
         let due =
             self.cfg.reorder_interval > 0 && self.step.is_multiple_of(self.cfg.reorder_interval);
-        if due || self.lists_stale || self.always_rebuild || self.skin_exceeded() {
+        if due || !self.lists_fit() || self.always_rebuild || self.skin_exceeded() {
             self.build_lists(due);
         } else {
             let started = Instant::now();
@@ -1023,6 +1037,7 @@ impl Solver {
 
     /// One evaluation of the pass list at the current positions and velocities.
     fn evaluate(&mut self) {
+        self.counters.evaluations += 1;
         for k in 0..self.passes.len() {
             let pass = self.passes[k];
             let started = Instant::now();
