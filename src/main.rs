@@ -584,6 +584,16 @@ fn run_bench(args: BenchArgs) -> Result<()> {
         hash_checkpoint,
         compare_args,
     } = args;
+    if let Some(threads) = &threads {
+        anyhow::ensure!(
+            !threads.is_empty() && !threads.contains(&0),
+            "--threads takes thread counts of at least 1"
+        );
+        anyhow::ensure!(
+            compare.is_none(),
+            "--threads with --compare: give it to both builds after `--`"
+        );
+    }
     if let Some(other) = compare {
         let args = if compare_args.is_empty() {
             vec!["--quick".to_string()]
@@ -591,9 +601,8 @@ fn run_bench(args: BenchArgs) -> Result<()> {
             compare_args
         };
         let this = std::env::current_exe().context("cannot find this binary")?;
-        let report = bench::compare::compare(&this, &other, &args, pairs, &mut |line| {
-            eprintln!("{line}")
-        })?;
+        let report =
+            bench::compare::compare(&this, &other, &args, pairs, &mut |line| eprintln!("{line}"))?;
         if json {
             println!("{}", serde_json::to_string_pretty(&report)?);
         } else {
@@ -631,10 +640,6 @@ fn run_bench(args: BenchArgs) -> Result<()> {
     }
     let mut opts = bench::BenchOptions::default();
     if let Some(threads) = threads {
-        anyhow::ensure!(
-            !threads.is_empty() && !threads.contains(&0),
-            "--threads takes thread counts of at least 1"
-        );
         opts.threads = threads;
     }
     if quick {

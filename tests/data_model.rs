@@ -189,7 +189,12 @@ fn the_state_after_a_step_is_the_state_of_its_positions() {
     };
     let (kept, made) = (felt(a), felt(b));
     assert!(!made.is_empty(), "the coarse droplet's walls have ghosts");
-    assert!(kept == made, "{} ghosts felt in the run, {} after a restore", kept.len(), made.len());
+    assert!(
+        kept == made,
+        "{} ghosts felt in the run, {} after a restore",
+        kept.len(),
+        made.len()
+    );
 }
 
 #[test]

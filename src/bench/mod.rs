@@ -521,8 +521,12 @@ pub fn state_hashes(
 /// The square droplet at 10^4 particles, the default scene of `bench --hash-steps`.
 pub fn hash_scene() -> Scene {
     let dx = 2.0 / 100.0;
-    Scene::parse(SQUARE_DROPLET, "square_droplet.toml", &[format!("numerics.dx={dx}")])
-        .expect("shipped scene")
+    Scene::parse(
+        SQUARE_DROPLET,
+        "square_droplet.toml",
+        &[format!("numerics.dx={dx}")],
+    )
+    .expect("shipped scene")
 }
 
 fn pass_shares(counters: &crate::sph::solver::Counters) -> Vec<(String, f64)> {

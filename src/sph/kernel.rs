@@ -213,7 +213,6 @@ impl Kernel {
     }
 }
 
-
 /// One kernel's formulas, read off a [`Kernel`]'s constants (`h`, `1/h`, normalisation).
 pub trait Shape {
     /// `W(r)`.

@@ -12,8 +12,8 @@
 use crate::real::{PI, Real, Vec2};
 use crate::sph::boundary::{Boundaries, OpenSegment};
 use crate::sph::eos::Tait;
-use crate::sph::fields::{GhostMap, resize_exact};
 use crate::sph::fields::ParticleKind;
+use crate::sph::fields::{GhostMap, resize_exact};
 use crate::sph::health::SimError;
 use crate::sph::kernel::Kernel;
 use crate::sph::neighbours::{Grid, NeighbourList, cell_order};
@@ -1437,7 +1437,10 @@ mod tests {
             calm.step(None).unwrap();
         }
         assert_eq!(calm.counters.skin_rebuilds, 0);
-        assert_eq!(calm.counters.list_builds, 1, "the first lists hold for five calm steps");
+        assert_eq!(
+            calm.counters.list_builds, 1,
+            "the first lists hold for five calm steps"
+        );
     }
 
     fn solver_of(scene: &str, overrides: &[&str]) -> Solver {
@@ -1461,12 +1464,24 @@ mod tests {
             let p = &s.particles;
             let n = p.n_real();
             let v2 = |v: &[Vec2]| -> Vec<u64> {
-                v[..n].iter().flat_map(|x| [x.x.to_bits(), x.y.to_bits()]).collect()
+                v[..n]
+                    .iter()
+                    .flat_map(|x| [x.x.to_bits(), x.y.to_bits()])
+                    .collect()
             };
             let r = |v: &[Real]| -> Vec<u64> { v[..n].iter().map(|x| x.to_bits()).collect() };
-            (v2(&p.pos), v2(&p.vel), r(&p.number_density), r(&p.pressure), s.time)
+            (
+                v2(&p.pos),
+                v2(&p.vel),
+                r(&p.number_density),
+                r(&p.pressure),
+                s.time,
+            )
         };
-        assert!(bits(&kept) == bits(&rebuilt), "the kept lists changed the state");
+        assert!(
+            bits(&kept) == bits(&rebuilt),
+            "the kept lists changed the state"
+        );
         let (k, r) = (kept.counters.list_builds, rebuilt.counters.list_builds);
         assert!(k < r, "{k} builds with the lists kept, {r} without");
         kept
@@ -1490,7 +1505,9 @@ mod tests {
         let x0 = pushed().particles.pos.clone();
         let moved = same_with_lists_kept(pushed, 60);
         let n = moved.particles.n_fluid;
-        let wrapped = (0..n).filter(|&i| moved.particles.pos[i].x < x0[i].x).count();
+        let wrapped = (0..n)
+            .filter(|&i| moved.particles.pos[i].x < x0[i].x)
+            .count();
         assert!(wrapped > 0, "no particle crossed the periodic side");
         // Inlets and outlets: particles created and removed.
         same_with_lists_kept(|| solver_of("config/scenes/separator_small.toml", &[]), 40);

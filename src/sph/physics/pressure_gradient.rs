@@ -1,7 +1,7 @@
 //! Hu–Adams pressure gradient (Eq 17): `m_i a_i = -Σ_j (P_i V_i² + P_j V_j²) ∇_i W_ij`.
 
-use crate::sph::fields::resize_exact;
 use crate::real::{Real, Vec2};
+use crate::sph::fields::resize_exact;
 use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

@@ -3,8 +3,8 @@
 //! Shifting across an interface mixes the phases, so by default only same-phase neighbours
 //! push (`neighbours = "same_phase"`); `"all"` uses every neighbour.
 
-use crate::sph::fields::resize_exact;
 use crate::real::{Real, Vec2};
+use crate::sph::fields::resize_exact;
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

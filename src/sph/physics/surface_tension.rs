@@ -14,10 +14,8 @@
 //! operation for operation.
 
 use crate::real::{Mat2, Real, Vec2};
-use crate::sph::fields::GhostMap;
-use crate::sph::fields::{FieldId, FieldSpec, FieldType, GhostRule, Role};
+use crate::sph::fields::{FieldId, FieldSpec, FieldType, GhostMap, GhostRule, Role, resize_exact};
 use crate::sph::phase_matrix::PhaseMatrix;
-use crate::sph::fields::resize_exact;
 use crate::sph::physics::correction::{SINGULAR_DET, invert_or_identity, outer};
 use crate::sph::{neighbours::NeighbourList, particles::Particles};
 use rayon::prelude::*;
@@ -387,8 +385,7 @@ impl SurfaceTension {
 
     /// Bytes held by the module's work array (its fields are counted with the particles).
     pub fn heap_bytes(&self) -> usize {
-        self.correction.capacity() * size_of::<Mat2>()
-            + self.corrected.capacity()
+        self.correction.capacity() * size_of::<Mat2>() + self.corrected.capacity()
     }
 }
 

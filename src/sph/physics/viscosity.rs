@@ -8,8 +8,8 @@
 //! interface (the shear from the tangential variation of the normal velocity). Type 1's stress
 //! is `μ(∇v + ∇vᵀ + (∇·v)I)`: the right one plus a bulk term that vanishes as `∇·v → 0`.
 
-use crate::sph::fields::resize_exact;
 use crate::real::{Real, Vec2};
+use crate::sph::fields::resize_exact;
 use crate::sph::neighbours::NeighbourList;
 use crate::sph::particles::{Particles, PhaseProps};
 use crate::sph::phase_matrix::PhaseMatrix;
