@@ -6,6 +6,10 @@
 use bubbly::{Scene, Simulation};
 
 fn run_with_threads(threads: usize, steps: usize) -> Vec<(u32, [u64; 4])> {
+    run_with(threads, steps, "f64")
+}
+
+fn run_with(threads: usize, steps: usize, pair_factors: &str) -> Vec<(u32, [u64; 4])> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -20,6 +24,7 @@ fn run_with_threads(threads: usize, steps: usize) -> Vec<(u32, [u64; 4])> {
                 "numerics.jitter=0.2".into(),
                 "numerics.seed=42".into(),
                 "shifting.coefficient=0.01".into(),
+                format!("numerics.pair_factors={pair_factors}"),
             ],
         )
         .unwrap();
@@ -61,6 +66,31 @@ fn one_and_two_threads_give_bit_identical_states() {
     assert_ne!(one, again_zero);
 }
 
+/// The pair factors stored in f32: still the same bits at 1 and 2 threads, and the state
+/// within round-off of the f64 run (every sum is in f64; only the stored factors are rounded).
+#[test]
+fn f32_pair_factors_keep_threads_bit_identical_and_stay_near_f64() {
+    let one = run_with(1, 60, "f32");
+    assert_eq!(one, run_with(2, 60, "f32"));
+    let double = run_with(1, 60, "f64");
+    assert_ne!(one, double, "the f32 run took the f64 path");
+    let value = |bits: u64| f64::from_bits(bits);
+    let (mut dx, mut dv) = (0.0f64, 0.0f64);
+    for ((id_a, a), (id_b, b)) in one.iter().zip(&double) {
+        assert_eq!(id_a, id_b);
+        for k in 0..2 {
+            dx = dx.max((value(a[k]) - value(b[k])).abs());
+            dv = dv.max((value(a[k + 2]) - value(b[k + 2])).abs());
+        }
+    }
+    // Stated bounds, ten times what was measured (2.0e-10 and 6.1e-9 after 60 steps at
+    // Δx = 0.04): 2e-9 in position, 1e-7 in velocity.
+    assert!(
+        dx < 2e-9 && dv < 1e-7,
+        "f32 factors moved positions by {dx:e}, velocities by {dv:e}"
+    );
+}
+
 /// FNV-1a over the particles' ids, positions and velocities in id order.
 fn state_hash(sim: &Simulation) -> u64 {
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
@@ -95,14 +125,15 @@ fn coarse_droplet_state(text: &str) -> u64 {
 }
 
 /// Three-phase surface tension keeps a two-phase scene's arithmetic: the coarse droplet's
-/// state at t = 0.05 is the one recorded when the neighbour lists went to index order and
-/// the Gaussian's `exp` was inlined (2026-12-23; from 5641157, the version before the σ
-/// matrix, until then it was 0xaf27_77cb_02f4_496a), and naming the one pair in
-/// `[surface_tension.pairs]` instead of `coefficient` changes no bit. A change meant to move
-/// two-phase results updates the recorded hash and says so in its commit.
+/// state at t = 0.05 is the one recorded when the particle mass became the rest density over
+/// the kernel's lattice number density (2026-12-23; Wendland C2 starts 1 % lighter than at
+/// ρ0 Δx²; before it 0x18ac_c485_90f3_dbfb from index-ordered lists and the inlined `exp`,
+/// and 0xaf27_77cb_02f4_496a from 5641157, the version before the σ matrix), and naming the
+/// one pair in `[surface_tension.pairs]` instead of `coefficient` changes no bit. A change
+/// meant to move two-phase results updates the recorded hash and says so in its commit.
 #[test]
 fn two_phase_scenes_keep_their_bits() {
-    const RECORDED: u64 = 0x18ac_c485_90f3_dbfb;
+    const RECORDED: u64 = 0x0c2b_6d46_bccd_242c;
     let text = std::fs::read_to_string("config/scenes/square_droplet.toml").unwrap();
     let coefficient = coarse_droplet_state(&text);
     assert_eq!(coefficient, RECORDED, "state hash {coefficient:#018x}");

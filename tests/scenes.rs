@@ -43,6 +43,35 @@ fn shipped_scenes_parse_and_build() {
     }
 }
 
+/// Every particle of the undisturbed lattice starts at its phase's rest density, whatever the
+/// kernel: a particle's mass is the rest density over the kernel's lattice number density.
+/// The regression test for Wendland C2's start, 1.0 % dense at h = 1.3 Δx while the mass was
+/// ρ0 Δx² (the pressure that set off rang the Hysing bubbles' rise velocity by ±30 %).
+#[test]
+fn the_lattice_starts_at_the_rest_density_with_every_kernel() {
+    let kernels = [
+        ("gaussian", 1.4),
+        ("wendland_c2", 1.3),
+        ("wendland_c2", 1.6),
+        ("cubic_spline", 1.3),
+    ];
+    for (kernel, h) in kernels {
+        let overrides = [
+            "numerics.dx=0.05".to_string(),
+            format!("numerics.kernel={kernel}"),
+            format!("numerics.h_over_dx={h}"),
+        ];
+        let overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
+        let sim = Simulation::new(load("square_droplet", &overrides).unwrap()).unwrap();
+        let (solver, p) = (sim.solver(), sim.solver().particles());
+        let rest = |i: usize| solver.config().phases[p.phase[i] as usize].rest_density;
+        let worst = (0..p.n_fluid)
+            .map(|i| (p.density(i) / rest(i) - 1.0).abs() as f64)
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "{kernel} at h = {h} Δx: {worst:e}");
+    }
+}
+
 /// Each shipped scene, at twice its particle spacing for 300 steps, keeps the density error
 /// small and the Mach number below 0.1, where the weakly-compressible model holds (a step
 /// fails on its own for a particle that leaves the domain or a non-finite value). Not the

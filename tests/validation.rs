@@ -3,16 +3,29 @@
 
 use bubbly::cases::{self, CaseOptions};
 
+/// Both storage precisions of the pair factors meet the target, and storing them in f32
+/// (computed and summed in f64) moves the jump by round-off only.
 #[test]
 fn coarse_laplace_pressure_jump() {
     // R/Δx = 10 (1225 particles). Stated tolerance: 10 % (target at R/Δx = 25: 3 %).
-    let opts = CaseOptions {
-        resolution: Some(10.0),
-        tolerance_scale: 10.0 / 3.0,
-        ..Default::default()
+    let laplace = |pair_factors: &str| {
+        let opts = CaseOptions {
+            resolution: Some(10.0),
+            tolerance_scale: 10.0 / 3.0,
+            overrides: vec![format!("numerics.pair_factors={pair_factors}")],
+            ..Default::default()
+        };
+        cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0].clone()
     };
-    let r = &cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0];
-    assert!(r.pass, "{r:?}");
+    let (double, single) = (laplace("f64"), laplace("f32"));
+    assert!(double.pass, "{double:?}");
+    assert!(single.pass, "{single:?}");
+    // Stated bound: 1e-6 relative, ten times what was measured (9.9e-8).
+    let moved = (single.value / double.value - 1.0).abs();
+    assert!(
+        moved < 1e-6 && moved > 0.0,
+        "f32 factors moved the jump by {moved:e}"
+    );
 }
 
 /// Where the background pressure acts. Out of the pressure gradient alone (`repulsion_only`)

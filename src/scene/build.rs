@@ -168,6 +168,10 @@ impl Scene {
 
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();
+        // Each particle's mass makes the summation density its phase's rest density on the
+        // undisturbed lattice, whatever the kernel's lattice error.
+        let lattice_density = Kernel::new(self.numerics.kernel, real(self.numerics.h_over_dx * dx))
+            .lattice_number_density(real(dx));
         for (name, spec) in self.phase.iter() {
             let rho0 = real(spec.density);
             let gamma = real(spec.eos_exponent);
@@ -182,7 +186,7 @@ impl Scene {
                 viscosity: real(spec.viscosity),
                 gamma,
                 sound_speed: c,
-                mass: rho0 * real(dx * dx),
+                mass: rho0 / lattice_density,
             });
         }
 
@@ -231,6 +235,7 @@ impl Scene {
         let n = &self.numerics;
         let config = SolverConfig {
             kernel: Kernel::new(n.kernel, real(n.h_over_dx * dx)),
+            pair_factors: n.pair_factors,
             dx: real(dx),
             phases,
             eos: eos_list,
@@ -385,6 +390,7 @@ impl Scene {
             dx: config.dx,
             gravity: config.momentum.gravity,
             particle_mass: config.phases.iter().map(|p| p.mass).collect(),
+            rest_density: config.phases.iter().map(|p| p.rest_density).collect(),
             sound_speed: config.phases.iter().map(|p| p.sound_speed).collect(),
         }))
     }
@@ -874,8 +880,8 @@ impl Scene {
 
 /// Moves each lattice column's particles vertically so that their spacing `Δx ρ0/ρ(P)` gives
 /// each the density of its phase at the column's hydrostatic pressure: `P` grows down the
-/// column by the weight of the particles above, `g ρ0 Δx` each (a slot holds the mass
-/// `ρ0 Δx²` whatever its compression), with `P_top` chosen per column (by bisection) so that
+/// column by the weight of the particles above, `g ρ0 Δx` each (a slot's density times its
+/// height, `ρ dy`, is `ρ0 Δx` whatever its compression), with `P_top` chosen per column (by bisection) so that
 /// the column still spans the domain. Inside a bubble the pressure then grows with the gas's
 /// weight, not the liquid's: a liquid gradient there would push the gas up at
 /// `(ρ_l/ρ_g - 1) g`, a thousand g at Hysing's test case 2.

@@ -16,6 +16,7 @@ pub use validate::{MAX_DISPERSED_FRACTION, MIN_DROPLET_CELLS};
 
 use crate::sph::boundary::SideKind;
 use crate::sph::kernel::KernelKind;
+use crate::sph::neighbours::FactorPrecision;
 use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::shifting::ShiftNeighbours;
 use crate::sph::physics::surface_tension::CurvatureScheme;
@@ -785,6 +786,10 @@ pub struct Numerics {
     /// Kernel tag.
     #[serde(default = "default_kernel")]
     pub kernel: KernelKind,
+    /// Storage of the per-pair kernel-gradient factors: `f64` or `f32` (computed and summed
+    /// in f64 either way; `f32` halves the largest array).
+    #[serde(default)]
+    pub pair_factors: FactorPrecision,
     /// CFL number.
     #[serde(default = "default_cfl")]
     pub cfl: f64,

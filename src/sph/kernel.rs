@@ -98,7 +98,7 @@ const EXP2_J64: [Real; 64] = [
     1.3690024229745905,
     1.383909881963832,
     1.3989796725383112,
-    1.4142135623730951,
+    std::f64::consts::SQRT_2,
     1.42961333839197,
     1.4451808069770467,
     1.460917794180647,
@@ -210,6 +210,21 @@ impl Kernel {
     #[inline]
     pub fn w_dw(&self, r: Real) -> (Real, Real) {
         with_shape!(self, S => S::w_dw(self, r))
+    }
+
+    /// `σ₀ = Σ_k W(|k| Δx)` over the square lattice of spacing `dx`, the particle's own
+    /// point included: the number density summation gives on the undisturbed lattice. It is
+    /// `1/Δx²` only up to the kernel's lattice error (Gaussian at h = 1.4 Δx: −3e-5;
+    /// Wendland C2: +1.0 % at 1.3 Δx, +0.4 % at 1.6 Δx).
+    pub fn lattice_number_density(&self, dx: Real) -> Real {
+        let reach = (self.support / dx).ceil() as i64;
+        let mut sum = 0.0;
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                sum += self.w(dx * ((i * i + j * j) as Real).sqrt());
+            }
+        }
+        sum
     }
 }
 

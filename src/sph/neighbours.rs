@@ -8,6 +8,7 @@
 use crate::real::{Real, Vec2};
 use crate::sph::fields::resize_exact;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Query particles per parallel work item; fixed so the result never depends on threads.
 const CHUNK: usize = 512;
@@ -75,9 +76,90 @@ pub struct NeighbourList {
     cell_members: Vec<u32>,
     particle_cell: Vec<u32>,
     radius: Real,
+    precision: FactorPrecision,
     /// Per pair, `F_ij = W'(r)/r` so that `∇_i W_ij = F_ij r_ij` (0 beyond the support):
     /// filled by the density pass, then read by every later pass of the stage.
-    factors: Vec<Real>,
+    factors: Factors,
+}
+
+/// How the per-pair factors are stored (`numerics.pair_factors`). They are the largest
+/// array of a run (8 bytes a pair, some 60 pairs a particle with the Gaussian); `f32` halves
+/// it. Each factor is computed and every sum over pairs accumulated in the solver's float
+/// either way: only the stored value is rounded (relative error at most 6e-8).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FactorPrecision {
+    /// The solver's float.
+    #[default]
+    F64,
+    /// Single precision.
+    F32,
+}
+
+/// The stored factors, in the precision chosen.
+#[derive(Clone, Debug)]
+pub(crate) enum Factors {
+    F64(Vec<f64>),
+    F32(Vec<f32>),
+}
+
+impl Default for Factors {
+    fn default() -> Self {
+        Factors::F64(Vec::new())
+    }
+}
+
+impl Factors {
+    fn capacity_bytes(&self) -> usize {
+        match self {
+            Factors::F64(v) => v.capacity() * size_of::<f64>(),
+            Factors::F32(v) => v.capacity() * size_of::<f32>(),
+        }
+    }
+}
+
+/// A stored pair factor's type: [`FactorPrecision`] as a type, for the pass that writes them.
+pub(crate) trait Factor: Copy + Default + Send + Sync + 'static {
+    /// The precision this type stores.
+    const PRECISION: FactorPrecision;
+    /// Rounds a computed factor for storage.
+    fn store(x: Real) -> Self;
+    /// The array of this type, emptied first when it held the other one.
+    fn array(factors: &mut Factors) -> &mut Vec<Self>;
+}
+
+impl Factor for f64 {
+    const PRECISION: FactorPrecision = FactorPrecision::F64;
+    #[inline(always)]
+    fn store(x: Real) -> Self {
+        x
+    }
+    fn array(factors: &mut Factors) -> &mut Vec<Self> {
+        if !matches!(factors, Factors::F64(_)) {
+            *factors = Factors::F64(Vec::new());
+        }
+        match factors {
+            Factors::F64(v) => v,
+            Factors::F32(_) => unreachable!(),
+        }
+    }
+}
+
+impl Factor for f32 {
+    const PRECISION: FactorPrecision = FactorPrecision::F32;
+    #[inline(always)]
+    fn store(x: Real) -> Self {
+        x as f32
+    }
+    fn array(factors: &mut Factors) -> &mut Vec<Self> {
+        if !matches!(factors, Factors::F32(_)) {
+            *factors = Factors::F32(Vec::new());
+        }
+        match factors {
+            Factors::F32(v) => v,
+            Factors::F64(_) => unreachable!(),
+        }
+    }
 }
 
 impl NeighbourList {
@@ -172,24 +254,55 @@ impl NeighbourList {
         &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
 
-    /// Kernel-gradient factors of query particle `i`'s pairs, aligned with [`Self::of`].
-    #[inline]
-    pub fn factors(&self, i: usize) -> &[Real] {
-        &self.factors[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    /// Calls `f(j, F_ij)` for each neighbour `j` of query particle `i`, in list order, with
+    /// the pair's kernel-gradient factor (filled by the last density pass) in the solver's
+    /// float: the loop is compiled once per storage precision.
+    #[inline(always)]
+    pub fn for_each_pair(&self, i: usize, mut f: impl FnMut(usize, Real)) {
+        let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
+        let neighbours = &self.indices[range.clone()];
+        match &self.factors {
+            Factors::F64(v) => {
+                for (&j, &factor) in neighbours.iter().zip(&v[range]) {
+                    f(j as usize, factor);
+                }
+            }
+            Factors::F32(v) => {
+                for (&j, &factor) in neighbours.iter().zip(&v[range]) {
+                    f(j as usize, factor as Real);
+                }
+            }
+        }
+    }
+
+    /// Empty lists whose factors will be stored as `precision` says.
+    pub fn with_precision(precision: FactorPrecision) -> NeighbourList {
+        NeighbourList {
+            precision,
+            ..NeighbourList::default()
+        }
+    }
+
+    /// How the factors are stored.
+    pub fn precision(&self) -> FactorPrecision {
+        self.precision
     }
 
     /// Runs `f(i, neighbours of i, &mut out[i], &mut factors of i)` for every query particle,
     /// in parallel; each call owns its particle's slot and pair factors, so no order matters.
-    pub fn for_each_filling_factors<A: Send>(
+    /// `F` must be the type of [`Self::precision`].
+    pub(crate) fn for_each_filling_factors<A: Send, F: Factor>(
         &mut self,
         out: &mut [A],
-        f: impl Fn(usize, &[u32], &mut A, &mut [Real]) + Sync,
+        f: impl Fn(usize, &[u32], &mut A, &mut [F]) + Sync,
     ) {
+        assert_eq!(F::PRECISION, self.precision, "factors stored as chosen");
         let n = self.n_query();
         assert_eq!(out.len(), n);
-        resize_exact(&mut self.factors, self.indices.len(), 0.0);
+        let factors = F::array(&mut self.factors);
+        resize_exact(factors, self.indices.len(), F::default());
         let (offsets, indices) = (&self.offsets[..], &self.indices[..]);
-        split_recursively(offsets, indices, 0..n, out, &mut self.factors, &f);
+        split_recursively(offsets, indices, 0..n, out, factors, &f);
     }
 
     /// Number of query particles the lists were built for.
@@ -214,7 +327,7 @@ impl NeighbourList {
             + self.cell_start.capacity()
             + self.cell_members.capacity()
             + self.particle_cell.capacity())
-            + self.factors.capacity() * size_of::<Real>()
+            + self.factors.capacity_bytes()
     }
 }
 
@@ -250,13 +363,13 @@ impl Cells<'_> {
 }
 
 /// Splits particles (and their pair slices) in halves until a chunk is small, then runs `f`.
-fn split_recursively<A: Send>(
+fn split_recursively<A: Send, F: Send>(
     offsets: &[u32],
     indices: &[u32],
     range: std::ops::Range<usize>,
     out: &mut [A],
-    factors: &mut [Real],
-    f: &(impl Fn(usize, &[u32], &mut A, &mut [Real]) + Sync),
+    factors: &mut [F],
+    f: &(impl Fn(usize, &[u32], &mut A, &mut [F]) + Sync),
 ) {
     if range.len() <= CHUNK {
         let base = offsets[range.start] as usize;

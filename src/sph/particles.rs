@@ -21,7 +21,8 @@ pub struct PhaseProps {
     pub gamma: Real,
     /// Artificial sound speed c0.
     pub sound_speed: Real,
-    /// Mass of a particle of this phase made on the initial lattice, `ρ0 Δx²`.
+    /// Mass of a particle of this phase: its rest density over the kernel's lattice number
+    /// density (about `ρ0 Δx²`).
     pub mass: Real,
 }
 

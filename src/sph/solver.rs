@@ -16,7 +16,7 @@ use crate::sph::fields::ParticleKind;
 use crate::sph::fields::{GhostMap, resize_exact};
 use crate::sph::health::SimError;
 use crate::sph::kernel::Kernel;
-use crate::sph::neighbours::{Grid, NeighbourList, cell_order};
+use crate::sph::neighbours::{FactorPrecision, Grid, NeighbourList, cell_order};
 use crate::sph::particles::{NewParticle, Particles, PhaseProps, SavedState, StateMismatch};
 use crate::sph::physics::density;
 use crate::sph::physics::heat::{Thermal, ThermalConfig};
@@ -44,6 +44,8 @@ const SKIN: Real = 0.08;
 pub struct SolverConfig {
     /// Smoothing kernel.
     pub kernel: Kernel,
+    /// How the per-pair kernel-gradient factors are stored.
+    pub pair_factors: FactorPrecision,
     /// Initial particle spacing Δx.
     pub dx: Real,
     /// Phase constants, indexed by `Particles::phase`.
@@ -446,10 +448,11 @@ impl Solver {
         if let Some(o) = &openings {
             (set_points.inlet, set_points.outlet) = o.initial_set_points();
         }
+        let pair_factors = cfg.pair_factors;
         let mut solver = Solver {
             cfg,
             particles,
-            neighbours: NeighbourList::default(),
+            neighbours: NeighbourList::with_precision(pair_factors),
             ghost_maps: Vec::new(),
             passes,
             surface_tension,

@@ -2,24 +2,32 @@
 
 use crate::real::{Real, Vec2};
 use crate::sph::kernel::{Kernel, Shape, with_shape};
-use crate::sph::neighbours::NeighbourList;
+use crate::sph::neighbours::{Factor, FactorPrecision, NeighbourList};
 
 /// Fills `out[i] = σ_i` for the fluid particles (ghosts are copied from their sources later)
 /// and, on the way, each pair's kernel-gradient factor for the later passes of the stage.
 pub fn number_density(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out: &mut [Real]) {
-    with_shape!(kernel, S => sum::<S>(pos, nl, kernel, out))
+    match nl.precision() {
+        FactorPrecision::F64 => with_shape!(kernel, S => sum::<S, f64>(pos, nl, kernel, out)),
+        FactorPrecision::F32 => with_shape!(kernel, S => sum::<S, f32>(pos, nl, kernel, out)),
+    }
 }
 
-/// [`number_density`] for one kernel shape, chosen at compile time.
-fn sum<S: Shape>(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out: &mut [Real]) {
+/// [`number_density`] for one kernel shape and factor storage, chosen at compile time.
+fn sum<S: Shape, F: Factor>(
+    pos: &[Vec2],
+    nl: &mut NeighbourList,
+    kernel: &Kernel,
+    out: &mut [Real],
+) {
     let w0 = S::w(kernel, 0.0);
-    nl.for_each_filling_factors(out, |i, neighbours, sigma, factors| {
+    nl.for_each_filling_factors(out, |i, neighbours, sigma, factors: &mut [F]| {
         let pi = pos[i];
         let mut sum = w0;
         for (&j, factor) in neighbours.iter().zip(factors.iter_mut()) {
             let (w, f) = S::w_and_factor(kernel, (pi - pos[j as usize]).length_squared());
             sum += w;
-            *factor = f;
+            *factor = F::store(f);
         }
         *sigma = sum;
     });

@@ -53,11 +53,10 @@ pub fn accelerations(
             .as_ref()
             .map_or(0.0, |r| r.pressure(p.pressure[i]) * vol2_i);
         let mut force = Vec2::ZERO;
-        for (&j, &factor) in nl.of(i).iter().zip(nl.factors(i)) {
+        nl.for_each_pair(i, |j, factor| {
             if factor == 0.0 {
-                continue; // beyond the support
+                return; // beyond the support
             }
-            let j = j as usize;
             let rij = pi - p.pos[j];
             let grad = rij * factor;
             let vol_j = 1.0 / p.number_density[j];
@@ -88,7 +87,7 @@ pub fn accelerations(
                 let zeta = r.zeta.get(ph_i, p.phase[j]);
                 force += repulsion::pair_force(zeta, apv2_i, apv2_j, grad);
             }
-        }
+        });
         let mut total = force / p.mass[i] + terms.gravity;
         if let Some(st) = &surface_tension {
             total += st.acceleration(i, p.density(i));

@@ -214,8 +214,11 @@ pub struct OpeningsConfig {
     pub dx: Real,
     /// Body acceleration: a pressure outlet holds its set point plus the head.
     pub gravity: Vec2,
-    /// Mass of a new particle of each phase (ρ0 Δx²).
+    /// Mass of a new particle of each phase (its rest density over the kernel's lattice
+    /// number density, about ρ0 Δx²).
     pub particle_mass: Vec<Real>,
+    /// Rest density of each phase.
+    pub rest_density: Vec<Real>,
     /// Sound speed of each phase's EOS (a pressure outlet's impedance `ρ c`).
     pub sound_speed: Vec<Real>,
 }
@@ -592,8 +595,7 @@ impl Openings {
                         continue;
                     }
                     let b = &mut bins[self.bin(segment, t).min(n_bins - 1)];
-                    // ρ / ρ0: a new particle of the phase weighs ρ0 Δx².
-                    let rest = self.cfg.particle_mass[p.phase[i] as usize] / (dx * dx);
+                    let rest = self.cfg.rest_density[p.phase[i] as usize];
                     let rel = (p.density(i) / rest) as f64;
                     if p.kind[i] == ParticleKind::Fluid && s > depth {
                         let mut speed = p.vel[i].dot(outward);
@@ -1095,6 +1097,7 @@ mod tests {
             dx,
             gravity: Vec2::ZERO,
             particle_mass: vec![1.0, 0.8, 0.001],
+            rest_density: vec![1.0, 0.8, 0.001],
             sound_speed: vec![1.0; 3],
         })
     }

@@ -60,14 +60,13 @@ pub fn background_displacement(
     out.par_iter_mut().enumerate().for_each(|(i, dr)| {
         let vol_i = 1.0 / p.number_density[i];
         let mut force = Vec2::ZERO;
-        for (&j, &factor) in nl.of(i).iter().zip(nl.factors(i)) {
+        nl.for_each_pair(i, |j, factor| {
             if factor == 0.0 {
-                continue; // beyond the support
+                return; // beyond the support
             }
-            let j = j as usize;
             let vol_j = 1.0 / p.number_density[j];
             force -= (vol_i * vol_i + vol_j * vol_j) * (p.pos[i] - p.pos[j]) * factor;
-        }
+        });
         *dr = force * (background / p.mass[i]) * dt * dt;
     });
 }
