@@ -168,10 +168,10 @@ impl Scene {
 
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();
+        let kernel = Kernel::new(self.numerics.kernel, real(self.numerics.h_over_dx * dx));
         // Each particle's mass makes the summation density its phase's rest density on the
         // undisturbed lattice, whatever the kernel's lattice error.
-        let lattice_density = Kernel::new(self.numerics.kernel, real(self.numerics.h_over_dx * dx))
-            .lattice_number_density(real(dx));
+        let lattice_density = kernel.lattice_number_density(real(dx));
         for (name, spec) in self.phase.iter() {
             let rho0 = real(spec.density);
             let gamma = real(spec.eos_exponent);
@@ -234,7 +234,7 @@ impl Scene {
         };
         let n = &self.numerics;
         let config = SolverConfig {
-            kernel: Kernel::new(n.kernel, real(n.h_over_dx * dx)),
+            kernel,
             pair_factors: n.pair_factors,
             dx: real(dx),
             phases,
@@ -881,8 +881,8 @@ impl Scene {
 /// Moves each lattice column's particles vertically so that their spacing `Δx ρ0/ρ(P)` gives
 /// each the density of its phase at the column's hydrostatic pressure: `P` grows down the
 /// column by the weight of the particles above, `g ρ0 Δx` each (a slot's density times its
-/// height, `ρ dy`, is `ρ0 Δx` whatever its compression), with `P_top` chosen per column (by bisection) so that
-/// the column still spans the domain. Inside a bubble the pressure then grows with the gas's
+/// height, `ρ dy`, is `ρ0 Δx` whatever its compression), with `P_top` chosen per column (by
+/// bisection) so that the column still spans the domain. Inside a bubble the pressure then grows with the gas's
 /// weight, not the liquid's: a liquid gradient there would push the gas up at
 /// `(ρ_l/ρ_g - 1) g`, a thousand g at Hysing's test case 2.
 fn compress_hydrostatically(p: &mut Particles, cfg: &SolverConfig, dx: Real, g: Real) {

@@ -76,7 +76,6 @@ pub struct NeighbourList {
     cell_members: Vec<u32>,
     particle_cell: Vec<u32>,
     radius: Real,
-    precision: FactorPrecision,
     /// Per pair, `F_ij = W'(r)/r` so that `∇_i W_ij = F_ij r_ij` (0 beyond the support):
     /// filled by the density pass, then read by every later pass of the stage.
     factors: Factors,
@@ -96,7 +95,7 @@ pub enum FactorPrecision {
     F32,
 }
 
-/// The stored factors, in the precision chosen.
+/// The stored factors, in the precision chosen (the variant is the choice).
 #[derive(Clone, Debug)]
 pub(crate) enum Factors {
     F64(Vec<f64>),
@@ -110,6 +109,13 @@ impl Default for Factors {
 }
 
 impl Factors {
+    fn precision(&self) -> FactorPrecision {
+        match self {
+            Factors::F64(_) => FactorPrecision::F64,
+            Factors::F32(_) => FactorPrecision::F32,
+        }
+    }
+
     fn capacity_bytes(&self) -> usize {
         match self {
             Factors::F64(v) => v.capacity() * size_of::<f64>(),
@@ -120,44 +126,34 @@ impl Factors {
 
 /// A stored pair factor's type: [`FactorPrecision`] as a type, for the pass that writes them.
 pub(crate) trait Factor: Copy + Default + Send + Sync + 'static {
-    /// The precision this type stores.
-    const PRECISION: FactorPrecision;
     /// Rounds a computed factor for storage.
     fn store(x: Real) -> Self;
-    /// The array of this type, emptied first when it held the other one.
-    fn array(factors: &mut Factors) -> &mut Vec<Self>;
+    /// The array, when the factors are stored as this type.
+    fn array(factors: &mut Factors) -> Option<&mut Vec<Self>>;
 }
 
 impl Factor for f64 {
-    const PRECISION: FactorPrecision = FactorPrecision::F64;
     #[inline(always)]
     fn store(x: Real) -> Self {
         x
     }
-    fn array(factors: &mut Factors) -> &mut Vec<Self> {
-        if !matches!(factors, Factors::F64(_)) {
-            *factors = Factors::F64(Vec::new());
-        }
+    fn array(factors: &mut Factors) -> Option<&mut Vec<Self>> {
         match factors {
-            Factors::F64(v) => v,
-            Factors::F32(_) => unreachable!(),
+            Factors::F64(v) => Some(v),
+            Factors::F32(_) => None,
         }
     }
 }
 
 impl Factor for f32 {
-    const PRECISION: FactorPrecision = FactorPrecision::F32;
     #[inline(always)]
     fn store(x: Real) -> Self {
         x as f32
     }
-    fn array(factors: &mut Factors) -> &mut Vec<Self> {
-        if !matches!(factors, Factors::F32(_)) {
-            *factors = Factors::F32(Vec::new());
-        }
+    fn array(factors: &mut Factors) -> Option<&mut Vec<Self>> {
         match factors {
-            Factors::F32(v) => v,
-            Factors::F64(_) => unreachable!(),
+            Factors::F32(v) => Some(v),
+            Factors::F64(_) => None,
         }
     }
 }
@@ -277,15 +273,19 @@ impl NeighbourList {
 
     /// Empty lists whose factors will be stored as `precision` says.
     pub fn with_precision(precision: FactorPrecision) -> NeighbourList {
+        let factors = match precision {
+            FactorPrecision::F64 => Factors::F64(Vec::new()),
+            FactorPrecision::F32 => Factors::F32(Vec::new()),
+        };
         NeighbourList {
-            precision,
+            factors,
             ..NeighbourList::default()
         }
     }
 
     /// How the factors are stored.
     pub fn precision(&self) -> FactorPrecision {
-        self.precision
+        self.factors.precision()
     }
 
     /// Runs `f(i, neighbours of i, &mut out[i], &mut factors of i)` for every query particle,
@@ -296,10 +296,9 @@ impl NeighbourList {
         out: &mut [A],
         f: impl Fn(usize, &[u32], &mut A, &mut [F]) + Sync,
     ) {
-        assert_eq!(F::PRECISION, self.precision, "factors stored as chosen");
         let n = self.n_query();
         assert_eq!(out.len(), n);
-        let factors = F::array(&mut self.factors);
+        let factors = F::array(&mut self.factors).expect("factors stored as chosen");
         resize_exact(factors, self.indices.len(), F::default());
         let (offsets, indices) = (&self.offsets[..], &self.indices[..]);
         split_recursively(offsets, indices, 0..n, out, factors, &f);
