@@ -1,22 +1,26 @@
 //! Coarse, CI-sized versions of the `bubbly validate` cases, with looser stated tolerances.
 //! The full-resolution targets are checked by `bubbly validate` (see README).
 
-use bubbly::cases::{self, CaseOptions};
+use bubbly::cases::{self, CaseOptions, CaseResult};
+
+/// The square droplet at R/Δx = 10 (1225 particles) with one scene value set. Stated
+/// tolerance: 10 % (target at R/Δx = 25: 3 %).
+fn coarse_laplace(set: String) -> CaseResult {
+    let opts = CaseOptions {
+        resolution: Some(10.0),
+        tolerance_scale: 10.0 / 3.0,
+        overrides: vec![set],
+        ..Default::default()
+    };
+    cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0].clone()
+}
 
 /// Both storage precisions of the pair factors meet the target, and storing them in f32
 /// (computed and summed in f64) moves the jump by round-off only.
 #[test]
 fn coarse_laplace_pressure_jump() {
-    // R/Δx = 10 (1225 particles). Stated tolerance: 10 % (target at R/Δx = 25: 3 %).
-    let laplace = |pair_factors: &str| {
-        let opts = CaseOptions {
-            resolution: Some(10.0),
-            tolerance_scale: 10.0 / 3.0,
-            overrides: vec![format!("numerics.pair_factors={pair_factors}")],
-            ..Default::default()
-        };
-        cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0].clone()
-    };
+    let laplace =
+        |pair_factors: &str| coarse_laplace(format!("numerics.pair_factors={pair_factors}"));
     let (double, single) = (laplace("f64"), laplace("f32"));
     assert!(double.pass, "{double:?}");
     assert!(single.pass, "{single:?}");
@@ -33,16 +37,8 @@ fn coarse_laplace_pressure_jump() {
 /// R/Δx 10, −23 % at 12.5); as a transport velocity it is back within the tolerance.
 #[test]
 fn coarse_laplace_needs_the_background_to_order_the_particles() {
-    // R/Δx = 10. Stated tolerance: 10 %, as above.
-    let laplace = |background_in: &str| {
-        let opts = CaseOptions {
-            resolution: Some(10.0),
-            tolerance_scale: 10.0 / 3.0,
-            overrides: vec![format!("eos.background_in={background_in}")],
-            ..Default::default()
-        };
-        cases::run("laplace", &opts, &mut |_, _| {}).unwrap()[0].clone()
-    };
+    let laplace =
+        |background_in: &str| coarse_laplace(format!("eos.background_in={background_in}"));
     let transport = laplace("transport_velocity");
     assert!(transport.pass, "{transport:?}");
     let repulsion_only = laplace("repulsion_only");
