@@ -99,9 +99,8 @@ fn probe(sim: &Simulation, gas: u8) {
     let radius = (area / std::f64::consts::PI as Real).sqrt();
     // A gas particle is in the interface band when a neighbour within the support is liquid.
     let in_band = |i: usize| {
-        let mut band = false;
-        nl.for_each_pair(i, |j, f| band |= f != 0.0 && p.phase[j] != gas && j < n);
-        band
+        nl.pairs(i)
+            .any(|(j, f)| f != 0.0 && p.phase[j] != gas && j < n)
     };
     let mut rms = [[0.0 as Real; 5]; 2];
     let mut max = [0.0 as Real; 5];

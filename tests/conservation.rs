@@ -39,6 +39,9 @@ dx = 0.025
 end_time = 1.0
 output_interval = 0.1
 jitter = 0.3
+# A rough start by design: with the default kernel (Wendland C2, 38 pairs a particle) its
+# density error reaches 0.21 in 19 steps, past the health check's default 0.2.
+max_density_error = 0.3
 seed = 5
 "#;
 

@@ -113,6 +113,7 @@ fn coarse_droplet_state(text: &str) -> u64 {
     let overrides: Vec<String> = [
         "numerics.dx=0.04",
         "numerics.kernel=wendland_c2",
+        "numerics.h_over_dx=1.6",
         "phase.gas.eos_exponent=7",
         "numerics.end_time=0.05",
     ]
@@ -125,15 +126,16 @@ fn coarse_droplet_state(text: &str) -> u64 {
 }
 
 /// Three-phase surface tension keeps a two-phase scene's arithmetic: the coarse droplet's
-/// state at t = 0.05 is the one recorded when the particle mass became the rest density over
-/// the kernel's lattice number density (2026-12-23; Wendland C2 starts 1 % lighter than at
-/// ρ0 Δx²; before it 0x18ac_c485_90f3_dbfb from index-ordered lists and the inlined `exp`,
+/// state at t = 0.05 is the one recorded when the kernel was fitted to the lattice and
+/// Wendland C2 at h = 1.6 Δx became the default (2026-12-23; before it 0x0c2b_6d46_bccd_242c
+/// at h = 1.4 Δx from the mass as the rest density over the kernel's lattice number density,
+/// 0x18ac_c485_90f3_dbfb from index-ordered lists and the inlined `exp`,
 /// and 0xaf27_77cb_02f4_496a from 5641157, the version before the σ matrix), and naming the
 /// one pair in `[surface_tension.pairs]` instead of `coefficient` changes no bit. A change
 /// meant to move two-phase results updates the recorded hash and says so in its commit.
 #[test]
 fn two_phase_scenes_keep_their_bits() {
-    const RECORDED: u64 = 0x0c2b_6d46_bccd_242c;
+    const RECORDED: u64 = 0xbe66_acaf_c813_7068;
     let text = std::fs::read_to_string("config/scenes/square_droplet.toml").unwrap();
     let coefficient = coarse_droplet_state(&text);
     assert_eq!(coefficient, RECORDED, "state hash {coefficient:#018x}");

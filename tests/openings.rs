@@ -168,10 +168,10 @@ fn openings_whose_zones_meet_or_leave_the_lattice_are_refused() {
             .expect_err("should fail")
             .to_string()
     };
-    // A bottom outlet reaching the left inlet's zone (2 × 2.5 mm deep) at the corner.
+    // A bottom outlet reaching the left inlet's zone (2 × 2 mm deep) at the corner.
     let e = error(&[
         "outlet.drain.side=\"bottom\"",
-        "outlet.drain.range=[0.004, 0.01]",
+        "outlet.drain.range=[0.003, 0.01]",
     ]);
     assert!(
         e.contains("outlet.drain.range") && e.contains("inlet.feed"),
@@ -185,8 +185,8 @@ fn openings_whose_zones_meet_or_leave_the_lattice_are_refused() {
     let e = error(&["numerics.jitter=0.1"]);
     assert!(e.contains("numerics.jitter"), "{e}");
     let e = error(&[
-        "domain.max=[0.006, 0.01]",
-        "body.0.rectangle.max=[0.006, 0.01]",
+        "domain.max=[0.0055, 0.01]",
+        "body.0.rectangle.max=[0.0055, 0.01]",
     ]);
     assert!(e.contains("must not meet"), "{e}");
 }

@@ -46,7 +46,8 @@ fn shipped_scenes_parse_and_build() {
 /// Every particle of the undisturbed lattice starts at its phase's rest density, whatever the
 /// kernel: a particle's mass is the rest density over the kernel's lattice number density.
 /// The regression test for Wendland C2's start, 1.0 % dense at h = 1.3 Δx while the mass was
-/// ρ0 Δx² (the pressure that set off rang the Hysing bubbles' rise velocity by ±30 %).
+/// ρ0 Δx² (the pressure that set off rang the Hysing bubbles' rise velocity by ±30 %), and
+/// for its gradient, 0.8 % weak on the lattice before the kernel was fitted to it.
 #[test]
 fn the_lattice_starts_at_the_rest_density_with_every_kernel() {
     let kernels = [
@@ -69,6 +70,28 @@ fn the_lattice_starts_at_the_rest_density_with_every_kernel() {
             .map(|i| (p.density(i) / rest(i) - 1.0).abs() as f64)
             .fold(0.0, f64::max);
         assert!(worst < 1e-12, "{kernel} at h = {h} Δx: {worst:e}");
+        // And the discrete gradient's first moment is the identity there (the kernel is
+        // fitted to the lattice): before, Wendland C2 at 1.6 Δx gave 0.992, and conducted
+        // heat 0.8 % too slowly at every resolution.
+        let nl = solver.neighbours();
+        let off_centre = |i: usize| (p.pos[i].x - 1.0).abs() + (p.pos[i].y - 1.0).abs();
+        let centre = (0..p.n_fluid)
+            .min_by(|&a, &b| off_centre(a).total_cmp(&off_centre(b)))
+            .unwrap();
+        let mut moment = [[0.0 as f64; 2]; 2];
+        for (j, factor) in nl.pairs(centre) {
+            let x_ji = p.pos[j] - p.pos[centre];
+            let grad = -x_ji * (factor / p.number_density[j]); // V_j ∇_i W_ij
+            for (a, b) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                moment[a][b] += (x_ji[a] * grad[b]) as f64;
+            }
+        }
+        let off = (moment[0][0] - 1.0)
+            .abs()
+            .max((moment[1][1] - 1.0).abs())
+            .max(moment[0][1].abs())
+            .max(moment[1][0].abs());
+        assert!(off < 1e-12, "{kernel} at h = {h} Δx: {moment:?}");
     }
 }
 
@@ -437,9 +460,15 @@ fn bodies_follow_the_phases_the_scene_names() {
 #[test]
 fn the_coarse_bubble_set_runs_its_first_steps() {
     let mut sim = Simulation::new(load("bubble_set_coarse", &[]).unwrap()).unwrap();
+    // Bodies with particles of their own: the ghosts beyond a periodic side also make a
+    // contour (at x = -0.8 mm, of a bubble by the right side), which comes and goes with the
+    // width of the ghost band.
     let bubbles = |sim: &Simulation| {
         let gas = sim.phase_index("gas").unwrap();
-        sim.bodies().iter().filter(|b| b.phase == gas).count()
+        sim.bodies()
+            .iter()
+            .filter(|b| b.phase == gas && !b.particles.is_empty())
+            .count()
     };
     let start = bubbles(&sim);
     assert!(start >= 10, "{start} gas bodies at the start");

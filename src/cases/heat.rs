@@ -138,18 +138,17 @@ pub(crate) fn stefan(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseR
         .melting
         .as_ref()
         .ok_or_else(|| CaseError::Measurement("the phase does not melt".into()))?;
-    let (rho, c, t_m, latent) = (
-        phase.density,
+    let (c, t_m, latent) = (
         phase.heat_capacity.expect("validated"),
         melting.solidus,
         melting.latent_heat,
     );
-    let height = scene.domain.max[1] - scene.domain.min[1];
+    let length = scene.domain.max[0] - scene.domain.min[0];
     let (sim, (), stats) = super::drive(scene, opts, progress, |_, _, _: &mut ()| Ok(()))?;
     let t_wall = zone_temperature(&sim, "left_wall")?;
     let lambda = stefan_lambda(c * (t_wall - t_m) / latent);
     let exact = 2.0 * lambda * (alpha * sim.time()).sqrt();
-    let front = melted_volume(&sim) / (rho * height);
+    let front = melted_fraction(&sim) * length;
     Ok(vec![result(
         "stefan",
         "melt_front",
@@ -160,19 +159,24 @@ pub(crate) fn stefan(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseR
     )])
 }
 
-/// `Σ f m` over the real particles: the melted mass (walls hold none).
-fn melted_volume(sim: &Simulation) -> f64 {
+/// `Σ f m / Σ m` over the real particles (walls hold none): the melted share of the bar.
+/// A share, not `Σ f m / ρ`: a particle's mass is the rest density over the kernel's
+/// lattice number density, so the masses sum to `ρ` times the bar's area only up to the
+/// kernel's lattice error (Wendland C2 at h = 1.6 Δx: 0.4 %, which the front read as its
+/// own error).
+fn melted_fraction(sim: &Simulation) -> f64 {
     let p = sim.solver().particles();
     let thermal = sim.solver().thermal().expect("a heat scene");
     let laws = &thermal.config().laws;
     let h = thermal.enthalpies(p);
-    (0..p.n_real())
+    let (melted, total) = (0..p.n_real())
         .filter(|&i| p.kind[i] != crate::sph::fields::ParticleKind::Wall)
         .map(|i| {
             let (_, f) = laws[p.phase[i] as usize].state(h[i]);
-            (f * p.mass[i]) as f64
+            ((f * p.mass[i]) as f64, p.mass[i] as f64)
         })
-        .sum()
+        .fold((0.0, 0.0), |(a, b), (f, m)| (a + f, b + m));
+    melted / total
 }
 
 /// Nusselt numbers of the hot and cold walls at each output time.

@@ -168,9 +168,12 @@ impl Scene {
 
         let mut phases = Vec::new();
         let mut eos_list = Vec::new();
-        let kernel = Kernel::new(self.numerics.kernel, real(self.numerics.h_over_dx * dx));
-        // Each particle's mass makes the summation density its phase's rest density on the
-        // undisturbed lattice, whatever the kernel's lattice error.
+        // Fitted to the particles' lattice, so that the discrete gradient's first moment is
+        // exact there, and each particle's mass makes the summation density its phase's rest
+        // density: the undisturbed lattice is a state of rest whatever the kernel's lattice
+        // error.
+        let kernel = Kernel::new(self.numerics.kernel, real(self.numerics.h_over_dx * dx))
+            .fitted_to_lattice(real(dx));
         let lattice_density = kernel.lattice_number_density(real(dx));
         for (name, spec) in self.phase.iter() {
             let rho0 = real(spec.density);

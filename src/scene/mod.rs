@@ -842,10 +842,10 @@ fn default_shift_neighbours() -> ShiftNeighbours {
     ShiftNeighbours::SamePhase
 }
 fn default_h_over_dx() -> f64 {
-    1.4
+    1.6
 }
 fn default_kernel() -> KernelKind {
-    KernelKind::Gaussian
+    KernelKind::WendlandC2
 }
 fn default_cfl() -> f64 {
     0.25

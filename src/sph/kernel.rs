@@ -34,6 +34,9 @@ pub struct Kernel {
     /// Normalisation constant (1 / area factor).
     norm: Real,
     support: Real,
+    /// Multiplies the pair factors the density pass stores: `1/M` of the lattice the kernel
+    /// was fitted to ([`Kernel::fitted_to_lattice`]), else 1.
+    gradient_scale: Real,
 }
 
 /// `e^-9`: the Gaussian's value at the cut-off, subtracted so that `W(3h) = 0`.
@@ -169,7 +172,26 @@ impl Kernel {
             inv_h: 1.0 / h,
             norm,
             support: kind.support_factor() * h,
+            gradient_scale: 1.0,
         }
+    }
+
+    /// This kernel with its pair gradients scaled by `1/M`, `M` the
+    /// [lattice's gradient moment](Self::lattice_gradient_moment) at spacing `dx`: on the
+    /// undisturbed lattice the discrete gradient is then exact for a linear field, and the
+    /// Laplacians built on it (conduction, viscosity) exact for a quadratic one, as in the
+    /// continuum. Without it, Wendland C2 at h = 1.6 Δx conducts heat 0.8 % too slowly at
+    /// every resolution.
+    pub fn fitted_to_lattice(self, dx: Real) -> Kernel {
+        Kernel {
+            gradient_scale: 1.0 / self.lattice_gradient_moment(dx),
+            ..self
+        }
+    }
+
+    /// What the density pass multiplies each stored pair factor `W'(r)/r` by.
+    pub fn gradient_scale(&self) -> Real {
+        self.gradient_scale
     }
 
     /// Smoothing length.
@@ -225,6 +247,28 @@ impl Kernel {
             }
         }
         sum
+    }
+
+    /// `M = -(1/σ₀) Σ_k (W'(r_k)/r_k) x_k²` over the square lattice of spacing `dx`
+    /// (`r_k = |k| Δx`, `x_k = k_x Δx`, `σ₀` the [lattice number density]
+    /// (Self::lattice_number_density)): the first moment of the discrete gradient,
+    /// `Σ_j V_j x_ji ⊗ ∇_i W_ij = M I`, and the second of the Laplacian. The continuum gives
+    /// 1 (`∫ r W' dA = -2`); the lattice misses it by the kernel's lattice error (Gaussian at
+    /// h = 1.4 Δx: 1 + 5e-5; Wendland C2: 0.964 at 1.3 Δx, 0.992 at 1.6 Δx).
+    pub fn lattice_gradient_moment(&self, dx: Real) -> Real {
+        let reach = (self.support / dx).ceil() as i64;
+        let mut sum = 0.0;
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                if i == 0 && j == 0 {
+                    continue;
+                }
+                let r = dx * ((i * i + j * j) as Real).sqrt();
+                let x = dx * i as Real;
+                sum += self.dw(r) / r * x * x;
+            }
+        }
+        -sum / self.lattice_number_density(dx)
     }
 }
 
@@ -327,6 +371,22 @@ impl Shape for WendlandC2 {
             let t = 1.0 - 0.5 * q;
             -5.0 * q * t * t * t * (k.norm * k.inv_h)
         }
+    }
+
+    /// `W'(r)/r = -5 t³ σ/h²` with `t = 1 - q/2`: the `q` of `dW/dr` cancels the `r`, so no
+    /// division.
+    #[inline]
+    fn w_and_factor(k: &Kernel, r2: Real) -> (Real, Real) {
+        let q = r2.sqrt() * k.inv_h;
+        if q >= 2.0 {
+            return (0.0, 0.0);
+        }
+        let t = 1.0 - 0.5 * q;
+        let (t2, t3) = (t * t, t * t * t);
+        (
+            k.norm * t2 * t2 * (2.0 * q + 1.0),
+            -5.0 * t3 * (k.norm * k.inv_h * k.inv_h),
+        )
     }
 }
 

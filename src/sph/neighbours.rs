@@ -9,6 +9,8 @@ use crate::real::{Real, Vec2};
 use crate::sph::fields::resize_exact;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::iter::Zip;
+use std::slice;
 
 /// Query particles per parallel work item; fixed so the result never depends on threads.
 const CHUNK: usize = 512;
@@ -158,6 +160,24 @@ impl Factor for f32 {
     }
 }
 
+/// What [`NeighbourList::pairs`] yields: `(j, F_ij)` for one particle's list.
+pub enum Pairs<'a> {
+    F64(Zip<slice::Iter<'a, u32>, slice::Iter<'a, f64>>),
+    F32(Zip<slice::Iter<'a, u32>, slice::Iter<'a, f32>>),
+}
+
+impl Iterator for Pairs<'_> {
+    type Item = (usize, Real);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<(usize, Real)> {
+        match self {
+            Pairs::F64(pairs) => pairs.next().map(|(&j, &f)| (j as usize, f)),
+            Pairs::F32(pairs) => pairs.next().map(|(&j, &f)| (j as usize, f as Real)),
+        }
+    }
+}
+
 impl NeighbourList {
     /// Rebuilds the lists: for each `i < n_query`, every `j != i` with `|r_i - r_j| < radius`.
     /// All positions must lie in `[lo, hi]` (points outside are clamped to the edge cells).
@@ -250,24 +270,17 @@ impl NeighbourList {
         &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
 
-    /// Calls `f(j, F_ij)` for each neighbour `j` of query particle `i`, in list order, with
-    /// the pair's kernel-gradient factor (filled by the last density pass) in the solver's
-    /// float: the loop is compiled once per storage precision.
+    /// The neighbours `j` of query particle `i` with their pair's kernel-gradient factor
+    /// `F_ij` (filled by the last density pass) in the solver's float, in list order. A
+    /// plain iterator, so that a pass's loop body is compiled in place (a closure called from
+    /// one loop per storage precision was left out of line, its sums kept in memory).
     #[inline(always)]
-    pub fn for_each_pair(&self, i: usize, mut f: impl FnMut(usize, Real)) {
+    pub fn pairs(&self, i: usize) -> Pairs<'_> {
         let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        let neighbours = &self.indices[range.clone()];
+        let neighbours = self.indices[range.clone()].iter();
         match &self.factors {
-            Factors::F64(v) => {
-                for (&j, &factor) in neighbours.iter().zip(&v[range]) {
-                    f(j as usize, factor);
-                }
-            }
-            Factors::F32(v) => {
-                for (&j, &factor) in neighbours.iter().zip(&v[range]) {
-                    f(j as usize, factor as Real);
-                }
-            }
+            Factors::F64(v) => Pairs::F64(neighbours.zip(v[range].iter())),
+            Factors::F32(v) => Pairs::F32(neighbours.zip(v[range].iter())),
         }
     }
 

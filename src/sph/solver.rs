@@ -1410,8 +1410,11 @@ mod tests {
     #[test]
     fn lists_are_rebuilt_when_particles_outrun_the_skin() {
         // Rows in the middle moving left and right in turn at CFL 2: in half a step neighbours
-        // close in by more than the skin, and the lists of the step's start miss pairs.
+        // close in by more than the skin, and the lists of the step's start miss pairs. The
+        // shear is violent by design (it compresses a particle by 31 % with Wendland C2 at
+        // h = 1.6 Δx): the health check's bound is lifted, since the lists are what is tested.
         let mut solver = coarse_droplet(2.0);
+        solver.cfg.max_density_error = 1.0;
         let n = solver.particles.n_fluid;
         let speed = 10.0 * solver.max_sound_speed;
         for i in 0..n {

@@ -31,15 +31,15 @@ pub(crate) fn invert_or_identity(m: Mat2) -> Mat2 {
 pub(crate) fn velocity_gradient(p: &Particles, nl: &NeighbourList, i: usize) -> Mat2 {
     let (pi, vi) = (p.pos[i], p.vel[i]);
     let (mut g, mut m) = (Mat2::ZERO, Mat2::ZERO);
-    nl.for_each_pair(i, |j, factor| {
+    for (j, factor) in nl.pairs(i) {
         if factor == 0.0 {
-            return;
+            continue;
         }
         let rij = pi - p.pos[j];
         let grad = rij * (factor / p.number_density[j]); // V_j ∇_i W_ij
         g += outer(grad, p.vel[j] - vi);
         m += outer(grad, -rij);
-    });
+    }
     invert_or_identity(m) * g
 }
 
@@ -83,10 +83,10 @@ mod tests {
             );
             // The uncorrected sum, for contrast: wrong at the edge.
             let mut plain = Mat2::ZERO;
-            nl.for_each_pair(i, |j, factor| {
+            for (j, factor) in nl.pairs(i) {
                 let grad = (p.pos[i] - p.pos[j]) * (factor / p.number_density[j]);
                 plain += outer(grad, p.vel[j] - p.vel[i]);
-            });
+            }
             plain_worst = plain_worst.max((plain - exact).abs().to_cols_array()[0]);
         }
         assert!(

@@ -5,7 +5,8 @@ use crate::sph::kernel::{Kernel, Shape, with_shape};
 use crate::sph::neighbours::{Factor, FactorPrecision, NeighbourList};
 
 /// Fills `out[i] = σ_i` for the fluid particles (ghosts are copied from their sources later)
-/// and, on the way, each pair's kernel-gradient factor for the later passes of the stage.
+/// and, on the way, each pair's kernel-gradient factor for the later passes of the stage
+/// (times the kernel's [`gradient_scale`](Kernel::gradient_scale)).
 pub fn number_density(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out: &mut [Real]) {
     match nl.precision() {
         FactorPrecision::F64 => with_shape!(kernel, S => sum::<S, f64>(pos, nl, kernel, out)),
@@ -21,13 +22,14 @@ fn sum<S: Shape, F: Factor>(
     out: &mut [Real],
 ) {
     let w0 = S::w(kernel, 0.0);
+    let scale = kernel.gradient_scale();
     nl.for_each_filling_factors(out, |i, neighbours, sigma, factors: &mut [F]| {
         let pi = pos[i];
         let mut sum = w0;
         for (&j, factor) in neighbours.iter().zip(factors.iter_mut()) {
             let (w, f) = S::w_and_factor(kernel, (pi - pos[j as usize]).length_squared());
             sum += w;
-            *factor = F::store(f);
+            *factor = F::store(f * scale);
         }
         *sigma = sum;
     });

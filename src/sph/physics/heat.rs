@@ -329,10 +329,10 @@ impl Thermal {
         let k = p.extra.get(self.conductivity);
         let (ti, ki, pi) = (t[i], k[i], p.pos[i]);
         let vol_i = 1.0 / p.number_density[i];
-        nl.for_each_pair(i, |j, factor| {
+        for (j, factor) in nl.pairs(i) {
             let kj = k[j];
             if factor == 0.0 || ki + kj == 0.0 {
-                return;
+                continue;
             }
             let r2 = (pi - p.pos[j]).length_squared();
             let pair_k = 4.0 * ki * kj / (ki + kj);
@@ -341,7 +341,7 @@ impl Thermal {
                 j,
                 vol_i * vol_j * pair_k * (ti - t[j]) * factor * r2 / (r2 + self.eps_h2),
             );
-        });
+        }
     }
 
     /// The conduction pass: `dh/dt` of every fluid and solid particle.

@@ -39,28 +39,35 @@ pub fn accelerations(
 ) {
     let eps_h2 = (viscosity::EPSILON * kernel.h()).powi(2);
     let first_seen = walls_by_phase.map_or(usize::MAX, PressureSeen::first);
+    // V_j² of every particle, ghosts included, once: a division a pair otherwise.
+    let vol2: Vec<Real> = p
+        .number_density
+        .par_iter()
+        .map(|&n| {
+            let v = 1.0 / n;
+            v * v
+        })
+        .collect();
     acc.par_iter_mut().enumerate().for_each(|(i, a)| {
         let pi = p.pos[i];
         let vi = p.vel[i];
         let ph_i = p.phase[i];
         // What walls and ghosts show this particle's phase (nothing below `first_seen`).
         let shown: &[Real] = walls_by_phase.map_or(&[], |seen| seen.shown_to(ph_i));
-        let vol_i = 1.0 / p.number_density[i];
-        let vol2_i = vol_i * vol_i;
+        let vol2_i = vol2[i];
         let pv2_i = (p.pressure[i] - terms.gradient_offset) * vol2_i;
         let apv2_i = terms
             .repulsion
             .as_ref()
             .map_or(0.0, |r| r.pressure(p.pressure[i]) * vol2_i);
         let mut force = Vec2::ZERO;
-        nl.for_each_pair(i, |j, factor| {
+        for (j, factor) in nl.pairs(i) {
             if factor == 0.0 {
-                return; // beyond the support
+                continue; // beyond the support
             }
             let rij = pi - p.pos[j];
             let grad = rij * factor;
-            let vol_j = 1.0 / p.number_density[j];
-            let vol2_j = vol_j * vol_j;
+            let vol2_j = vol2[j];
             let p_j = if j >= first_seen {
                 shown[j - first_seen]
             } else {
@@ -87,7 +94,7 @@ pub fn accelerations(
                 let zeta = r.zeta.get(ph_i, p.phase[j]);
                 force += repulsion::pair_force(zeta, apv2_i, apv2_j, grad);
             }
-        });
+        }
         let mut total = force / p.mass[i] + terms.gravity;
         if let Some(st) = &surface_tension {
             total += st.acceleration(i, p.density(i));

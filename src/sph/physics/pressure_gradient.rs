@@ -60,13 +60,13 @@ pub fn background_displacement(
     out.par_iter_mut().enumerate().for_each(|(i, dr)| {
         let vol_i = 1.0 / p.number_density[i];
         let mut force = Vec2::ZERO;
-        nl.for_each_pair(i, |j, factor| {
+        for (j, factor) in nl.pairs(i) {
             if factor == 0.0 {
-                return; // beyond the support
+                continue; // beyond the support
             }
             let vol_j = 1.0 / p.number_density[j];
             force -= (vol_i * vol_i + vol_j * vol_j) * (p.pos[i] - p.pos[j]) * factor;
-        });
+        }
         *dr = force * (background / p.mass[i]) * dt * dt;
     });
 }

@@ -263,9 +263,9 @@ impl SurfaceTension {
                 let mut m = Mat2::ZERO;
                 let mut g = Vec2::ZERO;
                 let needs_correction = !*corrected;
-                nl.for_each_pair(i, |j, factor| {
+                for (j, factor) in nl.pairs(i) {
                     if factor == 0.0 {
-                        return;
+                        continue;
                     }
                     let rij = pi - p.pos[j];
                     let grad = rij * factor;
@@ -281,7 +281,7 @@ impl SurfaceTension {
                         let half_c = rho_i / (rho_i + rho_j);
                         g += (vol_i * vol_i + vol_j * vol_j) * half_c * grad;
                     }
-                });
+                }
                 // Every slot would compute the same L_i: it sums over all neighbours.
                 if needs_correction {
                     *corr = invert_or_identity(m);
@@ -332,10 +332,10 @@ impl SurfaceTension {
                 let (mut num, mut den) = (0.0, 0.0);
                 // Corrected divergence: tr(D M⁻¹), D = Σ V_j (φ n_j - n_i) ⊗ ∇W, M = Σ V_j (r_j - r_i) ⊗ ∇W.
                 let (mut d, mut m) = (Mat2::ZERO, Mat2::ZERO);
-                nl.for_each_pair(i, |j, factor| {
+                for (j, factor) in nl.pairs(i) {
                     let nj = normal[j];
                     if nj == Vec2::ZERO || factor == 0.0 {
-                        return;
+                        continue;
                     }
                     let rij = pi - p.pos[j];
                     let grad = rij * factor;
@@ -358,7 +358,7 @@ impl SurfaceTension {
                             m += outer(-rij * vol_j, grad);
                         }
                     }
-                });
+                }
                 *kappa = match scheme {
                     CurvatureScheme::Renormalised => {
                         if den > 0.0 {

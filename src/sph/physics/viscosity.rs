@@ -202,12 +202,12 @@ impl TransposeShear {
             let pi = p.pos[i];
             let share_i = &share[ph_i * n_phases..(ph_i + 1) * n_phases];
             let mut grad_mu = Vec2::ZERO;
-            nl.for_each_pair(i, |j, factor| {
+            for (j, factor) in nl.pairs(i) {
                 let ph_j = p.phase[j] as usize;
                 let rij = pi - p.pos[j];
                 let grad = rij * (factor / p.number_density[j]); // V_j ∇_i W_ij
                 grad_mu += (share_i[ph_j] * (mu[ph_j] - mu_i)) * grad;
-            });
+            }
             // Rows: derivative direction; columns: velocity component (D_ab = ∂_a v_b).
             let d = velocity_gradient(p, nl, i);
             // f_b = Σ_a ∂_a μ ∂_b v_a.
