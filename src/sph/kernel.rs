@@ -250,11 +250,11 @@ impl Kernel {
     }
 
     /// `M = -(1/σ₀) Σ_k (W'(r_k)/r_k) x_k²` over the square lattice of spacing `dx`
-    /// (`r_k = |k| Δx`, `x_k = k_x Δx`, `σ₀` the [lattice number density]
-    /// (Self::lattice_number_density)): the first moment of the discrete gradient,
-    /// `Σ_j V_j x_ji ⊗ ∇_i W_ij = M I`, and the second of the Laplacian. The continuum gives
-    /// 1 (`∫ r W' dA = -2`); the lattice misses it by the kernel's lattice error (Gaussian at
-    /// h = 1.4 Δx: 1 + 5e-5; Wendland C2: 0.964 at 1.3 Δx, 0.992 at 1.6 Δx).
+    /// (`r_k = |k| Δx`, `x_k = k_x Δx`, `σ₀` from [`Self::lattice_number_density`]): the
+    /// first moment of the discrete gradient, `Σ_j V_j x_ji ⊗ ∇_i W_ij = M I`, and the second
+    /// of the Laplacian. The continuum gives 1 (`∫ r W' dA = -2`); the lattice misses it by
+    /// the kernel's lattice error (Gaussian at h = 1.4 Δx: 1 + 5e-5; Wendland C2: 0.964 at
+    /// 1.3 Δx, 0.992 at 1.6 Δx).
     pub fn lattice_gradient_moment(&self, dx: Real) -> Real {
         let reach = (self.support / dx).ceil() as i64;
         let mut sum = 0.0;
