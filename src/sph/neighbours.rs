@@ -84,8 +84,8 @@ pub struct NeighbourList {
 }
 
 /// How the per-pair factors are stored (`numerics.pair_factors`). They are the largest
-/// array of a run (8 bytes a pair, some 60 pairs a particle with the Gaussian); `f32` halves
-/// it. Each factor is computed and every sum over pairs accumulated in the solver's float
+/// array of a run (8 bytes a pair, some 38 pairs a particle with the default kernel, 65 with
+/// the Gaussian); `f32` halves it. Each factor is computed and every sum over pairs accumulated in the solver's float
 /// either way: only the stored value is rounded (relative error at most 6e-8).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -162,7 +162,9 @@ impl Factor for f32 {
 
 /// What [`NeighbourList::pairs`] yields: `(j, F_ij)` for one particle's list.
 pub enum Pairs<'a> {
+    /// Factors stored in f64.
     F64(Zip<slice::Iter<'a, u32>, slice::Iter<'a, f64>>),
+    /// Factors stored in f32, widened as they are read.
     F32(Zip<slice::Iter<'a, u32>, slice::Iter<'a, f32>>),
 }
 
