@@ -44,6 +44,18 @@ fn state(sim: &Simulation) -> Vec<u64> {
 
 #[test]
 fn a_resumed_run_is_bit_identical_to_an_unbroken_one() {
+    resumed_matches_unbroken(&[]);
+}
+
+/// The dual-criteria scheme's checkpoint falls between advection steps: what follows needs
+/// nothing the state does not hold.
+#[test]
+fn a_resumed_dual_time_run_is_bit_identical_to_an_unbroken_one() {
+    resumed_matches_unbroken(&["numerics.scheme=dual_time"]);
+}
+
+fn resumed_matches_unbroken(options: &[&str]) {
+    let scene = |extra: &[&str]| scene(&[options, extra].concat());
     let heat = Command::Heater {
         zone: "bottom_wall".into(),
         temperature: 320.0,
@@ -58,7 +70,7 @@ fn a_resumed_run_is_bit_identical_to_an_unbroken_one() {
         straight.step().unwrap();
         first.step().unwrap();
     }
-    let path = scratch("resume.ck");
+    let path = scratch(&format!("resume-{}.ck", options.len()));
     first
         .checkpoint(toml::Value::Table(toml::Table::from_iter([(
             "note".to_string(),

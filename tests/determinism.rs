@@ -10,6 +10,14 @@ fn run_with_threads(threads: usize, steps: usize) -> Vec<(u32, [u64; 4])> {
 }
 
 fn run_with(threads: usize, steps: usize, pair_factors: &str) -> Vec<(u32, [u64; 4])> {
+    run_with_options(
+        threads,
+        steps,
+        &[format!("numerics.pair_factors={pair_factors}")],
+    )
+}
+
+fn run_with_options(threads: usize, steps: usize, options: &[String]) -> Vec<(u32, [u64; 4])> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -24,8 +32,10 @@ fn run_with(threads: usize, steps: usize, pair_factors: &str) -> Vec<(u32, [u64;
                 "numerics.jitter=0.2".into(),
                 "numerics.seed=42".into(),
                 "shifting.coefficient=0.01".into(),
-                format!("numerics.pair_factors={pair_factors}"),
-            ],
+            ]
+            .into_iter()
+            .chain(options.iter().cloned())
+            .collect::<Vec<String>>(),
         )
         .unwrap();
         let mut sim = Simulation::new(scene).unwrap();
@@ -64,6 +74,20 @@ fn one_and_two_threads_give_bit_identical_states() {
     // And the run did move particles (the check is not vacuous).
     let again_zero = run_with_threads(1, 0);
     assert_ne!(one, again_zero);
+}
+
+/// The dual-criteria scheme: the same bits at 1 and 2 threads too (its sub-steps rebuild
+/// lists mid-step when particles outrun the skin, reorder at its advection steps).
+#[test]
+fn the_dual_time_scheme_keeps_threads_bit_identical() {
+    let dual = ["numerics.scheme=dual_time".to_string()];
+    let one = run_with_options(1, 30, &dual);
+    assert_eq!(one, run_with_options(2, 30, &dual));
+    assert_ne!(
+        one,
+        run_with_threads(1, 30),
+        "the dual-time run took the other scheme"
+    );
 }
 
 /// The pair factors stored in f32: still the same bits at 1 and 2 threads, and the state

@@ -5,13 +5,18 @@ uint8 HEALTH_RUNNING=0
 uint8 HEALTH_FINISHED=1
 uint8 HEALTH_FAILED=2
 
+# Steps taken (advection steps with numerics.scheme = "dual_time").
 uint64 step
+# Acoustic sub-steps of the dual-criteria scheme since this process started the run or
+# resumed it (0 with the predictor-corrector).
+uint64 acoustic_substeps
 # Simulation time in s (also in header.stamp).
 float64 sim_time
 # Length of the last step in s.
 float64 dt
-# The limit that set dt: "acoustic", "gravity", "surface_tension", "viscosity", or "target"
-# when the step was shortened to land on a time ("" before the first step).
+# The limit that set dt: "acoustic", "advection" (the dual-criteria scheme's flow limit),
+# "gravity", "surface_tension", "viscosity", "diffusion", or "target" when the step was
+# shortened to land on a time ("" before the first step).
 string dt_limit
 # Simulated seconds per wall-clock second, averaged over windows of at least 0.5 s.
 float64 real_time_factor

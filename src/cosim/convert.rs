@@ -571,6 +571,7 @@ pub fn status(
     SolverStatus {
         header: header(sim.time(), frame_id),
         step: sim.solver().step_count(),
+        acoustic_substeps: sim.solver().counters().substeps,
         sim_time: sim.time(),
         dt,
         dt_limit: sim.solver().last_limit().to_string(),

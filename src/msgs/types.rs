@@ -279,7 +279,8 @@ ros_message!(
     /// `bubbly_msgs/msg/SolverStatus`: solver progress and the last command's outcome.
     SolverStatus = "bubbly_msgs/msg/SolverStatus", bubbly!("SolverStatus"),
     {
-        header: Header, step: u64, sim_time: f64, dt: f64, dt_limit: String,
+        header: Header, step: u64, acoustic_substeps: u64, sim_time: f64, dt: f64,
+        dt_limit: String,
         real_time_factor: f64, health: u8,
         health_detail: String, last_command_topic: String, last_command_accepted: bool,
         last_command_detail: String,

@@ -256,6 +256,7 @@ impl Scene {
             shifting,
             transport_background: (placement == BackgroundIn::TransportVelocity)
                 .then_some(background),
+            scheme: n.scheme,
             cfl: real(n.cfl),
             characteristic_velocity: real(ch.velocity),
             max_density_error: real(n.max_density_error),

@@ -21,6 +21,7 @@ use crate::sph::physics::pressure_gradient::BackgroundIn;
 use crate::sph::physics::shifting::ShiftNeighbours;
 use crate::sph::physics::surface_tension::CurvatureScheme;
 use crate::sph::physics::walls::WallPressure;
+use crate::sph::solver::Scheme;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -790,7 +791,12 @@ pub struct Numerics {
     /// in f64 either way; `f32` halves the largest array).
     #[serde(default)]
     pub pair_factors: FactorPrecision,
-    /// CFL number.
+    /// How a step advances the state: `predictor_corrector` (every term at the tightest
+    /// limit) or `dual_time` (advection steps at the flow's limits, acoustic sub-steps
+    /// inside them for density, pressure, repulsion and viscosity).
+    #[serde(default)]
+    pub scheme: Scheme,
+    /// CFL number (of the acoustic limit).
     #[serde(default = "default_cfl")]
     pub cfl: f64,
     /// Simulation end time.

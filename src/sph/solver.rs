@@ -1,4 +1,5 @@
-//! The solver: the pass list the scene assembled and the predictor–corrector step (Eqs 40–41).
+//! The solver: the pass list the scene assembled and the predictor–corrector step (Eqs 40–41),
+//! or the dual-criteria scheme's advection step (`dual_time.rs`).
 //!
 //! One step: predictor (half step) with the accelerations of the state at its start, an
 //! evaluation of the pass list at the half step
@@ -30,7 +31,12 @@ use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams}
 use crate::sph::physics::viscosity::{TransposeShear, ViscousForm};
 use crate::sph::physics::walls::{PressureSeen, Walls};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
+
+mod dual_time;
+pub use dual_time::ADVECTION_CFL;
+use dual_time::Acoustic;
 
 /// Neighbour lists reach this fraction of the support beyond it, so that lists built at one
 /// step still hold every pair within the support while no particle has moved more than half
@@ -38,6 +44,22 @@ use std::time::{Duration, Instant};
 /// kept until then). Every pass sees a pair beyond the support as exactly nothing, and each
 /// list is in index order, so when the lists were built never changes a result.
 const SKIN: Real = 0.08;
+
+/// How a step advances the state (`numerics.scheme`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// The predictor–corrector (Eqs 40–41): every term at every step, the step the tightest
+    /// limit, the acoustic one included.
+    #[default]
+    PredictorCorrector,
+    /// Dual-criteria time stepping (after Zhang, Rezavand & Hu 2020, `dual_time.rs`): an
+    /// advection step bounded by the flow (velocity, viscosity, surface tension, gravity,
+    /// diffusion) evaluates every term once and holds the slow ones; acoustic sub-steps
+    /// inside it take number density, pressure, repulsion, viscosity and the transport
+    /// displacement again.
+    DualTime,
+}
 
 /// Everything the solver needs, resolved from a scene.
 #[derive(Clone, Debug)]
@@ -62,7 +84,9 @@ pub struct SolverConfig {
     pub shifting: Option<Shifting>,
     /// `P_b` when it moves the particles as a transport velocity; `None` otherwise.
     pub transport_background: Option<Real>,
-    /// CFL number.
+    /// How a step advances the state.
+    pub scheme: Scheme,
+    /// CFL number (of the acoustic limit).
     pub cfl: Real,
     /// Characteristic velocity `U_max` (floor of the velocity in the CFL limit).
     pub characteristic_velocity: Real,
@@ -129,8 +153,9 @@ pub use crate::sph::physics::openings::OutletSetPoint;
 /// One bound on the time step, named after the module that imposes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimeStepLimit {
-    /// `"acoustic"` (CFL on sound and flow speed), `"gravity"`, `"surface_tension"`,
-    /// `"viscosity"`.
+    /// `"acoustic"` (CFL on sound and flow speed), `"advection"` (on the flow speed alone,
+    /// the dual-criteria scheme's step), `"gravity"`, `"surface_tension"`, `"viscosity"`,
+    /// `"diffusion"`.
     pub name: &'static str,
     /// The largest step it allows.
     pub dt: Real,
@@ -154,8 +179,13 @@ pub enum Pass {
     Normals,
     /// Surface tension: curvature.
     Curvature,
-    /// The fused momentum loop: pressure, viscosity, repulsion, surface tension, gravity.
+    /// The fused momentum loop: pressure, viscosity, repulsion, surface tension, gravity
+    /// (with the dual-criteria scheme, surface tension and gravity, held).
     Momentum,
+    /// The dual-criteria scheme: pressure, repulsion and viscosity, at every acoustic
+    /// sub-step.
+    AcousticForce,
+
     /// The `∇μ·(∇v)ᵀ` viscous interface term.
     TransposeShear,
     /// Heat: temperature, liquid fraction and conductivity from the enthalpy; walls, sides
@@ -188,7 +218,7 @@ impl Pass {
     }
 
     /// Every stage, in counter order.
-    pub const ALL: [Pass; 19] = [
+    pub const ALL: [Pass; 20] = [
         Pass::Neighbours,
         Pass::NumberDensity,
         Pass::Eos,
@@ -197,6 +227,7 @@ impl Pass {
         Pass::Normals,
         Pass::Curvature,
         Pass::Momentum,
+        Pass::AcousticForce,
         Pass::TransposeShear,
         Pass::Temperature,
         Pass::Buoyancy,
@@ -221,6 +252,7 @@ impl Pass {
             Pass::Normals => "normals",
             Pass::Curvature => "curvature",
             Pass::Momentum => "momentum",
+            Pass::AcousticForce => "acoustic_force",
             Pass::TransposeShear => "transpose_shear",
             Pass::Temperature => "temperature",
             Pass::Buoyancy => "buoyancy",
@@ -240,8 +272,10 @@ impl Pass {
 /// rapier's counters). Wall-clock time: for shares and profiles, not for results.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Counters {
-    /// Steps counted.
+    /// Steps counted (advection steps with the dual-criteria scheme).
     pub steps: u64,
+    /// The dual-criteria scheme's acoustic sub-steps (0 with the predictor–corrector).
+    pub substeps: u64,
     /// Neighbour-list builds (when particles outran the skin, the particle set changed or
     /// the cell order was due).
     pub list_builds: u64,
@@ -282,6 +316,13 @@ impl Counters {
             .iter()
             .map(|(p, _, share)| format!("{} {:.1} %", p.name(), 100.0 * share))
             .collect();
+        if self.substeps > 0 {
+            let per_step = self.substeps as f64 / self.steps.max(1) as f64;
+            line.push(format!(
+                "{} acoustic sub-steps in {} advection steps ({per_step:.1} a step)",
+                self.substeps, self.steps
+            ));
+        }
         if self.skin_rebuilds > 0 {
             line.push(format!("{} skin rebuilds", self.skin_rebuilds));
         }
@@ -376,6 +417,8 @@ pub struct Solver {
     counters: Counters,
     /// Inlets and outlets with their running state, when the scene has any.
     openings: Option<Openings>,
+    /// The dual-criteria scheme's acoustic state; `None` with the predictor–corrector.
+    acoustic: Option<Acoustic>,
     /// The openings' segments, where the sides' ghosts continue the stream.
     open_segments: Vec<OpenSegment>,
     last_openings: OpeningsReport,
@@ -444,6 +487,7 @@ impl Solver {
             }
             passes.push(Pass::Conduction);
         }
+        let acoustic = (cfg.scheme == Scheme::DualTime).then(Acoustic::default);
         let mut set_points = SetPoints::default();
         if let Some(o) = &openings {
             (set_points.inlet, set_points.outlet) = o.initial_set_points();
@@ -479,6 +523,7 @@ impl Solver {
             counters: Counters::default(),
             open_segments,
             openings,
+            acoustic,
             last_openings: OpeningsReport::default(),
         };
         // Initial pressures, so the first outputs and dt are meaningful.
@@ -563,17 +608,33 @@ impl Solver {
         self.particles.density(i)
     }
 
-    /// Every bound on the next step: the acoustic CFL limit of the current state, then the
-    /// fixed ones.
+    /// Every bound on the next step: the flow's CFL limit of the current state (acoustic,
+    /// or with the dual-criteria scheme the advection limit), then the fixed ones.
     pub fn time_step_limits(&self) -> Vec<TimeStepLimit> {
-        let u = self.cfg.characteristic_velocity.max(self.max_speed());
-        let acoustic = TimeStepLimit {
-            name: "acoustic",
-            dt: self.cfg.cfl * self.cfg.kernel.h() / (self.max_sound_speed + u),
+        let u = self.flow_speed();
+        let flow = match self.cfg.scheme {
+            Scheme::PredictorCorrector => self.acoustic_limit(u),
+            Scheme::DualTime => TimeStepLimit {
+                name: "advection",
+                dt: ADVECTION_CFL * self.cfg.kernel.h() / u,
+            },
         };
-        std::iter::once(acoustic)
+        std::iter::once(flow)
             .chain(self.fixed_limits.iter().copied())
             .collect()
+    }
+
+    /// The acoustic CFL limit at flow speed `u`.
+    fn acoustic_limit(&self, u: Real) -> TimeStepLimit {
+        TimeStepLimit {
+            name: "acoustic",
+            dt: self.cfg.cfl * self.cfg.kernel.h() / (self.max_sound_speed + u),
+        }
+    }
+
+    /// The flow speed of the CFL limits: the fastest particle, at least `U_max`.
+    fn flow_speed(&self) -> Real {
+        self.cfg.characteristic_velocity.max(self.max_speed())
     }
 
     /// Largest stable step for the current state (the four limits of Eq 41).
@@ -587,7 +648,7 @@ impl Solver {
             .time_step_limits()
             .into_iter()
             .reduce(|a, b| if b.dt < a.dt { b } else { a })
-            .expect("the acoustic limit is always there");
+            .expect("the flow's limit is always there");
         (tightest.dt as f64, tightest.name)
     }
 
@@ -618,8 +679,34 @@ impl Solver {
         if !self.evaluated {
             self.refresh(); // a^n at (r^n, v^n)
         }
-        let n = self.particles.n_fluid;
+        match self.cfg.scheme {
+            Scheme::PredictorCorrector => self.predict_and_correct(dt_r),
+            Scheme::DualTime => self.advect_in_acoustic_substeps(dt_r),
+        }
 
+        self.time += dt;
+        self.step += 1;
+        self.last_dt = dt;
+        self.last_limit = limited_by;
+        self.counters.steps += 1;
+        self.pass_openings(dt);
+        self.reflect_at_mirrors();
+        self.check_kinematics()?;
+        self.melt();
+        self.refresh();
+        self.check_fields()?;
+        Ok(StepReport {
+            dt,
+            time: self.time,
+            step: self.step,
+            limited_by,
+        })
+    }
+
+    /// The predictor–corrector's positions, velocities and enthalpies of a step of `dt_r`,
+    /// from the evaluated state at its start.
+    fn predict_and_correct(&mut self, dt_r: Real) {
+        let n = self.particles.n_fluid;
         // Predictor: half step.
         let started = Instant::now();
         resize_exact(&mut self.pos0, n, Vec2::ZERO);
@@ -662,7 +749,7 @@ impl Solver {
                 &self.particles,
                 &self.neighbours,
                 background,
-                dt_r,
+                (dt_r, dt_r),
                 transport,
             );
             self.counters.add(Pass::TransportVelocity, started);
@@ -698,24 +785,6 @@ impl Solver {
             thermal.advance(&mut self.particles, dt_r);
         }
         self.counters.add(Pass::Integrate, started);
-
-        self.time += dt;
-        self.step += 1;
-        self.last_dt = dt;
-        self.last_limit = limited_by;
-        self.counters.steps += 1;
-        self.pass_openings(dt);
-        self.reflect_at_mirrors();
-        self.check_kinematics()?;
-        self.melt();
-        self.refresh();
-        self.check_fields()?;
-        Ok(StepReport {
-            dt,
-            time: self.time,
-            step: self.step,
-            limited_by,
-        })
     }
 
     /// Inflow and outflow of the step just taken: particles created at inlets, removed at
@@ -1113,6 +1182,14 @@ impl Solver {
                     .expect("curvature needs the module");
                 st.compute_curvature(p, &self.neighbours);
             }
+            Pass::Momentum if self.acoustic.is_some() => momentum::slow_accelerations(
+                p,
+                &self.neighbours,
+                &self.cfg.kernel,
+                &self.cfg.momentum,
+                self.surface_tension.as_ref().map(|st| st.force(p)),
+                &mut self.acc,
+            ),
             Pass::Momentum => momentum::accelerations(
                 p,
                 &self.neighbours,
@@ -1122,6 +1199,21 @@ impl Solver {
                 self.walls_by_phase.as_ref(),
                 &mut self.acc,
             ),
+            Pass::AcousticForce => {
+                let acoustic = self.acoustic.as_mut().expect("the dual-criteria scheme");
+                resize_exact(&mut acoustic.acc, n, Vec2::ZERO);
+                momentum::acoustic_accelerations(
+                    p,
+                    &self.neighbours,
+                    &self.cfg.kernel,
+                    &self.cfg.momentum,
+                    self.walls_by_phase.as_ref(),
+                    &mut acoustic.acc,
+                );
+                if self.openings.is_some() {
+                    hold_buffers(&p.kind[..n], &mut acoustic.acc);
+                }
+            }
             Pass::TransposeShear => {
                 let transpose = self.transpose.as_mut().expect("the term is on");
                 transpose.compute(p, &self.neighbours);
@@ -1315,6 +1407,7 @@ impl Solver {
                 .as_ref()
                 .map_or(0, |s| work(&s.displacement))
             + (self.order.capacity() + self.order_counts.capacity()) * 4
+            + self.acoustic.as_ref().map_or(0, Acoustic::heap_bytes)
     }
 }
 
@@ -1341,17 +1434,21 @@ fn fixed_time_step_limits(cfg: &SolverConfig, thermal: Option<&Thermal>) -> Vec<
         });
     }
     if let Some(SurfaceTensionParams { sigma, .. }) = &cfg.surface_tension {
-        // The stiffest interface sets it.
-        let sigma = sigma.max();
-        let rho_min = cfg
-            .phases
-            .iter()
-            .map(|p| p.rest_density)
+        // The capillary wave of each interface, with the mean density of its two phases
+        // (Brackbill, Kothe & Zemach 1992); the tightest sets it.
+        let rho: Vec<Real> = cfg.phases.iter().map(|p| p.rest_density).collect();
+        let dt = (0..rho.len())
+            .flat_map(|a| (a..rho.len()).map(move |b| (a, b)))
+            .map(|(a, b)| (0.5 * (rho[a] + rho[b]), sigma.get(a as u8, b as u8)))
+            .filter(|&(_, sigma)| sigma > 0.0)
+            .map(|(rho, sigma)| 0.5 * (rho * h * h * h / (2.0 * PI * sigma)).sqrt())
             .fold(Real::INFINITY, Real::min);
-        limits.push(TimeStepLimit {
-            name: "surface_tension",
-            dt: 0.5 * (rho_min * h * h * h / (2.0 * PI * sigma)).sqrt(),
-        });
+        if dt.is_finite() {
+            limits.push(TimeStepLimit {
+                name: "surface_tension",
+                dt,
+            });
+        }
     }
     if let Some(viscosity) = &cfg.momentum.viscosity {
         let dt = cfg
@@ -1527,5 +1624,81 @@ mod tests {
             assert!(matches!(e, SimError::BadTimeStep { .. }), "{e}");
         }
         assert_eq!(solver.step_count(), 0);
+    }
+
+    /// The gas's mean vertical velocity.
+    fn gas_rise_velocity(s: &Solver) -> f64 {
+        let gas = s.cfg.phases.iter().position(|ph| ph.name == "gas").unwrap() as u8;
+        let p = &s.particles;
+        let (sum, count) = (0..p.n_fluid)
+            .filter(|&i| p.phase[i] == gas)
+            .fold((0.0, 0), |(sum, k), i| (sum + p.vel[i].y as f64, k + 1));
+        sum / count as f64
+    }
+
+    /// The dual-criteria scheme takes advection steps longer than the acoustic limit, each of
+    /// whole acoustic sub-steps, and the capillary limit takes the pair's mean density.
+    #[test]
+    fn the_dual_time_scheme_steps_at_the_flow_and_counts_its_substeps() {
+        let scene = "config/scenes/hysing2.toml";
+        let overrides = ["numerics.dx=0.04", "numerics.scheme=dual_time"];
+        let mut s = solver_of(scene, &overrides);
+        let h = s.cfg.kernel.h();
+        let capillary = s
+            .time_step_limits()
+            .into_iter()
+            .find(|l| l.name == "surface_tension");
+        let expected = 0.5 * (0.5 * (1000.0 + 1.0) * h * h * h / (2.0 * PI * 1.96)).sqrt();
+        assert!((capillary.unwrap().dt - expected).abs() < 1e-12 * expected);
+        let mut substeps_before = 0;
+        for _ in 0..5 {
+            let acoustic = s.acoustic_limit(s.flow_speed()).dt as f64;
+            let report = s.step(None).unwrap();
+            assert_ne!(report.limited_by, "acoustic");
+            let taken = s.counters.substeps - substeps_before;
+            substeps_before = s.counters.substeps;
+            assert!(
+                report.dt > 5.0 * acoustic,
+                "{} against {acoustic}",
+                report.dt
+            );
+            assert_eq!(
+                taken,
+                (report.dt / acoustic).ceil() as u64,
+                "whole sub-steps"
+            );
+        }
+        assert_eq!(s.counters.steps, 5);
+        // The predictor–corrector steps at the acoustic limit and takes no sub-steps.
+        let mut pc = solver_of(scene, &overrides[..1]);
+        assert_eq!(pc.step(None).unwrap().limited_by, "acoustic");
+        assert_eq!(pc.counters.substeps, 0);
+    }
+
+    /// Hysing's case 1, coarse, to t = 0.3 (the bubble accelerating): the dual-criteria
+    /// scheme's rise velocity within 3 % of the predictor–corrector's, at a fifth of its
+    /// sub-steps' worth of evaluations or fewer.
+    #[test]
+    fn the_dual_time_scheme_follows_the_predictor_corrector() {
+        let run = |scheme: &str| {
+            let scheme = format!("numerics.scheme={scheme}");
+            let mut s = solver_of("config/scenes/hysing1.toml", &["numerics.dx=0.04", &scheme]);
+            while s.time() < 0.3 - 1e-12 {
+                s.step(Some(0.3 - s.time())).unwrap();
+            }
+            (gas_rise_velocity(&s), s.counters.clone())
+        };
+        let (pc, pc_counters) = run("predictor_corrector");
+        let (dual, dual_counters) = run("dual_time");
+        assert!(pc > 0.05, "the bubble rises ({pc})");
+        assert!(
+            (dual / pc - 1.0).abs() < 0.03,
+            "dual time {dual} against {pc}"
+        );
+        assert!(
+            dual_counters.steps * 5 <= pc_counters.steps,
+            "{dual_counters:?}"
+        );
+        assert!(dual_counters.substeps > dual_counters.steps);
     }
 }

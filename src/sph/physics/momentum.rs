@@ -37,6 +37,49 @@ pub fn accelerations(
     walls_by_phase: Option<&PressureSeen>,
     acc: &mut [Vec2],
 ) {
+    let forces = (surface_tension, walls_by_phase);
+    sum::<true, true, true>(p, nl, kernel, terms, forces, acc);
+}
+
+/// The terms the dual-criteria scheme's acoustic sub-steps advance, as [`accelerations`]
+/// sums them: the pressure gradient, the interface repulsion (a stress of `|P|`) and the
+/// pair viscosity, which damps the sub-steps' sound (held over the advection step instead,
+/// it let the gas of Hysing's case 1 ring: its rise velocity 28 % high at R/Δx 12.5).
+pub fn acoustic_accelerations(
+    p: &Particles,
+    nl: &NeighbourList,
+    kernel: &Kernel,
+    terms: &MomentumTerms,
+    walls_by_phase: Option<&PressureSeen>,
+    acc: &mut [Vec2],
+) {
+    sum::<true, true, false>(p, nl, kernel, terms, (None, walls_by_phase), acc);
+}
+
+/// The rest, which the dual-criteria scheme holds over an advection step: surface tension
+/// and gravity.
+pub fn slow_accelerations(
+    p: &Particles,
+    nl: &NeighbourList,
+    kernel: &Kernel,
+    terms: &MomentumTerms,
+    surface_tension: Option<SurfaceForce<'_>>,
+    acc: &mut [Vec2],
+) {
+    sum::<false, false, true>(p, nl, kernel, terms, (surface_tension, None), acc);
+}
+
+/// The pair loop, with the pressure and repulsion (`PRESSURE`), the viscosity (`VISCOUS`) and
+/// the body forces (`BODY`: surface tension, gravity) chosen at compile time; with all three,
+/// every sum is taken in the same order as with one loop of all.
+fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool>(
+    p: &Particles,
+    nl: &NeighbourList,
+    kernel: &Kernel,
+    terms: &MomentumTerms,
+    (surface_tension, walls_by_phase): (Option<SurfaceForce<'_>>, Option<&PressureSeen>),
+    acc: &mut [Vec2],
+) {
     let eps_h2 = (viscosity::EPSILON * kernel.h()).powi(2);
     let first_seen = walls_by_phase.map_or(usize::MAX, PressureSeen::first);
     // V_j² of every particle, ghosts included, once: a division a pair otherwise.
@@ -68,14 +111,16 @@ pub fn accelerations(
             let rij = pi - p.pos[j];
             let grad = rij * factor;
             let vol2_j = vol2[j];
-            let p_j = if j >= first_seen {
-                shown[j - first_seen]
-            } else {
-                p.pressure[j]
-            };
-            let pv2_j = (p_j - terms.gradient_offset) * vol2_j;
-            force += pressure_gradient::pair_force(pv2_i, pv2_j, grad);
-            if let Some(mu) = &terms.viscosity {
+            if PRESSURE {
+                let p_j = if j >= first_seen {
+                    shown[j - first_seen]
+                } else {
+                    p.pressure[j]
+                };
+                let pv2_j = (p_j - terms.gradient_offset) * vol2_j;
+                force += pressure_gradient::pair_force(pv2_i, pv2_j, grad);
+            }
+            if VISCOUS && let Some(mu) = &terms.viscosity {
                 let mu_ij = mu.get(ph_i, p.phase[j]);
                 force += mu.pair_force(
                     mu_ij,
@@ -86,7 +131,8 @@ pub fn accelerations(
                     vi - p.vel[j],
                 );
             }
-            if let Some(r) = &terms.repulsion
+            if PRESSURE
+                && let Some(r) = &terms.repulsion
                 && p.phase[j] != ph_i
                 && p.kind[j].participation().interface
             {
@@ -95,9 +141,12 @@ pub fn accelerations(
                 force += repulsion::pair_force(zeta, apv2_i, apv2_j, grad);
             }
         }
-        let mut total = force / p.mass[i] + terms.gravity;
-        if let Some(st) = &surface_tension {
-            total += st.acceleration(i, p.density(i));
+        let mut total = force / p.mass[i];
+        if BODY {
+            total += terms.gravity;
+            if let Some(st) = &surface_tension {
+                total += st.acceleration(i, p.density(i));
+            }
         }
         *a = total;
     });
@@ -413,5 +462,51 @@ mod tests {
             }
         }
         assert!(checked >= 10, "{checked}");
+    }
+
+    /// The dual-criteria scheme's two parts add up to the one loop of every term (to
+    /// round-off: each part is its own sum), and each part holds what it says.
+    #[test]
+    fn the_acoustic_and_slow_parts_add_up_to_every_term() {
+        let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |x| Vec2::new(x.y, -0.5 * x.x));
+        p.pressure = p.pos.iter().map(|x| 50.0 + 10.0 * x.y).collect();
+        let mu = [2.0, 0.5];
+        let terms = MomentumTerms {
+            viscosity: Some(PairViscosity::new(
+                &mu,
+                InterfaceAverage::Harmonic,
+                ViscousForm::Laplacian,
+            )),
+            repulsion: Some(Repulsion {
+                zeta: PhaseMatrix::between(2, 0.05),
+                uniform_pressure: None,
+            }),
+            gravity: Vec2::new(0.0, -9.8),
+            hydrostatic_ghosts: false,
+            gradient_offset: 20.0,
+        };
+        let n = p.n_fluid;
+        let (mut all, mut acoustic, mut slow) = (
+            vec![Vec2::ZERO; n],
+            vec![Vec2::ZERO; n],
+            vec![Vec2::ZERO; n],
+        );
+        accelerations(&p, &nl, &kernel, &terms, None, None, &mut all);
+        acoustic_accelerations(&p, &nl, &kernel, &terms, None, &mut acoustic);
+        slow_accelerations(&p, &nl, &kernel, &terms, None, &mut slow);
+        let scale = all.iter().map(|a| a.length()).fold(0.0, Real::max);
+        for i in 0..n {
+            let error = (acoustic[i] + slow[i] - all[i]).length();
+            assert!(
+                error <= 1e-12 * scale,
+                "particle {i}: {error:e} of {scale:e}"
+            );
+            // Without surface tension the held part is gravity alone.
+            assert_eq!(slow[i], terms.gravity);
+        }
+        assert!(
+            acoustic.iter().any(|a| a.length() > 1e-3 * scale),
+            "the sum is not vacuous"
+        );
     }
 }

@@ -1,0 +1,180 @@
+//! Dual-criteria time stepping (after Zhang, Rezavand & Hu 2020): an advection step,
+//! bounded by the flow (velocity, viscosity, surface tension, gravity, diffusion), takes the
+//! slow terms once (surface tension with its normals and curvature, gravity, the transpose
+//! term, buoyancy, conduction and shifting) and holds them, while acoustic sub-steps inside
+//! it advance what sound carries, with what damps and orders it: number density, pressure,
+//! repulsion, the pair viscosity, the transport-velocity displacement, and the velocity
+//! they drive.
+//!
+//! An advection step of `dt` from the evaluated state at its start (`acc` then holds the
+//! slow accelerations):
+//!
+//! 1. shifting and enthalpy from that state (the predictor–corrector also takes them once a
+//!    step);
+//! 2. `k = ⌈dt / dt_acoustic⌉` sub-steps of `h = dt / k`, each symmetric (drift, kick,
+//!    drift): `r += v h/2`; number density by summation, EOS, walls and ghosts, and the
+//!    pressure, repulsion and viscous forces and the transport-velocity displacement
+//!    `h² a_b` at the half step; `v += (a_slow + a_acoustic) h`; `r += v h/2 + h² a_b`;
+//! 3. the shifting displacement added; the caller then evaluates every term at the new
+//!    positions, which is the next step's start.
+//!
+//! Second order in the sub-steps; the slow terms are held over the advection step (first
+//! order in it, as in SPHinXsys).
+//!
+//! What was tried and measured (docs/validation.md): the kernel gradients of the step's
+//! start held through its sub-steps, with the number density carried by its rate, as
+//! SPHinXsys does, blew up. The pressure force then cannot see the particles move within an
+//! advection step, and that stiffness (a pressure `P` pushes a displaced particle back at a
+//! rate near `√(P/ρ)/Δx`) is explicit at the advection step: Hysing's case 1 at R/Δx 12.5
+//! blew up within 0.4 s at 20–30 sub-steps a step, sooner with `P_b` in the gradient. With
+//! the viscosity held too, its gas rang undamped between advection steps.
+//! The transport displacement once an advection step moved the bubble 42 % too fast.
+
+use super::{Pass, Solver, hold_buffers};
+use crate::real::{Real, Vec2};
+use crate::sph::physics::pressure_gradient;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// The advection step's CFL number on the flow speed, `dt ≤ 0.25 h / U` (Zhang et al.'s).
+pub const ADVECTION_CFL: Real = 0.25;
+
+/// The acoustic sub-steps' state.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Acoustic {
+    /// Pressure and repulsion accelerations of the fluid run, at the last sub-step.
+    pub(super) acc: Vec<Vec2>,
+}
+
+impl Acoustic {
+    pub(super) fn heap_bytes(&self) -> usize {
+        self.acc.capacity() * size_of::<Vec2>()
+    }
+}
+
+impl Solver {
+    /// The passes of every sub-step: the evaluation's up to the pressure's ghosts (in its
+    /// order), then the acoustic force.
+    fn acoustic_passes(&self) -> Vec<Pass> {
+        let every_substep = |p: &&Pass| {
+            matches!(
+                p,
+                Pass::NumberDensity
+                    | Pass::Eos
+                    | Pass::BufferPressure
+                    | Pass::WallState
+                    | Pass::GhostState
+            )
+        };
+        let mut passes: Vec<Pass> = self.passes.iter().filter(every_substep).copied().collect();
+        passes.push(Pass::AcousticForce);
+        passes
+    }
+
+    /// Positions, velocities and enthalpies of one advection step of `dt`, from the
+    /// evaluated state at its start.
+    pub(super) fn advect_in_acoustic_substeps(&mut self, dt: Real) {
+        let n = self.particles.n_fluid;
+        let u = self.flow_speed();
+        let substeps = (dt / self.acoustic_limit(u).dt).ceil().max(1.0);
+        let h = dt / substeps;
+        let substeps = substeps as u64;
+
+        // What the predictor–corrector also takes once a step, from the state at the start.
+        if let Some(shifting) = &mut self.cfg.shifting {
+            let started = Instant::now();
+            shifting.compute(&self.particles, &self.neighbours, &self.cfg.kernel, dt);
+            self.counters.add(Pass::Shifting, started);
+        }
+        if self.openings.is_some()
+            && let Some(shifting) = &mut self.cfg.shifting
+        {
+            hold_buffers(&self.particles.kind[..n], &mut shifting.displacement);
+        }
+        if let Some(thermal) = &mut self.thermal {
+            let started = Instant::now();
+            thermal.begin_step(&self.particles);
+            thermal.advance(&mut self.particles, dt);
+            self.counters.add(Pass::Integrate, started);
+        }
+        self.evaluated = false;
+
+        let passes = self.acoustic_passes();
+        for _ in 0..substeps {
+            self.drift(h, false);
+            for &pass in &passes {
+                let started = Instant::now();
+                self.run(pass);
+                self.counters.add(pass, started);
+            }
+            self.transport_displacement(h);
+            let started = Instant::now();
+            let fast = &self
+                .acoustic
+                .as_ref()
+                .expect("the dual-criteria scheme")
+                .acc;
+            (&mut self.particles.vel[..n], &self.acc[..], &fast[..])
+                .into_par_iter()
+                .for_each(|(v, slow, fast)| *v += (*slow + *fast) * h);
+            self.counters.add(Pass::Integrate, started);
+            self.drift(h, true);
+        }
+        self.counters.substeps += substeps;
+
+        let started = Instant::now();
+        if let Some(shifting) = &self.cfg.shifting {
+            (&mut self.particles.pos[..n], &shifting.displacement[..])
+                .into_par_iter()
+                .for_each(|(x, dr)| *x += *dr);
+        }
+        self.cfg
+            .boundaries
+            .wrap_periodic(&mut self.particles.pos[..n]);
+        self.counters.add(Pass::Integrate, started);
+    }
+
+    /// The transport-velocity displacement of a sub-step of `h`, `h² a_b`, at its half step
+    /// (as the predictor–corrector takes it at its step). Once an advection step, as
+    /// `dt h a_b`, it ordered as hard per unit time but in jumps `dt / h` times larger, and
+    /// Hysing's case 1 at R/Δx 6.25 rose 42 % too fast at t = 1.
+    fn transport_displacement(&mut self, h: Real) {
+        let (Some(background), Some(transport)) =
+            (self.cfg.transport_background, &mut self.transport)
+        else {
+            return;
+        };
+        let started = Instant::now();
+        let p = &self.particles;
+        let nl = &self.neighbours;
+        pressure_gradient::background_displacement(p, nl, background, (h, h), transport);
+        if self.openings.is_some() {
+            hold_buffers(&p.kind[..p.n_fluid], transport);
+        }
+        self.counters.add(Pass::TransportVelocity, started);
+    }
+
+    /// Half a sub-step's drift, `r += v h/2` for the fluid run (with the transport
+    /// displacement when `transported`); the ghosts move with their sources, or the lists
+    /// are built again when particles outran the skin.
+    fn drift(&mut self, h: Real, transported: bool) {
+        let started = Instant::now();
+        let n = self.particles.n_fluid;
+        let half = 0.5 * h;
+        let p = &mut self.particles;
+        let transport = self.transport.as_deref().filter(|_| transported);
+        (&mut p.pos[..n], &p.vel[..n])
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (x, v))| *x += *v * half + transport.map_or(Vec2::ZERO, |t| t[i]));
+        self.counters.add(Pass::Integrate, started);
+        if self.skin_exceeded() {
+            self.counters.skin_rebuilds += 1;
+            self.build_lists(false);
+        } else {
+            let started = Instant::now();
+            self.particles.refresh_ghost_kinematics(&self.ghost_maps);
+            self.counters.add(Pass::Neighbours, started);
+        }
+    }
+}
