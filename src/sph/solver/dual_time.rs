@@ -15,8 +15,10 @@
 //!    drift): `r += v h/2`; number density by summation, EOS, walls and ghosts, and the
 //!    pressure, repulsion and viscous forces and the transport-velocity displacement
 //!    `h² a_b` at the half step; `v += (a_slow + a_acoustic) h`; `r += v h/2 + h² a_b`;
-//! 3. the shifting displacement added; the caller then evaluates every term at the new
-//!    positions, which is the next step's start.
+//!    the shifting displacement is spread over the sub-steps (`h/dt` of it with each second
+//!    drift);
+//! 3. the caller then evaluates every term at the new positions, which is the next step's
+//!    start.
 //!
 //! Second order in the sub-steps; the slow terms are held over the advection step (first
 //! order in it, as in SPHinXsys).
@@ -28,7 +30,9 @@
 //! rate near `√(P/ρ)/Δx`) is explicit at the advection step: Hysing's case 1 at R/Δx 12.5
 //! blew up within 0.4 s at 20–30 sub-steps a step, sooner with `P_b` in the gradient. With
 //! the viscosity held too, its gas rang undamped between advection steps.
-//! The transport displacement once an advection step moved the bubble 42 % too fast.
+//! The transport displacement once an advection step moved the bubble 42 % too fast; the
+//! shifting one added at the advection step's end stopped the heated cavity at t = 36.5 s
+//! (density error 0.26).
 
 use super::{Pass, Solver, hold_buffers};
 use crate::real::{Real, Vec2};
@@ -100,8 +104,9 @@ impl Solver {
         self.evaluated = false;
 
         let passes = self.acoustic_passes();
+        let shift_share = h / dt;
         for _ in 0..substeps {
-            self.drift(h, false);
+            self.drift(h, None);
             for &pass in &passes {
                 let started = Instant::now();
                 self.run(pass);
@@ -118,16 +123,11 @@ impl Solver {
                 .into_par_iter()
                 .for_each(|(v, slow, fast)| *v += (*slow + *fast) * h);
             self.counters.add(Pass::Integrate, started);
-            self.drift(h, true);
+            self.drift(h, Some(shift_share));
         }
         self.counters.substeps += substeps;
 
         let started = Instant::now();
-        if let Some(shifting) = &self.cfg.shifting {
-            (&mut self.particles.pos[..n], &shifting.displacement[..])
-                .into_par_iter()
-                .for_each(|(x, dr)| *x += *dr);
-        }
         self.cfg
             .boundaries
             .wrap_periodic(&mut self.particles.pos[..n]);
@@ -154,19 +154,31 @@ impl Solver {
         self.counters.add(Pass::TransportVelocity, started);
     }
 
-    /// Half a sub-step's drift, `r += v h/2` for the fluid run (with the transport
-    /// displacement when `transported`); the ghosts move with their sources, or the lists
-    /// are built again when particles outran the skin.
-    fn drift(&mut self, h: Real, transported: bool) {
+    /// Half a sub-step's drift, `r += v h/2` for the fluid run; when `displaced` (the
+    /// sub-step's share of the advection step), plus the transport displacement and that
+    /// share of the shifting one. The ghosts move with their sources, or the lists are built
+    /// again when particles outran the skin.
+    fn drift(&mut self, h: Real, displaced: Option<Real>) {
         let started = Instant::now();
         let n = self.particles.n_fluid;
         let half = 0.5 * h;
         let p = &mut self.particles;
-        let transport = self.transport.as_deref().filter(|_| transported);
+        let transport = self.transport.as_deref().filter(|_| displaced.is_some());
+        let shift = self.cfg.shifting.as_ref().map(|s| &s.displacement[..]);
+        let shift_share = displaced.unwrap_or(0.0);
         (&mut p.pos[..n], &p.vel[..n])
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (x, v))| *x += *v * half + transport.map_or(Vec2::ZERO, |t| t[i]));
+            .for_each(|(i, (x, v))| {
+                let mut dr = *v * half;
+                if let Some(t) = transport {
+                    dr += t[i];
+                }
+                if let Some(s) = shift.filter(|_| shift_share > 0.0) {
+                    dr += s[i] * shift_share;
+                }
+                *x += dr;
+            });
         self.counters.add(Pass::Integrate, started);
         if self.skin_exceeded() {
             self.counters.skin_rebuilds += 1;
