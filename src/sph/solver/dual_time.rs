@@ -29,7 +29,7 @@
 //! advection step, and that stiffness (a pressure `P` pushes a displaced particle back at a
 //! rate near `√(P/ρ)/Δx`) is explicit at the advection step: Hysing's case 1 at R/Δx 12.5
 //! blew up within 0.4 s at 20–30 sub-steps a step, sooner with `P_b` in the gradient. With
-//! the viscosity held too, its gas rang undamped between advection steps.
+//! the viscosity held as well, the gas rang undamped between advection steps.
 //! The transport displacement once an advection step moved the bubble 42 % too fast; the
 //! shifting one added at the advection step's end stopped the heated cavity at t = 36.5 s
 //! (density error 0.26).
