@@ -35,8 +35,7 @@ use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
 mod dual_time;
-pub use dual_time::ADVECTION_CFL;
-use dual_time::Acoustic;
+use dual_time::ADVECTION_CFL;
 
 /// Neighbour lists reach this fraction of the support beyond it, so that lists built at one
 /// step still hold every pair within the support while no particle has moved more than half
@@ -185,7 +184,6 @@ pub enum Pass {
     /// The dual-criteria scheme: pressure, repulsion and viscosity, at every acoustic
     /// sub-step.
     AcousticForce,
-
     /// The `∇μ·(∇v)ᵀ` viscous interface term.
     TransposeShear,
     /// Heat: temperature, liquid fraction and conductivity from the enthalpy; walls, sides
@@ -417,8 +415,9 @@ pub struct Solver {
     counters: Counters,
     /// Inlets and outlets with their running state, when the scene has any.
     openings: Option<Openings>,
-    /// The dual-criteria scheme's acoustic state; `None` with the predictor–corrector.
-    acoustic: Option<Acoustic>,
+    /// The dual-criteria scheme's pressure, repulsion and viscous accelerations of the fluid
+    /// run at the last acoustic sub-step; `None` with the predictor–corrector.
+    acoustic_acc: Option<Vec<Vec2>>,
     /// The openings' segments, where the sides' ghosts continue the stream.
     open_segments: Vec<OpenSegment>,
     last_openings: OpeningsReport,
@@ -487,7 +486,7 @@ impl Solver {
             }
             passes.push(Pass::Conduction);
         }
-        let acoustic = (cfg.scheme == Scheme::DualTime).then(Acoustic::default);
+        let acoustic_acc = (cfg.scheme == Scheme::DualTime).then(Vec::new);
         let mut set_points = SetPoints::default();
         if let Some(o) = &openings {
             (set_points.inlet, set_points.outlet) = o.initial_set_points();
@@ -523,7 +522,7 @@ impl Solver {
             counters: Counters::default(),
             open_segments,
             openings,
-            acoustic,
+            acoustic_acc,
             last_openings: OpeningsReport::default(),
         };
         // Initial pressures, so the first outputs and dt are meaningful.
@@ -749,7 +748,7 @@ impl Solver {
                 &self.particles,
                 &self.neighbours,
                 background,
-                (dt_r, dt_r),
+                dt_r,
                 transport,
             );
             self.counters.add(Pass::TransportVelocity, started);
@@ -1182,7 +1181,7 @@ impl Solver {
                     .expect("curvature needs the module");
                 st.compute_curvature(p, &self.neighbours);
             }
-            Pass::Momentum if self.acoustic.is_some() => momentum::slow_accelerations(
+            Pass::Momentum if self.acoustic_acc.is_some() => momentum::slow_accelerations(
                 p,
                 &self.neighbours,
                 &self.cfg.kernel,
@@ -1200,18 +1199,21 @@ impl Solver {
                 &mut self.acc,
             ),
             Pass::AcousticForce => {
-                let acoustic = self.acoustic.as_mut().expect("the dual-criteria scheme");
-                resize_exact(&mut acoustic.acc, n, Vec2::ZERO);
+                let acoustic = self
+                    .acoustic_acc
+                    .as_mut()
+                    .expect("the dual-criteria scheme");
+                resize_exact(acoustic, n, Vec2::ZERO);
                 momentum::acoustic_accelerations(
                     p,
                     &self.neighbours,
                     &self.cfg.kernel,
                     &self.cfg.momentum,
                     self.walls_by_phase.as_ref(),
-                    &mut acoustic.acc,
+                    acoustic,
                 );
                 if self.openings.is_some() {
-                    hold_buffers(&p.kind[..n], &mut acoustic.acc);
+                    hold_buffers(&p.kind[..n], acoustic);
                 }
             }
             Pass::TransposeShear => {
@@ -1407,7 +1409,7 @@ impl Solver {
                 .as_ref()
                 .map_or(0, |s| work(&s.displacement))
             + (self.order.capacity() + self.order_counts.capacity()) * 4
-            + self.acoustic.as_ref().map_or(0, Acoustic::heap_bytes)
+            + self.acoustic_acc.as_ref().map_or(0, work)
     }
 }
 
@@ -1676,8 +1678,8 @@ mod tests {
     }
 
     /// Hysing's case 1, coarse, to t = 0.3 (the bubble accelerating): the dual-criteria
-    /// scheme's rise velocity within 3 % of the predictor–corrector's, at a fifth of its
-    /// sub-steps' worth of evaluations or fewer.
+    /// scheme's rise velocity within 3 % of the predictor–corrector's, in a fifth of its
+    /// steps or fewer.
     #[test]
     fn the_dual_time_scheme_follows_the_predictor_corrector() {
         let run = |scheme: &str| {

@@ -45,17 +45,14 @@ pub fn pair_force(pv2_i: Real, pv2_j: Real, grad: Vec2) -> Vec2 {
     -(pv2_i + pv2_j) * grad
 }
 
-/// The transport-velocity displacement of a step of length `dt`, with the correction
-/// velocity of a step of `dt_velocity`: `δr_i = dt dt_velocity a_b,i`,
-/// `a_b,i = -(P_b / m_i) Σ_j (V_i² + V_j²) ∇_i W_ij` over every neighbour, whatever its
-/// phase (one-sided sums would push particles into the other phase). The predictor–corrector
-/// gives both its step (`dt²`); the dual-criteria scheme its advection step and the acoustic
-/// sub-step, so that the ordering per unit time is the same as at the acoustic step.
+/// The transport-velocity displacement of a step of length `dt`:
+/// `δr_i = dt² a_b,i`, `a_b,i = -(P_b / m_i) Σ_j (V_i² + V_j²) ∇_i W_ij` over every neighbour,
+/// whatever its phase (one-sided sums would push particles into the other phase).
 pub fn background_displacement(
     p: &Particles,
     nl: &NeighbourList,
     background: Real,
-    (dt, dt_velocity): (Real, Real),
+    dt: Real,
     out: &mut Vec<Vec2>,
 ) {
     let n = p.n_fluid;
@@ -70,7 +67,7 @@ pub fn background_displacement(
             let vol_j = 1.0 / p.number_density[j];
             force -= (vol_i * vol_i + vol_j * vol_j) * (p.pos[i] - p.pos[j]) * factor;
         }
-        *dr = force * (background / p.mass[i]) * dt * dt_velocity;
+        *dr = force * (background / p.mass[i]) * dt * dt;
     });
 }
 
@@ -98,7 +95,7 @@ mod tests {
             let mut p = Particles::new(pos, vec![0; lattice.len()], &[dx * dx * 1000.0]);
             let nl = neighbours_and_density(&mut p, &kernel);
             let mut dr = Vec::new();
-            background_displacement(&p, &nl, background, (dt, dt), &mut dr);
+            background_displacement(&p, &nl, background, dt, &mut dr);
             dr[centre]
         };
         let offset = Vec2::new(0.2, 0.1) * dx;

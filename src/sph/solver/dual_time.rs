@@ -35,26 +35,13 @@
 //! (density error 0.26).
 
 use super::{Pass, Solver, hold_buffers};
-use crate::real::{Real, Vec2};
+use crate::real::Real;
 use crate::sph::physics::pressure_gradient;
 use rayon::prelude::*;
 use std::time::Instant;
 
 /// The advection step's CFL number on the flow speed, `dt ≤ 0.25 h / U` (Zhang et al.'s).
-pub const ADVECTION_CFL: Real = 0.25;
-
-/// The acoustic sub-steps' state.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Acoustic {
-    /// Pressure and repulsion accelerations of the fluid run, at the last sub-step.
-    pub(super) acc: Vec<Vec2>,
-}
-
-impl Acoustic {
-    pub(super) fn heap_bytes(&self) -> usize {
-        self.acc.capacity() * size_of::<Vec2>()
-    }
-}
+pub(super) const ADVECTION_CFL: Real = 0.25;
 
 impl Solver {
     /// The passes of every sub-step: the evaluation's up to the pressure's ghosts (in its
@@ -88,12 +75,10 @@ impl Solver {
         if let Some(shifting) = &mut self.cfg.shifting {
             let started = Instant::now();
             shifting.compute(&self.particles, &self.neighbours, &self.cfg.kernel, dt);
+            if self.openings.is_some() {
+                hold_buffers(&self.particles.kind[..n], &mut shifting.displacement);
+            }
             self.counters.add(Pass::Shifting, started);
-        }
-        if self.openings.is_some()
-            && let Some(shifting) = &mut self.cfg.shifting
-        {
-            hold_buffers(&self.particles.kind[..n], &mut shifting.displacement);
         }
         if let Some(thermal) = &mut self.thermal {
             let started = Instant::now();
@@ -114,11 +99,10 @@ impl Solver {
             }
             self.transport_displacement(h);
             let started = Instant::now();
-            let fast = &self
-                .acoustic
+            let fast = self
+                .acoustic_acc
                 .as_ref()
-                .expect("the dual-criteria scheme")
-                .acc;
+                .expect("the dual-criteria scheme");
             (&mut self.particles.vel[..n], &self.acc[..], &fast[..])
                 .into_par_iter()
                 .for_each(|(v, slow, fast)| *v += (*slow + *fast) * h);
@@ -135,9 +119,7 @@ impl Solver {
     }
 
     /// The transport-velocity displacement of a sub-step of `h`, `h² a_b`, at its half step
-    /// (as the predictor–corrector takes it at its step). Once an advection step, as
-    /// `dt h a_b`, it ordered as hard per unit time but in jumps `dt / h` times larger, and
-    /// Hysing's case 1 at R/Δx 6.25 rose 42 % too fast at t = 1.
+    /// (as the predictor–corrector takes it at its step).
     fn transport_displacement(&mut self, h: Real) {
         let (Some(background), Some(transport)) =
             (self.cfg.transport_background, &mut self.transport)
@@ -147,7 +129,7 @@ impl Solver {
         let started = Instant::now();
         let p = &self.particles;
         let nl = &self.neighbours;
-        pressure_gradient::background_displacement(p, nl, background, (h, h), transport);
+        pressure_gradient::background_displacement(p, nl, background, h, transport);
         if self.openings.is_some() {
             hold_buffers(&p.kind[..p.n_fluid], transport);
         }
@@ -163,9 +145,16 @@ impl Solver {
         let n = self.particles.n_fluid;
         let half = 0.5 * h;
         let p = &mut self.particles;
-        let transport = self.transport.as_deref().filter(|_| displaced.is_some());
-        let shift = self.cfg.shifting.as_ref().map(|s| &s.displacement[..]);
-        let shift_share = displaced.unwrap_or(0.0);
+        let (transport, shift) = match displaced {
+            Some(share) => (
+                self.transport.as_deref(),
+                self.cfg
+                    .shifting
+                    .as_ref()
+                    .map(|s| (&s.displacement[..], share)),
+            ),
+            None => (None, None),
+        };
         (&mut p.pos[..n], &p.vel[..n])
             .into_par_iter()
             .enumerate()
@@ -174,8 +163,8 @@ impl Solver {
                 if let Some(t) = transport {
                     dr += t[i];
                 }
-                if let Some(s) = shift.filter(|_| shift_share > 0.0) {
-                    dr += s[i] * shift_share;
+                if let Some((s, share)) = shift {
+                    dr += s[i] * share;
                 }
                 *x += dr;
             });
