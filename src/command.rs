@@ -13,13 +13,14 @@ use thiserror::Error;
 /// A command to the simulation.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Command {
-    /// Drive a heater zone towards `temperature` (K) at `ramp_rate` (K/s; 0 = at once).
+    /// Drive a heater zone towards `temperature` (K) at `ramp_rate` (K/s; 0 = the zone's
+    /// `max_ramp_rate`, at once only where that is `inf`).
     Heater {
         /// Zone name, as in the scene's `[heater.NAME]`.
         zone: String,
         /// Target temperature in K.
         temperature: f64,
-        /// Ramp in K/s; 0 jumps.
+        /// Ramp in K/s; 0 is the zone's `max_ramp_rate`.
         ramp_rate: f64,
     },
     /// Set an inlet's inflow.
@@ -111,7 +112,7 @@ pub struct HeaterState {
     pub temperature: f64,
     /// Target of the last command in K.
     pub target: f64,
-    /// Ramp in K/s; 0 = jump.
+    /// Ramp in K/s (infinite: it jumped); 0 until a command sets it.
     pub ramp_rate: f64,
 }
 
@@ -358,18 +359,25 @@ impl Controls {
         }
     }
 
-    /// Applies a command already checked with [`Controls::check`].
-    pub fn apply(&mut self, command: Command) {
+    /// Applies a command already checked with [`Controls::check`] against `scene`. A
+    /// heater's `ramp_rate` of 0 (the ROS message's default) ramps at the zone's
+    /// `max_ramp_rate`, which jumps only where the zone allows any ramp (`inf`): a command
+    /// never moves a zone faster than its limit.
+    pub fn apply(&mut self, scene: &Scene, command: Command) {
         match command {
             Command::Heater {
                 zone,
                 temperature,
                 ramp_rate,
             } => {
+                let limit = scene
+                    .heater
+                    .get(&zone)
+                    .map_or(f64::INFINITY, |z| z.max_ramp_rate);
                 if let Some(h) = self.heaters.get_mut(&zone) {
                     h.target = temperature;
-                    h.ramp_rate = ramp_rate;
-                    if ramp_rate == 0.0 {
+                    h.ramp_rate = if ramp_rate == 0.0 { limit } else { ramp_rate };
+                    if h.ramp_rate.is_infinite() {
                         h.temperature = temperature;
                     }
                 }
@@ -434,7 +442,8 @@ impl Controls {
         for h in self.heaters.values_mut() {
             let gap = h.target - h.temperature;
             let reach = h.ramp_rate * dt;
-            h.temperature = if gap.abs() <= reach {
+            // An infinite ramp has jumped already (and `inf · 0` is not a reach).
+            h.temperature = if h.ramp_rate.is_infinite() || gap.abs() <= reach {
                 h.target
             } else {
                 h.temperature + reach * gap.signum()

@@ -1,6 +1,6 @@
 //! The `bubbly` command line: a thin layer over the library.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use bubbly::cases::{self, CaseOptions, Pictures};
 use bubbly::cosim::runtime::Runtime;
 use bubbly::cosim::{CoSim, NodeConfig};
@@ -192,20 +192,113 @@ struct BenchArgs {
     compare_args: Vec<String>,
 }
 
+/// What `bubbly` exits with (README, "Exit codes"), so that a script tells a missed target
+/// from bad input from a run that stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Exit {
+    /// Done, every validation target met.
+    Done = 0,
+    /// Ran to its end, but a validation case missed its target (or `bench --hash-steps`
+    /// found the state depending on the thread count).
+    Missed = 1,
+    /// Could not start: the command line (clap exits with 2 as well), the scene, a `--set`,
+    /// the node configuration, a checkpoint of another scene.
+    BadInput = 2,
+    /// The solver stopped on a bad state: non-finite, a particle out of the domain, the
+    /// density bound.
+    Stopped = 3,
+    /// Anything else: a file that cannot be written, a transport that cannot open.
+    Failed = 4,
+}
+
+/// An argument the command line accepts but the command cannot use.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct BadArgument(String);
+
+/// Fails with a [`BadArgument`] unless `ok`.
+fn require(ok: bool, message: impl FnOnce() -> String) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(BadArgument(message()).into())
+    }
+}
+
+impl Exit {
+    /// The exit status of an error: the first cause in its chain that says which it is.
+    fn of(error: &anyhow::Error) -> Exit {
+        use bubbly::cases::CaseError;
+        use bubbly::checkpoint::CheckpointError;
+        use bubbly::cosim::runtime::RuntimeError;
+        use bubbly::{SceneError, SimError, SimulationError};
+        fn checkpoint(e: &CheckpointError) -> Exit {
+            match e {
+                CheckpointError::Io { .. } => Exit::Failed,
+                CheckpointError::Invalid { .. } | CheckpointError::SceneMismatch { .. } => {
+                    Exit::BadInput
+                }
+            }
+        }
+        fn simulation(e: &SimulationError) -> Exit {
+            match e {
+                SimulationError::Scene(_) => Exit::BadInput,
+                SimulationError::Sim(_) => Exit::Stopped,
+                SimulationError::Checkpoint(c) => checkpoint(c),
+            }
+        }
+        for cause in error.chain() {
+            // The wrappers are `#[error(transparent)]`, so their inner errors are not links of
+            // the chain of their own: each wrapper is asked.
+            if cause.is::<BadArgument>()
+                || cause.is::<SceneError>()
+                || cause.is::<bubbly::contract::NodeConfigError>()
+            {
+                return Exit::BadInput;
+            }
+            if cause.is::<SimError>() {
+                return Exit::Stopped;
+            }
+            if let Some(e) = cause.downcast_ref::<CheckpointError>() {
+                return checkpoint(e);
+            }
+            if let Some(e) = cause.downcast_ref::<SimulationError>() {
+                return simulation(e);
+            }
+            if let Some(e) = cause.downcast_ref::<CaseError>() {
+                return match e {
+                    CaseError::Unknown(_) => Exit::BadInput,
+                    CaseError::Simulation(s) => simulation(s),
+                    CaseError::Io(_) | CaseError::Measurement(_) => Exit::Failed,
+                };
+            }
+            if let Some(e) = cause.downcast_ref::<RuntimeError>() {
+                return match e {
+                    RuntimeError::Sim(_) => Exit::Stopped,
+                    RuntimeError::Checkpoint(c) => checkpoint(c),
+                    RuntimeError::Record(_) | RuntimeError::Transport(_) => Exit::Failed,
+                };
+            }
+        }
+        Exit::Failed
+    }
+}
+
 fn main() -> std::process::ExitCode {
     // Errors are for users: the message chain, never a backtrace.
     let cli = Cli::parse();
     init_logging(cli.verbose);
-    match dispatch(cli.command) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+    let exit = match dispatch(cli.command) {
+        Ok(exit) => exit,
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            Exit::of(&e)
         }
-    }
+    };
+    std::process::ExitCode::from(exit as u8)
 }
 
-fn dispatch(command: Command) -> Result<()> {
+fn dispatch(command: Command) -> Result<Exit> {
     match command {
         Command::Run {
             scene,
@@ -214,7 +307,7 @@ fn dispatch(command: Command) -> Result<()> {
             overrides,
             offline,
             checkpoint,
-        } => run(scene, node, out, overrides, offline, checkpoint),
+        } => run(scene, node, out, overrides, offline, checkpoint).map(|()| Exit::Done),
         Command::Validate {
             case,
             resolution,
@@ -225,10 +318,14 @@ fn dispatch(command: Command) -> Result<()> {
             pictures,
             picture_interval,
         } => {
-            anyhow::ensure!(
+            require(
                 picture_interval > 0.0 && picture_interval.is_finite(),
-                "--picture-interval must be a positive number of seconds, not {picture_interval}"
-            );
+                || {
+                    format!(
+                        "--picture-interval must be a positive number of seconds, not {picture_interval}"
+                    )
+                },
+            )?;
             let pictures = pictures.map(|dir| Pictures {
                 dir,
                 interval: picture_interval,
@@ -243,14 +340,14 @@ fn dispatch(command: Command) -> Result<()> {
             };
             validate(&case, &opts, json)
         }
-        Command::Topics { node, json } => topics(node, json),
+        Command::Topics { node, json } => topics(node, json).map(|()| Exit::Done),
         Command::Render {
             recording,
             time,
             out,
             color,
             width,
-        } => render(&recording, time, &out, RenderOptions { color, width }),
+        } => render(&recording, time, &out, RenderOptions { color, width }).map(|()| Exit::Done),
         Command::Bench(args) => run_bench(args),
     }
 }
@@ -293,7 +390,11 @@ fn run(
     }
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}.mcap", scene.name)));
     if out.extension().is_none_or(|e| e != "mcap") {
-        bail!("--out {}: the recording must end in .mcap", out.display());
+        return Err(BadArgument(format!(
+            "--out {}: the recording must end in .mcap",
+            out.display()
+        ))
+        .into());
     }
     let (end, interval) = (scene.numerics.end_time, scene.numerics.output_interval);
     let name = scene.name.clone();
@@ -444,7 +545,7 @@ fn run(
     Ok(())
 }
 
-fn validate(case: &str, opts: &CaseOptions, json: bool) -> Result<()> {
+fn validate(case: &str, opts: &CaseOptions, json: bool) -> Result<Exit> {
     let bar = progress_bar(1.0);
     // The real-time factor counts from the first sample: a resumed run starts late.
     let mut first_sample = None;
@@ -495,7 +596,17 @@ fn validate(case: &str, opts: &CaseOptions, json: bool) -> Result<()> {
             );
         }
     }
-    Ok(())
+    if !opts.overrides.is_empty() {
+        eprintln!(
+            "note: --set changed the case; its references and targets are for the case as shipped"
+        );
+    }
+    let missed = results.iter().filter(|r| !r.pass).count();
+    if missed > 0 {
+        eprintln!("{missed} of {} metrics missed their targets", results.len());
+        return Ok(Exit::Missed);
+    }
+    Ok(Exit::Done)
 }
 
 fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
@@ -567,7 +678,7 @@ fn render(recording: &Path, time: f64, out: &Path, options: RenderOptions) -> Re
     Ok(())
 }
 
-fn run_bench(args: BenchArgs) -> Result<()> {
+fn run_bench(args: BenchArgs) -> Result<Exit> {
     let BenchArgs {
         json,
         quick,
@@ -585,14 +696,12 @@ fn run_bench(args: BenchArgs) -> Result<()> {
         compare_args,
     } = args;
     if let Some(threads) = &threads {
-        anyhow::ensure!(
-            !threads.is_empty() && !threads.contains(&0),
-            "--threads takes thread counts of at least 1"
-        );
-        anyhow::ensure!(
-            compare.is_none(),
-            "--threads with --compare: give it to both builds after `--`"
-        );
+        require(!threads.is_empty() && !threads.contains(&0), || {
+            "--threads takes thread counts of at least 1".into()
+        })?;
+        require(compare.is_none(), || {
+            "--threads with --compare: give it to both builds after `--`".into()
+        })?;
     }
     if let Some(other) = compare {
         let args = if compare_args.is_empty() {
@@ -608,7 +717,7 @@ fn run_bench(args: BenchArgs) -> Result<()> {
         } else {
             print!("{}", report.table());
         }
-        return Ok(());
+        return Ok(Exit::Done);
     }
     if !hash_checkpoint.is_empty() {
         for path in &hash_checkpoint {
@@ -621,7 +730,7 @@ fn run_bench(args: BenchArgs) -> Result<()> {
                 saved.step()
             );
         }
-        return Ok(());
+        return Ok(Exit::Done);
     }
     if let Some(n) = hash_steps {
         let scene = match &scene {
@@ -634,9 +743,10 @@ fn run_bench(args: BenchArgs) -> Result<()> {
             println!("{hash}  {} after {n} steps, {t} thread(s)", scene.name);
         }
         if hashes.windows(2).any(|w| w[0].1 != w[1].1) {
-            bail!("the state after {n} steps depends on the thread count");
+            eprintln!("the state after {n} steps depends on the thread count");
+            return Ok(Exit::Missed);
         }
-        return Ok(());
+        return Ok(Exit::Done);
     }
     let mut opts = bench::BenchOptions::default();
     if let Some(threads) = threads {
@@ -662,5 +772,5 @@ fn run_bench(args: BenchArgs) -> Result<()> {
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     }
-    Ok(())
+    Ok(Exit::Done)
 }

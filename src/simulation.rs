@@ -187,7 +187,7 @@ impl Simulation {
     /// Applies a command now, or rejects it (the state is then unchanged).
     pub fn apply(&mut self, command: Command) -> Result<(), CommandError> {
         self.check(&command)?;
-        self.controls.apply(command);
+        self.controls.apply(&self.scene, command);
         Ok(())
     }
 

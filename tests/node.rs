@@ -16,10 +16,16 @@ fn node(node_toml: &str, end_time: f64) -> CoSim {
 
 /// Scene `config/scenes/NAME.toml` at Δx 0.05 under `node_toml`.
 fn node_of(name: &str, node_toml: &str, end_time: f64) -> CoSim {
-    let overrides = [
+    node_set(name, node_toml, end_time, &[])
+}
+
+/// [`node_of`] with more scene overrides.
+fn node_set(name: &str, node_toml: &str, end_time: f64, set: &[&str]) -> CoSim {
+    let mut overrides = vec![
         "numerics.dx=0.05".to_string(),
         format!("numerics.end_time={end_time}"),
     ];
+    overrides.extend(set.iter().map(|s| s.to_string()));
     let file = format!("config/scenes/{name}.toml");
     let scene = Scene::load(file.as_ref(), &overrides).unwrap();
     let config = NodeConfig::parse(node_toml, "test").unwrap();
@@ -385,10 +391,12 @@ fn a_heater_command_for_a_scene_without_heat_is_rejected_and_recorded_so() {
 
 #[test]
 fn a_heater_command_heats_the_water_and_the_metrics_report_its_zone() {
-    // The bottom zone jumps from 293.15 K to 360 K at t = 0: heat flows into the water and
-    // the bottom row warms; the metrics carry the zone by name.
+    // The bottom zone, its ramp limit lifted, jumps from 293.15 K to 360 K at t = 0 (the
+    // message's ramp 0 is the zone's limit): heat flows into the water and the bottom row
+    // warms; the metrics carry the zone by name.
     let rates = "[rates]\nparticles = 0.0\ncontours = 0.0\nmetrics = 100.0\n";
-    let mut n = node(rates, 0.05);
+    let lifted = "heater.bottom_wall.max_ramp_rate=inf";
+    let mut n = node_set("heated_bubble", rates, 0.05, &[lifted]);
     n.start();
     n.receive(TopicKind::Heater, &heater(0.0, "bottom_wall", 360.0));
     let mut metrics = Vec::new();

@@ -467,6 +467,7 @@ velocity = 0.01
 length = 0.02
 [numerics]
 dx = 0.0005
+h_over_dx = 1.4
 kernel = "gaussian"
 end_time = 1.0
 output_interval = 0.1

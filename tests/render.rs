@@ -161,15 +161,17 @@ fn validate_draws_its_run_at_the_picture_times() {
         ])
     };
     let out = validate("0");
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2), "bad input: {}", text(&out));
     assert!(
         text(&out).contains("--picture-interval must be a positive"),
         "{}",
         text(&out)
     );
 
+    // At t = 0.06 the bubble is far from its reference rise: the case runs and misses.
     let out = validate("0.03");
-    assert!(out.status.success(), "{}", text(&out));
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(text(&out).contains("references and targets are for the case as shipped"));
     let mut drawn: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

@@ -60,6 +60,7 @@ velocity = 0.1
 length = 0.06
 [numerics]
 dx = 0.001
+h_over_dx = 1.4
 kernel = "gaussian"
 end_time = 0.01
 output_interval = 0.005

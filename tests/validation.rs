@@ -136,3 +136,44 @@ fn coarse_lens_spreads_to_the_neumann_angles() {
         assert!(r.pass, "{r:?}");
     }
 }
+
+/// `bubbly validate` exits 0 when every metric met its target, 1 when one missed it, 2 on
+/// input it cannot start from and 3 when the solver stopped (README, "Exit codes").
+#[test]
+fn validate_exits_with_what_happened() {
+    let validate = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_bubbly"))
+            .arg("validate")
+            .args(args)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        (out.status.code(), text)
+    };
+    let (code, text) = validate(&["conduction", "--resolution", "40"]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("PASS") && !text.contains("FAIL"), "{text}");
+    // The square droplet stopped long before its pressure jump has settled.
+    let (code, text) = validate(&[
+        "laplace",
+        "--resolution",
+        "5",
+        "--set",
+        "numerics.end_time=0.002",
+    ]);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(
+        text.contains("FAIL") && text.contains("for the case as shipped"),
+        "{text}"
+    );
+    let (code, text) = validate(&["laplace", "--set", "numerics.no_such_key=1"]);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains("no_such_key"), "{text}");
+    let (code, text) = validate(&["no_such_case"]);
+    assert_eq!(code, Some(2), "{text}");
+    let bound = "numerics.max_density_error=1e-12";
+    let (code, text) = validate(&["laplace", "--resolution", "5", "--set", bound]);
+    assert_eq!(code, Some(3), "{text}");
+    assert!(text.contains("density"), "{text}");
+}

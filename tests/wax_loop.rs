@@ -15,14 +15,16 @@ use wax_law::{WaxAction, WaxLaw, WaxSample};
 /// about 2.6 ms a step at Δx 0.2 mm there), so two runs to 0.15 s would take 40 s.
 const END: f64 = 0.05;
 
-/// The coarse paraffin deposit (800 particles) with `pipe_wall` commanded to `set_point` K
-/// (a jump) at t = 0, run in lockstep to `END`: the last metrics.
+/// The coarse paraffin deposit (800 particles), its zone's ramp limit lifted, with
+/// `pipe_wall` commanded to `set_point` K (a jump) at t = 0, run in lockstep to `END`: the last metrics.
 fn run(set_point: f64) -> SeparatorMetrics {
     let scene = Scene::load(
         "config/scenes/paraffin_deposit.toml".as_ref(),
         &[
             "numerics.dx=0.0002".into(),
             format!("numerics.end_time={END}"),
+            // A zone without a ramp limit, so that the command's ramp 0 jumps.
+            "heater.pipe_wall.max_ramp_rate=inf".into(),
         ],
     )
     .unwrap();
@@ -147,4 +149,34 @@ fn the_wax_law_raises_while_too_slow_holds_while_ramping_or_fast_enough_and_rese
         WaxAction::Done(320.0)
     );
     assert_eq!(law.set_point(), 320.0);
+}
+
+/// A command's ramp of 0 (the ROS message's default) ramps at the zone's limit: the shipped
+/// deposit's 50 K/s zone, commanded from 320 K to 400 K, is at 320.5 K after 0.01 s, not
+/// at 400 K.
+#[test]
+fn a_ramp_of_zero_keeps_the_zones_ramp_limit() {
+    let scene = Scene::load(
+        "config/scenes/paraffin_deposit.toml".as_ref(),
+        &["numerics.dx=0.0002".into()],
+    )
+    .unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.apply(bubbly::Command::Heater {
+        zone: "pipe_wall".into(),
+        temperature: 400.0,
+        ramp_rate: 0.0,
+    })
+    .unwrap();
+    let zone = |sim: &Simulation| sim.controls().heaters["pipe_wall"];
+    assert_eq!(
+        (zone(&sim).ramp_rate, zone(&sim).temperature),
+        (50.0, 320.0)
+    );
+    sim.advance_to(0.01).unwrap();
+    assert!(
+        (zone(&sim).temperature - 320.5).abs() < 1e-9,
+        "{:?}",
+        zone(&sim)
+    );
 }

@@ -5,5 +5,5 @@ std_msgs/Header header
 string zone
 # Target temperature in K.
 float64 temperature
-# Ramp towards the target in K/s; 0 jumps to it at once.
+# Ramp towards the target in K/s; 0 ramps at the zone's max_ramp_rate (at once only where that is inf).
 float64 ramp_rate

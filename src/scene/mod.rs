@@ -848,7 +848,7 @@ fn default_shift_neighbours() -> ShiftNeighbours {
     ShiftNeighbours::SamePhase
 }
 fn default_h_over_dx() -> f64 {
-    1.6
+    2.0
 }
 fn default_kernel() -> KernelKind {
     KernelKind::WendlandC2

@@ -58,7 +58,7 @@ pub enum SimError {
     },
     /// Density strayed too far from rest: the weakly-compressible assumption broke down.
     #[error(
-        "step {step} (t = {time:.6}): particle {id} (phase {phase}) has density error {error:.4}, beyond the bound {bound} (numerics.max_density_error)"
+        "step {step} (t = {time:.6}): particle {id} (phase {phase}) has density error {error:.3e}, beyond the bound {bound:.3e} (numerics.max_density_error)"
     )]
     DensityError {
         /// Step number.

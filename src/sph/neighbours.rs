@@ -84,7 +84,7 @@ pub struct NeighbourList {
 }
 
 /// How the per-pair factors are stored (`numerics.pair_factors`). They are the largest
-/// array of a run (8 bytes a pair, some 38 pairs a particle with the default kernel, 65 with
+/// array of a run (8 bytes a pair, some 60 pairs a particle with the default kernel, 68 with
 /// the Gaussian); `f32` halves it. Each factor is computed and every sum over pairs accumulated in the solver's float
 /// either way: only the stored value is rounded (relative error at most 6e-8).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
