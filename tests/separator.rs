@@ -2,6 +2,7 @@
 //! answers are known, and the `[separator]` table's errors by key.
 
 use bubbly::cosim::convert::{FlowMark, separator_metrics, separator_metrics_with};
+use bubbly::real::Vec2;
 use bubbly::{Scene, Simulation};
 
 /// A still vessel 100 × 60 mm at Δx 1 mm: water to 20 mm, oil to 32 mm, gas above, and an
@@ -258,5 +259,44 @@ fn bad_separator_entries_name_their_keys() {
         assert_ne!(bad, VESSEL, "{from}");
         let e = Scene::parse(&bad, "vessel", &[]).unwrap_err().to_string();
         assert!(e.contains(key), "{to}: {e}");
+    }
+}
+
+/// The feed's buffer zone holds droplets and bubbles as they come in, and the ghosts beyond
+/// its side continue them: neither is a body. Every body of the small separator at the start
+/// and after 0.02 s lies in the domain and holds no buffer particle (the buffer's ghosts
+/// made mirror-image droplets at x = −7 to −1 mm, a new id at every output).
+#[test]
+fn the_feeds_buffer_makes_no_bodies() {
+    let scene = Scene::load("config/scenes/separator_small.toml".as_ref(), &[]).unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    for t in [0.0, 0.02] {
+        sim.advance_to(t).unwrap();
+        let p = sim.solver().particles();
+        let buffer: std::collections::HashSet<u32> = (0..p.n_fluid)
+            .filter(|&i| p.kind[i] == bubbly::sph::fields::ParticleKind::Buffer)
+            .map(|i| p.id[i])
+            .collect();
+        assert!(!buffer.is_empty());
+        let (lo, hi) = (
+            sim.solver().config().boundaries.lo,
+            sim.solver().config().boundaries.hi,
+        );
+        let bodies = sim.bodies();
+        assert!(!bodies.is_empty());
+        for b in &bodies {
+            assert!(
+                b.centroid.cmpge(lo).all() && b.centroid.cmple(hi).all(),
+                "t = {t}: a body at {:?}",
+                b.centroid
+            );
+            assert!(b.particles.iter().all(|id| !buffer.contains(id)), "t = {t}");
+            let within = |q: &&Vec2| q.cmpge(lo - 1e-9).all() && q.cmple(hi + 1e-9).all();
+            assert!(
+                b.polygon.iter().all(|q| within(&q)),
+                "t = {t}: {:?}",
+                b.polygon
+            );
+        }
     }
 }

@@ -179,3 +179,99 @@ fn a_coalescence_is_published_and_recorded_with_the_contour_ids() {
     assert_eq!(e.after, ids[at], "the merged one");
     assert_eq!(e.after, [ids[0][0]], "keeps the older id");
 }
+
+/// One droplet of `inner` in `outer`, centre `centre`, radius 0.1 m, both at `velocity`, in the
+/// 0.8 × 0.4 m box with `sides` (left/right) and free-slip bottom and top, Δx `dx`.
+fn one_droplet(sides: &str, centre: [f64; 2], velocity: f64, dx: f64) -> Scene {
+    let text = two_droplets_text(0.2, 0.0)
+        .replace(
+            "left = \"free_slip\"\nright = \"free_slip\"",
+            &format!("left = \"{sides}\"\nright = \"{sides}\""),
+        )
+        .replace("dx = 0.005", &format!("dx = {dx}"))
+        .replace(
+            "max = [0.8, 0.4] }\n",
+            &format!("max = [0.8, 0.4] }}\nvelocity = [{velocity}, 0.0]\n"),
+        );
+    // Keep the first droplet only, where it is asked for.
+    let first = text.find("[[body]]\nphase = \"inner\"").unwrap();
+    let second = text[first + 1..].find("[[body]]").unwrap() + first + 1;
+    let end = text[second..].find("[characteristic]").unwrap() + second;
+    let droplet = format!(
+        "[[body]]\nphase = \"inner\"\ncircle = {{ center = [{}, {}], radius = 0.1 }}\nvelocity = [{velocity}, 0.0]\n",
+        centre[0], centre[1]
+    );
+    let text = format!("{}{droplet}{}", &text[..first], &text[end..]);
+    Scene::parse(&text, "one_droplet.toml", &[]).unwrap()
+}
+
+/// A droplet touching a free-slip side is one body of its own area (it measured 1.9–2.4
+/// times its area when its mirror image beyond the side was part of it); one cut in half by
+/// the side is half a disc, closed along the side.
+#[test]
+fn a_droplet_at_a_mirror_side_is_measured_without_its_image() {
+    let disc = std::f64::consts::PI * 0.01;
+    for (x, share) in [(0.1, 1.0), (0.0, 0.5)] {
+        let sim = Simulation::new(one_droplet("free_slip", [x, 0.2], 0.0, 0.005)).unwrap();
+        let bodies = sim.bodies();
+        assert_eq!(bodies.len(), 1, "{bodies:?}");
+        let area = bodies[0].area as f64 / (share * disc);
+        assert!(
+            (area - 1.0).abs() < 0.02,
+            "x = {x}: area over its share {area}"
+        );
+        assert!(bodies[0].centroid.x as f64 >= 0.0);
+    }
+}
+
+/// A droplet across a periodic side is one body with its whole area and its centroid in the
+/// domain; carried across the side it keeps its id and makes no events (it made 4 breakups
+/// and 4 coalescences when the ghosts beyond the side were bodies of their own).
+#[test]
+fn a_droplet_across_a_periodic_side_is_one_body() {
+    let disc = std::f64::consts::PI * 0.01;
+    // A body is laid inside the domain only: centred on the side, half a disc.
+    let sim = Simulation::new(one_droplet("periodic", [0.0, 0.2], 0.0, 0.005)).unwrap();
+    let bodies = sim.bodies();
+    assert_eq!(bodies.len(), 1, "{bodies:?}");
+    assert!(
+        (bodies[0].area as f64 / (0.5 * disc) - 1.0).abs() < 0.02,
+        "{}",
+        bodies[0].area
+    );
+    let cx = bodies[0].centroid.x as f64;
+    assert!((0.0..0.1).contains(&cx), "centroid at x = {cx}");
+
+    let mut sim = Simulation::new(one_droplet("periodic", [0.6, 0.2], 2.0, 0.01)).unwrap();
+    let mut tracker = Tracker::default();
+    let start = sim.bodies();
+    let (first, _) = tracker.update(0.0, &start);
+    assert_eq!(first.len(), 1);
+    let (mut crossed, mut last_area) = (false, None::<f64>);
+    for k in 1..=12 {
+        let t = 0.01 * k as f64;
+        sim.advance_to(t).unwrap();
+        let bodies = sim.bodies();
+        let (tracked, events) = tracker.update(t, &bodies);
+        assert_eq!(tracked, first, "t = {t}: {bodies:?}");
+        assert!(events.is_empty(), "t = {t}: {events:?}");
+        // Measured: 0.972 to 0.987 of the start's (the coarse disc rings), 0.978, 0.980 and
+        // 0.983 at the outputs across the side; from output to output at most 1.0 % after the
+        // first (the start's lattice settling: 2.8 %).
+        let area = bodies[0].area / start[0].area;
+        assert!(
+            (area - 1.0).abs() < 0.04,
+            "t = {t}: area over the start's {area}"
+        );
+        if let Some(last) = last_area {
+            let step = bodies[0].area as f64 / last;
+            assert!(
+                (step - 1.0).abs() < 0.02,
+                "t = {t}: area over the last output's {step}"
+            );
+        }
+        last_area = Some(bodies[0].area as f64);
+        crossed |= bodies[0].centroid.x < 0.3;
+    }
+    assert!(crossed, "the droplet crossed the side");
+}

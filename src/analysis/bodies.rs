@@ -1,8 +1,11 @@
 //! Bubbles and droplets: the connected bodies of the dispersed phases, each a closed contour
 //! of its phase indicator, with area, centroid, velocity, equivalent diameter, circularity.
 
-use super::contour::{closed_loops, indicator_grid, segments};
+use super::contour::{IndicatorGrid, closed_loops, segments};
 use crate::real::{Real, Vec2};
+use crate::sph::fields::ParticleKind;
+use crate::sph::kernel::Kernel;
+use crate::sph::particles::Particles;
 use crate::sph::solver::Solver;
 
 /// One bubble or droplet.
@@ -66,40 +69,41 @@ pub fn bodies_of_phases(solver: &Solver, phases: &[u8]) -> Vec<Body> {
 
 /// The bodies of phase `phase`, largest first. Loops enclosing less than `min_area` are
 /// indicator noise and dropped; so are holes (clockwise loops).
+///
+/// A body is made of the phase's fluid (and solid) particles only: buffer particles of the
+/// openings, walls and ghosts never are. The indicator is summed over the real particles
+/// (Shepard-normalised, so it needs no ghosts to be 1 inside a phase up to a side) and is
+/// outside beyond a non-periodic side, which closes a body that touches a side along the
+/// side instead of joining it to its mirror image. Across a periodic side a body is one body: the
+/// search covers half a domain more on each end, a body is kept in the copy whose centroid
+/// lies in the domain, and its polygon is the unwrapped shape.
 pub fn bodies_of_phase(solver: &Solver, phase: u8, min_area: Real) -> Vec<Body> {
     let p = solver.particles();
-    let (mut lo, mut hi) = (Vec2::splat(Real::INFINITY), Vec2::splat(Real::NEG_INFINITY));
-    let members: Vec<usize> = (0..p.n_fluid).filter(|&i| p.phase[i] == phase).collect();
-    for &i in &members {
-        lo = lo.min(p.pos[i]);
-        hi = hi.max(p.pos[i]);
-    }
+    let cfg = solver.config();
+    let members: Vec<usize> = (0..p.n_fluid)
+        .filter(|&i| p.phase[i] == phase && p.kind[i] != ParticleKind::Buffer)
+        .collect();
     if members.is_empty() {
         return Vec::new();
     }
-    let kernel = solver.config().kernel;
-    let margin = Vec2::splat(2.0 * kernel.support());
-    let grid = indicator_grid(
-        p,
-        phase,
-        &kernel,
-        lo - margin,
-        hi + margin,
-        0.5 * solver.config().dx,
-    );
+    let window = SearchWindow::new(solver, &members);
+    let grid = window.indicator(p, phase, &cfg.kernel);
     let mut bodies: Vec<Body> = closed_loops(&segments(&grid))
         .into_iter()
         .filter_map(|polygon| {
             let (area, centroid, perimeter) = polygon_measures(&polygon);
-            (area >= min_area).then_some((polygon, area, centroid, perimeter))
+            (area >= min_area && window.keeps(centroid))
+                .then_some((polygon, area, centroid, perimeter))
         })
         .map(|(polygon, area, centroid, perimeter)| {
             let (lo, hi) = bounds(&polygon);
             let (mut volume, mut momentum) = (0.0, Vec2::ZERO);
             let mut particles = Vec::new();
             for &i in &members {
-                let x = p.pos[i];
-                if x.cmpge(lo).all() && x.cmple(hi).all() && contains(&polygon, x) {
+                let inside = window
+                    .images(p.pos[i])
+                    .any(|x| x.cmpge(lo).all() && x.cmple(hi).all() && contains(&polygon, x));
+                if inside {
                     let v = 1.0 / p.number_density[i];
                     volume += v;
                     momentum += v * p.vel[i];
@@ -125,6 +129,164 @@ pub fn bodies_of_phase(solver: &Solver, phase: u8, min_area: Real) -> Vec<Body> 
         .collect();
     bodies.sort_by(|a, b| b.area.total_cmp(&a.area));
     bodies
+}
+
+/// The box a body search samples the indicator over, on nodes aligned with the domain's
+/// corner, and what the domain's sides make of it.
+struct SearchWindow {
+    lo: Vec2,
+    hi: Vec2,
+    spacing: Real,
+    domain_lo: Vec2,
+    domain_hi: Vec2,
+    /// The domain's length along each periodic axis.
+    period: [Option<Real>; 2],
+    /// Along a periodic axis searched beyond its sides: a body is kept only in the copy
+    /// whose centroid lies in the domain.
+    wrapped: [bool; 2],
+    support: Real,
+}
+
+impl SearchWindow {
+    fn new(solver: &Solver, members: &[usize]) -> SearchWindow {
+        let cfg = solver.config();
+        let p = solver.particles();
+        let b = &cfg.boundaries;
+        let spacing = 0.5 * cfg.dx;
+        let support = cfg.kernel.support();
+        let margin = 2.0 * support;
+        let (mut first, mut last) = (Vec2::splat(Real::INFINITY), Vec2::splat(Real::NEG_INFINITY));
+        for &i in members {
+            first = first.min(p.pos[i]);
+            last = last.max(p.pos[i]);
+        }
+        let (mut lo, mut hi) = (first - margin, last + margin);
+        let mut period = [None; 2];
+        let mut wrapped = [false; 2];
+        for axis in 0..2 {
+            let (a, z) = (b.lo[axis], b.hi[axis]);
+            if b.periodic(axis) {
+                let len = z - a;
+                period[axis] = Some(len);
+                // Clear of both sides, no body crosses one.
+                if first[axis] - a < margin || z - last[axis] < margin {
+                    wrapped[axis] = true;
+                    lo[axis] = a - 0.5 * len;
+                    hi[axis] = z + 0.5 * len;
+                }
+            } else {
+                // One node beyond a side, where the indicator is outside.
+                lo[axis] = lo[axis].max(a - spacing);
+                hi[axis] = hi[axis].min(z + spacing);
+            }
+            // Nodes on the lattice `a + k spacing`, so that one sits on each side.
+            lo[axis] = a + ((lo[axis] - a) / spacing).floor() * spacing;
+            hi[axis] = a + ((hi[axis] - a) / spacing).ceil() * spacing;
+        }
+        SearchWindow {
+            lo,
+            hi,
+            spacing,
+            domain_lo: b.lo,
+            domain_hi: b.hi,
+            period,
+            wrapped,
+            support,
+        }
+    }
+
+    /// `x` and its periodic images, those within a kernel support of the window.
+    fn images(&self, x: Vec2) -> impl Iterator<Item = Vec2> + '_ {
+        let shifts = |axis: usize| -> &'static [Real] {
+            if self.period[axis].is_some() {
+                &[0.0, -1.0, 1.0]
+            } else {
+                &[0.0]
+            }
+        };
+        let (sx, sy) = (shifts(0), shifts(1));
+        sx.iter()
+            .flat_map(move |&kx| sy.iter().map(move |&ky| (kx, ky)))
+            .map(move |(kx, ky)| {
+                x + Vec2::new(
+                    kx * self.period[0].unwrap_or(0.0),
+                    ky * self.period[1].unwrap_or(0.0),
+                )
+            })
+            .filter(move |q| {
+                q.cmpge(self.lo - self.support).all() && q.cmple(self.hi + self.support).all()
+            })
+    }
+
+    /// The copy of a body to keep: its centroid in the domain along each axis searched
+    /// beyond its periodic sides.
+    fn keeps(&self, centroid: Vec2) -> bool {
+        (0..2).all(|axis| {
+            !self.wrapped[axis]
+                || (centroid[axis] >= self.domain_lo[axis] && centroid[axis] < self.domain_hi[axis])
+        })
+    }
+
+    /// Phase `phase`'s indicator minus one half over the window, from the real particles and
+    /// their periodic images: fluid and solid particles of the phase inside, everything else
+    /// (other phases, walls, buffers) outside; beyond a non-periodic side, outside.
+    fn indicator(&self, p: &Particles, phase: u8, kernel: &Kernel) -> IndicatorGrid {
+        let h = self.spacing;
+        let nx = ((self.hi.x - self.lo.x) / h).round() as usize + 1;
+        let ny = ((self.hi.y - self.lo.y) / h).round() as usize + 1;
+        let mut num = vec![0.0; nx * ny];
+        let mut den = vec![0.0; nx * ny];
+        let reach = (self.support / h).ceil() as i64;
+        for j in 0..p.n_real() {
+            let vol = 1.0 / p.number_density[j];
+            let member = p.phase[j] == phase
+                && matches!(p.kind[j], ParticleKind::Fluid | ParticleKind::Solid);
+            let inside = if member { vol } else { 0.0 };
+            for x in self.images(p.pos[j]) {
+                let cx = ((x.x - self.lo.x) / h).round() as i64;
+                let cy = ((x.y - self.lo.y) / h).round() as i64;
+                for gy in (cy - reach).max(0)..=(cy + reach).min(ny as i64 - 1) {
+                    for gx in (cx - reach).max(0)..=(cx + reach).min(nx as i64 - 1) {
+                        let node = self.lo + Vec2::new(gx as Real, gy as Real) * h;
+                        let w = kernel.w((node - x).length());
+                        if w > 0.0 {
+                            let k = gy as usize * nx + gx as usize;
+                            num[k] += inside * w;
+                            den[k] += vol * w;
+                        }
+                    }
+                }
+            }
+        }
+        // A node beyond a non-periodic side by more than round-off is outside, so far that
+        // the contour between it and the node on the side crosses at the side.
+        const BEYOND: Real = -1e9;
+        let tol = 1e-9 * h;
+        let f = (0..nx * ny)
+            .map(|k| {
+                let node = self.lo + Vec2::new((k % nx) as Real, (k / nx) as Real) * h;
+                let beyond = (0..2).any(|axis| {
+                    self.period[axis].is_none()
+                        && (node[axis] < self.domain_lo[axis] - tol
+                            || node[axis] > self.domain_hi[axis] + tol)
+                });
+                if beyond {
+                    BEYOND
+                } else if den[k] <= 0.0 {
+                    -0.5
+                } else {
+                    num[k] / den[k] - 0.5
+                }
+            })
+            .collect();
+        IndicatorGrid {
+            f,
+            nx,
+            ny,
+            lo: self.lo,
+            spacing: h,
+        }
+    }
 }
 
 /// Signed area, area centroid and perimeter of a closed polygon.
