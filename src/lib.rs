@@ -46,6 +46,15 @@ mod simulation;
 pub mod sph;
 pub mod transport;
 
+/// The version and the git commit the binary was built from, as `bubbly --version` prints it
+/// and every recording's metadata holds it.
+pub const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (commit ",
+    env!("BUBBLY_GIT_COMMIT"),
+    ")"
+);
+
 pub use command::{Command, CommandError, Controls};
 pub use scene::{Scene, SceneError};
 pub use simulation::{Simulation, SimulationError};

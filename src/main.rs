@@ -15,7 +15,7 @@ use std::time::Instant;
 #[derive(Parser)]
 #[command(
     name = "bubbly",
-    version,
+    version = bubbly::VERSION,
     about = "Multiphase oil–water–gas SPH solver and co-simulation component"
 )]
 struct Cli {
@@ -72,6 +72,10 @@ enum Command {
         /// goes to a new file, <out>.partN.mcap, whose metadata names the one it follows.
         #[arg(long)]
         checkpoint: Option<PathBuf>,
+        /// Overwrite --out even when it holds a recording of other settings (without it such
+        /// a run records to the first free <out>.N.mcap instead and says so).
+        #[arg(long)]
+        force: bool,
     },
     /// Run a reference case and compare with its reference values.
     Validate {
@@ -307,7 +311,8 @@ fn dispatch(command: Command) -> Result<Exit> {
             overrides,
             offline,
             checkpoint,
-        } => run(scene, node, out, overrides, offline, checkpoint).map(|()| Exit::Done),
+            force,
+        } => run(scene, node, out, overrides, offline, checkpoint, force).map(|()| Exit::Done),
         Command::Validate {
             case,
             resolution,
@@ -369,6 +374,31 @@ fn update_bar(bar: &ProgressBar, t: f64, end: f64, since: (Instant, f64)) {
     bar.set_message(format!("t = {t:.4}/{end} s, real-time factor {rtf:.3}"));
 }
 
+/// `out`, unless it holds a recording of other settings (scene or node): then the first
+/// free `<out>.N.mcap`, said on stderr. A recording of the same settings is a rerun and is
+/// overwritten.
+fn free_recording_name(out: PathBuf, scene_text: &str, config_text: &str) -> PathBuf {
+    use bubbly::record::read::attachment_of;
+    let same = |path: &Path| {
+        attachment_of(path, "scene.toml").as_deref() == Some(scene_text)
+            && attachment_of(path, "node.toml").as_deref() == Some(config_text)
+    };
+    if !out.exists() || same(&out) {
+        return out;
+    }
+    let stem = out.with_extension("");
+    let free = (1..)
+        .map(|k| PathBuf::from(format!("{}.{k}.mcap", stem.display())))
+        .find(|p| !p.exists())
+        .expect("a free name");
+    eprintln!(
+        "note: {} holds a recording of other settings: recording to {} (--force overwrites)",
+        out.display(),
+        free.display()
+    );
+    free
+}
+
 fn run(
     scene_path: PathBuf,
     node: Option<PathBuf>,
@@ -376,6 +406,7 @@ fn run(
     overrides: Vec<String>,
     offline: bool,
     checkpoint: Option<PathBuf>,
+    force: bool,
 ) -> Result<()> {
     let scene = Scene::load(&scene_path, &overrides)?;
     let mut config = match &node {
@@ -423,7 +454,8 @@ fn run(
                 .find(|p| !p.exists())
                 .expect("a free name")
         }
-        None => out,
+        None if force => out,
+        None => free_recording_name(out, &scene_text, &config_text),
     };
     let (cosim, follows) = match resumed {
         Some((cosim, follows)) => (cosim, Some(follows.unwrap_or_default())),
@@ -647,6 +679,16 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
 }
 
 fn render(recording: &Path, time: f64, out: &Path, options: RenderOptions) -> Result<()> {
+    require(
+        out.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png")),
+        || {
+            format!(
+                "--out {}: the picture is a PNG, its name must end in .png",
+                out.display()
+            )
+        },
+    )?;
     let snapshot = bubbly::record::read::snapshot_at(recording, time)?;
     let picture = bubbly::render::render(&snapshot, &options)
         .with_context(|| format!("{} at t = {} s", snapshot.topic, snapshot.time()))?;

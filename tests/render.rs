@@ -129,6 +129,23 @@ fn renders_each_colouring_the_cloud_has_and_names_the_fields_when_one_is_missing
         "{message}"
     );
 
+    // A picture named for another format is refused before anything is drawn.
+    let jpg = dir.join("phase.jpg");
+    let out = bubbly(&[
+        "render",
+        mcap.to_str().unwrap(),
+        "--time",
+        "0.05",
+        "--out",
+        jpg.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(
+        text(&out).contains("must end in .png") && !jpg.exists(),
+        "{}",
+        text(&out)
+    );
+
     let (out, png) = render("phase", "7");
     assert!(out.status.success(), "{}", text(&out));
     assert!(
@@ -189,5 +206,59 @@ fn validate_draws_its_run_at_the_picture_times() {
         mean_row > 6 * height as usize / 10,
         "gas at row {mean_row} of {height}"
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `bubbly run` keeps a recording of other settings: a second run with another end time
+/// records to `<out>.1.mcap` and says so, a rerun of the same settings overwrites, and
+/// `--force` overwrites whatever is there. `--version` and the recording's metadata name the
+/// commit the binary was built from.
+#[test]
+fn a_run_keeps_a_recording_of_other_settings() {
+    let dir = std::env::temp_dir().join(format!("bubbly-keep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mcap = dir.join("run.mcap");
+    let run = |end: &str, force: bool| {
+        let end = format!("numerics.end_time={end}");
+        let mut args = vec!["run", "config/scenes/hysing1.toml", "--offline"];
+        args.extend(["--set", "numerics.dx=0.05", "--set", &end]);
+        args.extend(["--out", mcap.to_str().unwrap()]);
+        if force {
+            args.push("--force");
+        }
+        let out = bubbly(&args);
+        assert!(out.status.success(), "{}", text(&out));
+        text(&out)
+    };
+    let scene_of = |path: &Path| bubbly::record::read::attachment_of(path, "scene.toml").unwrap();
+    run("0.01", false);
+    let first = scene_of(&mcap);
+    let said = run("0.02", false);
+    let numbered = dir.join("run.1.mcap");
+    assert!(
+        said.contains("holds a recording of other settings") && said.contains("run.1.mcap"),
+        "{said}"
+    );
+    assert_eq!(scene_of(&mcap), first, "the first recording is kept");
+    assert_ne!(scene_of(&numbered), first);
+    let said = run("0.01", false);
+    assert!(
+        !said.contains("other settings"),
+        "the same settings overwrite: {said}"
+    );
+    assert!(!dir.join("run.2.mcap").exists());
+    run("0.02", true);
+    assert_eq!(scene_of(&mcap), scene_of(&numbered), "--force overwrote");
+
+    let version = text(&bubbly(&["--version"]));
+    let commit = version
+        .split("(commit ")
+        .nth(1)
+        .and_then(|rest| rest.split(')').next())
+        .unwrap_or_else(|| panic!("{version}"));
+    assert!(!commit.is_empty(), "{version}");
+    let bytes = std::fs::read(&mcap).unwrap();
+    let metadata = String::from_utf8_lossy(&bytes);
+    assert!(metadata.contains("bubbly_commit") && metadata.contains(commit));
     std::fs::remove_dir_all(&dir).ok();
 }

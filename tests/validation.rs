@@ -169,7 +169,12 @@ fn validate_exits_with_what_happened() {
     );
     let (code, text) = validate(&["laplace", "--set", "numerics.no_such_key=1"]);
     assert_eq!(code, Some(2), "{text}");
-    assert!(text.contains("no_such_key"), "{text}");
+    // Named as the override, not as a line of the merged text.
+    assert!(
+        text.contains("--set numerics.no_such_key=1: unknown field `no_such_key`")
+            && !text.contains("line"),
+        "{text}"
+    );
     let (code, text) = validate(&["no_such_case"]);
     assert_eq!(code, Some(2), "{text}");
     let bound = "numerics.max_density_error=1e-12";

@@ -1,8 +1,9 @@
 //! Bodies over time: each bubble or droplet keeps an id from frame to frame, matched by the
 //! stable ids of the particles it holds, and merging and splitting are reported as events.
 //!
-//! A body of the new frame descends from the bodies of the last frame (of its phase) that
-//! hold at least [`MIN_SHARE`] of its particles. It takes the oldest id among them (ids only
+//! A body of the new frame descends from the bodies of the last frame (of its phase) with
+//! which it shares at least [`MIN_SHARE`] of the particles of the smaller of the two: so a
+//! merge is seen whatever the sizes, as a split is. It takes the oldest id among them (ids only
 //! grow, so the smallest). Where several new bodies would take one id (a breakup), the one
 //! holding most of that parent's particles keeps it and the others get new ids. A body with
 //! two or more parents is a coalescence; a parent with two or more children a breakup. A body
@@ -16,8 +17,8 @@
 use super::bodies::Body;
 use std::collections::HashMap;
 
-/// The share of a body's particles a parent must hold: below it, a few particles swapped
-/// at a contact are not a descent.
+/// The share of the smaller body's particles a parent and a child must have in common:
+/// below it, a few particles swapped at a contact are not a descent.
 pub const MIN_SHARE: f64 = 0.05;
 
 /// For how many frames a body that was not seen is remembered as a parent.
@@ -96,10 +97,14 @@ impl Tracker {
                         *held.entry(k).or_default() += 1;
                     }
                 }
-                let need = (MIN_SHARE * b.particles.len() as f64).max(1.0);
+                // The share of the smaller of the two, so that a small droplet merging into a
+                // large one is a parent as surely as a satellite pinching off is a child.
                 let mut list: Vec<(usize, usize)> = held
                     .into_iter()
-                    .filter(|&(_, n)| n as f64 >= need)
+                    .filter(|&(k, n)| {
+                        let smaller = b.particles.len().min(self.last[k].2.len());
+                        n as f64 >= (MIN_SHARE * smaller as f64).max(1.0)
+                    })
                     .collect();
                 list.sort_unstable();
                 list
@@ -246,6 +251,25 @@ mod tests {
         let (_, _) = t.update(0.2, &[body(1, 50..150)]);
         let (fresh, _) = t.update(0.3, &[body(1, 50..150), body(1, 200..260)]);
         assert_eq!(fresh, vec![1, 3]);
+    }
+
+    /// Regression: a droplet under 5 % of the body it merged into vanished with no event,
+    /// while the same droplet pinching off was a breakup. Both are events now.
+    #[test]
+    fn a_small_droplet_merging_is_a_coalescence_as_its_pinching_off_is_a_breakup() {
+        let mut t = Tracker::default();
+        t.update(0.0, &[body(1, 0..1000), body(1, 1000..1020)]);
+        let (merged, events) = t.update(0.1, &[body(1, 0..1020)]);
+        assert_eq!(merged, vec![1]);
+        assert_eq!(events.len(), 1, "{events:?}");
+        assert_eq!(
+            (events[0].kind, &events[0].before),
+            (EventKind::Coalescence, &vec![1, 2])
+        );
+        let (pieces, events) = t.update(0.2, &[body(1, 0..1000), body(1, 1000..1020)]);
+        assert_eq!(pieces, vec![1, 3]);
+        assert_eq!(events.len(), 1, "{events:?}");
+        assert_eq!(events[0].kind, EventKind::Breakup);
     }
 
     /// Regression: the separator's oil layer went missing from the contours for one output

@@ -130,6 +130,7 @@ impl Runtime {
                 metadata.insert("scene".into(), cosim.simulation().scene().name.clone());
                 metadata.insert("pacing".into(), format!("{:?}", config.pacing.mode));
                 metadata.insert("bubbly_version".into(), env!("CARGO_PKG_VERSION").into());
+                metadata.insert("bubbly_commit".into(), env!("BUBBLY_GIT_COMMIT").into());
                 Some(Recorder::create(path, &options, attachments, metadata)?)
             }
             None => None,

@@ -231,6 +231,12 @@ fn stamp_of(cdr: &[u8]) -> Result<u64, CdrError> {
 
 /// The text of the first attachment called `name` (attachments lie outside chunks, so this
 /// pass skips the chunks without unpacking them).
+/// The text attachment `name` of the recording at `path` (`None` when the file cannot be
+/// read or has none).
+pub fn attachment_of(path: &Path, name: &str) -> Option<String> {
+    attachment(&std::fs::read(path).ok()?, name)
+}
+
 fn attachment(bytes: &[u8], name: &str) -> Option<String> {
     let options = mcap::read::Options::IgnoreEndMagic.into();
     let reader = mcap::read::LinearReader::new_with_options(bytes, options).ok()?;

@@ -74,7 +74,7 @@ impl Scene {
         let ny = size[1] / dx;
         if (ny - ny.round()).abs() > 1e-6 * ny {
             return Err(SceneError::Invalid {
-                file: self.name.clone(),
+                file: self.file_label(),
                 key: "numerics.dx".into(),
                 value: self.numerics.dx.to_string(),
                 allowed: format!(
@@ -133,7 +133,7 @@ impl Scene {
 
         // A choice that only means something with a background pressure, where there is none.
         let without_background = |key: &str, value: String| SceneError::Invalid {
-            file: self.name.clone(),
+            file: self.file_label(),
             key: key.into(),
             value,
             allowed: "needs a background pressure: it is 0 here (set eos.background_pressure, \
@@ -436,7 +436,7 @@ impl Scene {
                 .fold(0.0, f64::max);
             if inlet.max_velocity * peak > MAX_MACH * slowest {
                 return Err(SceneError::Invalid {
-                    file: self.name.clone(),
+                    file: self.file_label(),
                     key: format!("inlet.{name}.max_velocity"),
                     value: inlet.max_velocity.to_string(),
                     allowed: format!(
@@ -457,7 +457,7 @@ impl Scene {
     /// corner or across the domain.
     fn check_opening_zones(&self, config: &SolverConfig) -> Result<(), SceneError> {
         let invalid = |key: String, value: String, allowed: String| SceneError::Invalid {
-            file: self.name.clone(),
+            file: self.file_label(),
             key,
             value,
             allowed,
@@ -668,7 +668,7 @@ impl Scene {
                 && !wall_points.iter().any(|&(p, k)| covers(h, p, k))
             {
                 return Err(SceneError::Invalid {
-                    file: self.name.clone(),
+                    file: self.file_label(),
                     key: format!("heater.{name}.walls"),
                     value: format!("[{:?}, {:?}]", r.min, r.max),
                     allowed: "must contain at least one [[wall]] particle".into(),
@@ -815,7 +815,7 @@ impl Scene {
         }
         if pos.is_empty() && solids.is_empty() {
             return Err(SceneError::Invalid {
-                file: self.name.clone(),
+                file: self.file_label(),
                 key: "body".into(),
                 value: format!("{} bodies", self.body.len()),
                 allowed: "the bodies must cover at least one lattice point of the domain".into(),

@@ -72,6 +72,10 @@ pub enum SceneError {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
+    /// The file it was read from (or the name given to [`Scene::parse`]), for errors of
+    /// building it; not part of the scene as run.
+    #[serde(skip)]
+    pub source: String,
     /// Short name, used in outputs.
     pub name: String,
     /// One-line description.
@@ -884,14 +888,30 @@ impl Scene {
             toml::from_str(text).map_err(schema)?
         } else {
             let mut table: toml::Table = toml::from_str(text).map_err(schema)?;
+            // An override that makes a good scene bad is named, not a line of the merged
+            // text (which is no file); the file's own errors stay the file's.
+            let fits = |t: &toml::Table| t.clone().try_into::<Scene>().map(drop);
+            let mut good = fits(&table).is_ok();
             for assignment in overrides {
                 overrides::apply(&mut table, assignment)?;
+                match fits(&table) {
+                    Err(e) if good => {
+                        return Err(SceneError::Override {
+                            assignment: assignment.clone(),
+                            reason: e.message().to_string(),
+                        });
+                    }
+                    result => good = result.is_ok(),
+                }
             }
             let merged = toml::to_string(&table).expect("a TOML table serialises");
             toml::from_str(&merged).map_err(schema)?
         };
         scene.validate(file)?;
-        Ok(scene)
+        Ok(Scene {
+            source: file.to_string(),
+            ..scene
+        })
     }
 
     /// The scene as run, as TOML with its end time and its density-error bound set to 0:
@@ -903,6 +923,16 @@ impl Scene {
         scene.numerics.end_time = 0.0;
         scene.numerics.max_density_error = 0.0;
         toml::to_string(&scene).expect("a scene serialises")
+    }
+
+    /// What errors of building the scene call it: its file, else (a scene made in code or
+    /// read back from a recording) its name.
+    pub fn file_label(&self) -> String {
+        if self.source.is_empty() {
+            self.name.clone()
+        } else {
+            self.source.clone()
+        }
     }
 
     /// The names of the named `[[wall]]`s, in order.
