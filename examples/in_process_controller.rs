@@ -9,9 +9,10 @@ use bubbly::msgs::types::{SeparatorMetrics, StepRequest};
 use bubbly::{Command, Scene, Simulation};
 
 fn main() -> anyhow::Result<()> {
-    // A coarse Hysing bubble: 5000 particles, about a minute for 1 s of simulated time.
+    // The coarse Hysing bubble over a heated bottom (its zone `bottom_wall` ramps at up to
+    // 10 K/s): 5000 particles, about a minute for 1 s of simulated time.
     let scene = Scene::load(
-        "config/scenes/hysing1.toml".as_ref(),
+        "config/scenes/heated_bubble.toml".as_ref(),
         &["numerics.dx=0.02".into()],
     )?;
     let mut config = NodeConfig::default();

@@ -4,7 +4,7 @@
 //! on the bubble's rise velocity, stamped to apply exactly at the start of the next period.
 //!
 //! ```text
-//! terminal 1:  cargo run --release -- run config/scenes/hysing1.toml --set numerics.dx=0.02 \
+//! terminal 1:  cargo run --release -- run config/scenes/heated_bubble.toml --set numerics.dx=0.02 \
 //!                  --node config/node_lockstep.toml
 //! terminal 2:  cargo run --release --example zenoh_controller
 //! ```
