@@ -378,10 +378,9 @@ fn update_bar(bar: &ProgressBar, t: f64, end: f64, since: (Instant, f64)) {
 /// free `<out>.N.mcap`, said on stderr. A recording of the same settings is a rerun and is
 /// overwritten.
 fn free_recording_name(out: PathBuf, scene_text: &str, config_text: &str) -> PathBuf {
-    use bubbly::record::read::attachment_of;
     let same = |path: &Path| {
-        attachment_of(path, "scene.toml").as_deref() == Some(scene_text)
-            && attachment_of(path, "node.toml").as_deref() == Some(config_text)
+        let texts = bubbly::record::read::attachments_of(path, &["scene.toml", "node.toml"]);
+        texts[0].as_deref() == Some(scene_text) && texts[1].as_deref() == Some(config_text)
     };
     if !out.exists() || same(&out) {
         return out;

@@ -230,7 +230,10 @@ fn a_run_keeps_a_recording_of_other_settings() {
         assert!(out.status.success(), "{}", text(&out));
         text(&out)
     };
-    let scene_of = |path: &Path| bubbly::record::read::attachment_of(path, "scene.toml").unwrap();
+    let scene_of = |path: &Path| {
+        let texts = bubbly::record::read::attachments_of(path, &["scene.toml"]);
+        texts[0].clone().unwrap()
+    };
     run("0.01", false);
     let first = scene_of(&mcap);
     let said = run("0.02", false);

@@ -1,7 +1,7 @@
 //! Bubbles and droplets: the connected bodies of the dispersed phases, each a closed contour
 //! of its phase indicator, with area, centroid, velocity, equivalent diameter, circularity.
 
-use super::contour::{IndicatorGrid, closed_loops, segments};
+use super::contour::{IndicatorGrid, closed_loops, segments, spread};
 use crate::real::{Real, Vec2};
 use crate::sph::fields::ParticleKind;
 use crate::sph::kernel::Kernel;
@@ -234,30 +234,13 @@ impl SearchWindow {
         let h = self.spacing;
         let nx = ((self.hi.x - self.lo.x) / h).round() as usize + 1;
         let ny = ((self.hi.y - self.lo.y) / h).round() as usize + 1;
-        let mut num = vec![0.0; nx * ny];
-        let mut den = vec![0.0; nx * ny];
-        let reach = (self.support / h).ceil() as i64;
-        for j in 0..p.n_real() {
-            let vol = 1.0 / p.number_density[j];
+        let samples = (0..p.n_real()).flat_map(|j| {
             let member = p.phase[j] == phase
                 && matches!(p.kind[j], ParticleKind::Fluid | ParticleKind::Solid);
-            let inside = if member { vol } else { 0.0 };
-            for x in self.images(p.pos[j]) {
-                let cx = ((x.x - self.lo.x) / h).round() as i64;
-                let cy = ((x.y - self.lo.y) / h).round() as i64;
-                for gy in (cy - reach).max(0)..=(cy + reach).min(ny as i64 - 1) {
-                    for gx in (cx - reach).max(0)..=(cx + reach).min(nx as i64 - 1) {
-                        let node = self.lo + Vec2::new(gx as Real, gy as Real) * h;
-                        let w = kernel.w((node - x).length());
-                        if w > 0.0 {
-                            let k = gy as usize * nx + gx as usize;
-                            num[k] += inside * w;
-                            den[k] += vol * w;
-                        }
-                    }
-                }
-            }
-        }
+            let vol = 1.0 / p.number_density[j];
+            self.images(p.pos[j]).map(move |x| (x, vol, member))
+        });
+        let (num, den) = spread(kernel, self.lo, nx, ny, h, samples);
         // A node beyond a non-periodic side by more than round-off is outside, so far that
         // the contour between it and the node on the side crosses at the side.
         const BEYOND: Real = -1e9;

@@ -61,20 +61,43 @@ pub fn indicator_grid(
 ) -> IndicatorGrid {
     let nx = ((hi.x - lo.x) / spacing).ceil() as usize + 1;
     let ny = ((hi.y - lo.y) / spacing).ceil() as usize + 1;
+    let support = kernel.support();
+    let samples = (0..p.len())
+        .filter(|&j| {
+            let x = p.pos[j];
+            x.cmpge(lo - support).all() && x.cmple(hi + support).all()
+        })
+        .map(|j| (p.pos[j], 1.0 / p.number_density[j], p.phase[j] == phase));
+    let (num, den) = spread(kernel, lo, nx, ny, spacing, samples);
+    let f = num
+        .iter()
+        .zip(&den)
+        .map(|(n, d)| if *d > 0.0 { n / d - 0.5 } else { -0.5 })
+        .collect();
+    IndicatorGrid {
+        f,
+        nx,
+        ny,
+        lo,
+        spacing,
+    }
+}
+
+/// The two sums of an indicator on the `nx × ny` nodes from `lo` every `spacing`: over the
+/// samples `(position, volume, inside)`, `Σ V W` of those inside and `Σ V W` of all.
+pub(crate) fn spread(
+    kernel: &Kernel,
+    lo: Vec2,
+    nx: usize,
+    ny: usize,
+    spacing: Real,
+    samples: impl IntoIterator<Item = (Vec2, Real, bool)>,
+) -> (Vec<Real>, Vec<Real>) {
     let mut num = vec![0.0; nx * ny];
     let mut den = vec![0.0; nx * ny];
     let reach = (kernel.support() / spacing).ceil() as i64;
-    for j in 0..p.len() {
-        let x = p.pos[j];
-        if x.x < lo.x - kernel.support()
-            || x.x > hi.x + kernel.support()
-            || x.y < lo.y - kernel.support()
-            || x.y > hi.y + kernel.support()
-        {
-            continue;
-        }
-        let vol = 1.0 / p.number_density[j];
-        let inside = if p.phase[j] == phase { vol } else { 0.0 };
+    for (x, vol, inside) in samples {
+        let inside = if inside { vol } else { 0.0 };
         let cx = ((x.x - lo.x) / spacing).round() as i64;
         let cy = ((x.y - lo.y) / spacing).round() as i64;
         for gy in (cy - reach).max(0)..=(cy + reach).min(ny as i64 - 1) {
@@ -89,18 +112,7 @@ pub fn indicator_grid(
             }
         }
     }
-    let f = num
-        .iter()
-        .zip(&den)
-        .map(|(n, d)| if *d > 0.0 { n / d - 0.5 } else { -0.5 })
-        .collect();
-    IndicatorGrid {
-        f,
-        nx,
-        ny,
-        lo,
-        spacing,
-    }
+    (num, den)
 }
 
 /// Measures the contour of phase `phase` over the box `[lo, hi]`, sampled every `spacing`.

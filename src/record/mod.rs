@@ -117,12 +117,7 @@ impl Recorder {
         let compression = options.compress.then_some(mcap::Compression::Lz4);
         let mut writer = mcap::WriteOptions::new()
             .profile("ros2")
-            .library(concat!(
-                "bubbly ",
-                env!("CARGO_PKG_VERSION"),
-                " ",
-                env!("BUBBLY_GIT_COMMIT")
-            ))
+            .library(format!("bubbly {}", crate::VERSION))
             .compression(compression)
             .chunk_size(Some(options.chunk_size))
             .create(file)

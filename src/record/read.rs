@@ -229,14 +229,18 @@ fn stamp_of(cdr: &[u8]) -> Result<u64, CdrError> {
     Ok(Header::read_cdr(&mut CdrReader::new(cdr)?)?.stamp.nanos())
 }
 
-/// The text of the first attachment called `name` (attachments lie outside chunks, so this
-/// pass skips the chunks without unpacking them).
-/// The text attachment `name` of the recording at `path` (`None` when the file cannot be
-/// read or has none).
-pub fn attachment_of(path: &Path, name: &str) -> Option<String> {
-    attachment(&std::fs::read(path).ok()?, name)
+/// The text attachments `names` of the recording at `path`, the file read once (each `None`
+/// when the file cannot be read or has no such attachment).
+pub fn attachments_of(path: &Path, names: &[&str]) -> Vec<Option<String>> {
+    let bytes = std::fs::read(path).ok();
+    names
+        .iter()
+        .map(|name| attachment(bytes.as_deref()?, name))
+        .collect()
 }
 
+/// The text of the first attachment called `name` (attachments lie outside chunks, so this
+/// pass skips the chunks without unpacking them).
 fn attachment(bytes: &[u8], name: &str) -> Option<String> {
     let options = mcap::read::Options::IgnoreEndMagic.into();
     let reader = mcap::read::LinearReader::new_with_options(bytes, options).ok()?;
