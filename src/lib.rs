@@ -28,6 +28,12 @@
 // `as f64` marks where the solver's float type (src/real.rs) meets f64 interfaces.
 #![allow(clippy::unnecessary_cast)]
 
+/// The README's Rust blocks, compiled (and, unless `no_run`, run) as doc tests, so that the
+/// guide's code keeps to the API (tests/scenes.rs checks its scenes and commands).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 pub mod analysis;
 pub mod bench;
 pub mod cases;

@@ -5,27 +5,15 @@ use bubbly::cases::{self, CaseOptions, Pictures};
 use bubbly::cosim::runtime::Runtime;
 use bubbly::cosim::{CoSim, NodeConfig};
 use bubbly::output::DiagnosticsCsv;
-use bubbly::render::{ColorBy, RenderOptions};
+use bubbly::render::RenderOptions;
 use bubbly::{Scene, Simulation, bench};
-use clap::{Parser, Subcommand};
+use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-#[derive(Parser)]
-#[command(
-    name = "bubbly",
-    version = bubbly::VERSION,
-    about = "Multiphase oil–water–gas SPH solver and co-simulation component"
-)]
-struct Cli {
-    /// More log output (-v: debug, -vv: trace); RUST_LOG (e.g. `bubbly=debug,zenoh=info`)
-    /// chooses per module and overrides it.
-    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
-    verbose: u8,
-    #[command(subcommand)]
-    command: Command,
-}
+mod cli;
+use cli::{BenchArgs, Cli, Command, RunArgs};
 
 /// Logs of the library (and of the middleware crates) to stderr: warnings and bubbly's own
 /// notes by default.
@@ -46,154 +34,6 @@ fn init_logging(verbose: u8) {
         .with_target(false)
         .without_time()
         .init();
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Run a scene as a co-simulation node: publish on the configured transports and record
-    /// every message to an MCAP file.
-    Run {
-        /// Scene file (TOML), e.g. config/scenes/square_droplet.toml.
-        scene: PathBuf,
-        /// Node settings (default: the shipped config/node.toml, loopback only).
-        #[arg(long)]
-        node: Option<PathBuf>,
-        /// The MCAP recording (default: out/<scene name>.mcap); a diagnostics CSV goes beside it.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Override a scene value, e.g. --set numerics.dx=0.01 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        overrides: Vec<String>,
-        /// Open no transport (ROS 2, Zenoh, iceoryx2, Foxglove): record only.
-        #[arg(long)]
-        offline: bool,
-        /// Save the state here every 5 minutes and at a clean stop (Ctrl-C, end); when the
-        /// file exists, resume from it (same scene and node settings): the recording then
-        /// goes to a new file, <out>.partN.mcap, whose metadata names the one it follows.
-        #[arg(long)]
-        checkpoint: Option<PathBuf>,
-        /// Overwrite --out even when it holds a recording of other settings (without it such
-        /// a run records to the first free <out>.N.mcap instead and says so).
-        #[arg(long)]
-        force: bool,
-    },
-    /// Run a reference case and compare with its reference values.
-    Validate {
-        /// Case: laplace, hysing1, hysing2, pysph_square (two-phase); lens (three-phase);
-        /// conduction, stefan, cavity, adiabatic_box, melting_box (heat).
-        case: String,
-        /// Resolution: R/Δx (bubble radius over particle spacing) for the two-phase cases and
-        /// the lens (the radius of the disc it starts from), L/Δx (particles across the
-        /// domain) for the heat cases.
-        #[arg(long)]
-        resolution: Option<f64>,
-        /// Print one JSON object (or an array for several metrics).
-        #[arg(long)]
-        json: bool,
-        /// Override a scene value of the case (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        overrides: Vec<String>,
-        /// Draw the run into this directory as it goes (PNGs as `bubbly render` draws them,
-        /// `<scene>_t<time>.png`).
-        #[arg(long, value_name = "DIR")]
-        pictures: Option<PathBuf>,
-        /// Simulated seconds between two pictures of `--pictures`.
-        #[arg(long, default_value_t = 0.5, value_name = "S")]
-        picture_interval: f64,
-        /// Write the sampled time series to this CSV file (hysing1, hysing2, lens).
-        #[arg(long)]
-        series: Option<PathBuf>,
-        /// Save the run to this file every 5 minutes and at the end, and resume from it when
-        /// it exists (long runs over several sittings; a later end time continues a run).
-        #[arg(long)]
-        checkpoint: Option<PathBuf>,
-    },
-    /// List the node's topics: ROS names, types, DDS names, RIHS01 hashes and Zenoh keys.
-    Topics {
-        /// Node settings (default: the shipped config/node.toml).
-        #[arg(long)]
-        node: Option<PathBuf>,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-    },
-    /// Draw a recorded moment as a PNG: the particle cloud stamped nearest to --time, with
-    /// the contours of the same stamp.
-    Render {
-        /// The MCAP recording of a `bubbly run`.
-        recording: PathBuf,
-        /// Simulation time in s; the cloud stamped nearest to it is drawn.
-        #[arg(long)]
-        time: f64,
-        /// The PNG file to write.
-        #[arg(long)]
-        out: PathBuf,
-        /// Colour the particles by phase, temperature (K), pressure (Pa) or speed (m/s).
-        #[arg(long, default_value = "phase")]
-        color: ColorBy,
-        /// Picture width in pixels; the height follows from the domain's aspect ratio.
-        #[arg(long, default_value_t = 800)]
-        width: u32,
-    },
-    /// Measure throughput and memory per particle.
-    Bench(BenchArgs),
-}
-
-/// What `bubbly bench` measures.
-#[derive(clap::Args)]
-struct BenchArgs {
-    /// Print the report as JSON.
-    #[arg(long)]
-    json: bool,
-    /// Only 10^4 and 10^5 particles, no PySPH side-by-side, no node or bubble-set
-    /// benchmarks.
-    #[arg(long)]
-    quick: bool,
-    /// Only the node benchmarks (publishing and recording overhead, iceoryx2 frames).
-    #[arg(long)]
-    node: bool,
-    /// Only the bubble-set benchmarks (80 000 particles, two against three phases, the
-    /// cost of finding and tracking the bodies per output).
-    #[arg(long)]
-    dispersed: bool,
-    /// Only the separator benchmark (its feed and outlets on; the openings' share of
-    /// the step time).
-    #[arg(long)]
-    separator: bool,
-    /// Only this scene file, from its start: throughput at 1 and 2 threads and how long
-    /// its run to the end time would take at that rate (a projection).
-    #[arg(long, value_name = "SCENE")]
-    scene: Option<PathBuf>,
-    /// Override a value of --scene's scene, as `run --set` does (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE", requires = "scene")]
-    overrides: Vec<String>,
-    /// Steps to time per thread count with --scene (default: 1.5e7 particle-steps' worth,
-    /// at least 3).
-    #[arg(long, requires = "scene")]
-    steps: Option<u64>,
-    /// Thread counts of the throughput rows (default: 1,2).
-    #[arg(long, value_delimiter = ',', value_name = "N,...")]
-    threads: Option<Vec<usize>>,
-    /// Time this build against another one: `bench ARGS --json` of each in turn (other,
-    /// this, other, this, ...), then the median and range of the per-pair ratios of every
-    /// throughput row and of the processes' CPU and wall time. ARGS follow `--`
-    /// (default: --quick).
-    #[arg(long, value_name = "OTHER_BINARY")]
-    compare: Option<PathBuf>,
-    /// Pairs of runs with --compare.
-    #[arg(long, default_value_t = 3, requires = "compare")]
-    pairs: usize,
-    /// Print the state hash after this many steps of --scene (default: the square droplet
-    /// at 10^4 particles) at each thread count; exits with 1 when they differ.
-    #[arg(long, value_name = "N")]
-    hash_steps: Option<u64>,
-    /// Print the state hash of a checkpoint file (as `run --checkpoint` writes it, by this
-    /// version or an earlier one of the same format): compares builds bit for bit.
-    #[arg(long, value_name = "CHECKPOINT")]
-    hash_checkpoint: Vec<PathBuf>,
-    /// The bench arguments of --compare.
-    #[arg(last = true, value_name = "ARGS")]
-    compare_args: Vec<String>,
 }
 
 /// What `bubbly` exits with (README, "Exit codes"), so that a script tells a missed target
@@ -257,6 +97,7 @@ impl Exit {
             if cause.is::<BadArgument>()
                 || cause.is::<SceneError>()
                 || cause.is::<bubbly::contract::NodeConfigError>()
+                || cause.is::<bubbly::cosim::replay::ReplayError>()
             {
                 return Exit::BadInput;
             }
@@ -304,15 +145,7 @@ fn main() -> std::process::ExitCode {
 
 fn dispatch(command: Command) -> Result<Exit> {
     match command {
-        Command::Run {
-            scene,
-            node,
-            out,
-            overrides,
-            offline,
-            checkpoint,
-            force,
-        } => run(scene, node, out, overrides, offline, checkpoint, force).map(|()| Exit::Done),
+        Command::Run(args) => run(args).map(|()| Exit::Done),
         Command::Validate {
             case,
             resolution,
@@ -346,6 +179,12 @@ fn dispatch(command: Command) -> Result<Exit> {
             validate(&case, &opts, json)
         }
         Command::Topics { node, json } => topics(node, json).map(|()| Exit::Done),
+        Command::Replay {
+            recording,
+            compare,
+            until,
+            json,
+        } => replay(&recording, compare, until, json),
         Command::Render {
             recording,
             time,
@@ -398,15 +237,44 @@ fn free_recording_name(out: PathBuf, scene_text: &str, config_text: &str) -> Pat
     free
 }
 
-fn run(
-    scene_path: PathBuf,
-    node: Option<PathBuf>,
-    out: Option<PathBuf>,
-    overrides: Vec<String>,
-    offline: bool,
-    checkpoint: Option<PathBuf>,
-    force: bool,
-) -> Result<()> {
+fn run(args: RunArgs) -> Result<()> {
+    let RunArgs {
+        scene: scene_path,
+        node,
+        out,
+        overrides,
+        offline,
+        checkpoint,
+        force,
+        commands,
+        remap,
+    } = args;
+    // The inputs of another recording to drive this run with, read before anything starts.
+    let remap: Vec<(String, String)> = remap
+        .iter()
+        .map(|r| match r.split_once('=') {
+            Some((from, to)) if !from.is_empty() && !to.is_empty() => {
+                Ok((from.to_string(), to.to_string()))
+            }
+            _ => Err(BadArgument(format!("--remap {r}: expected FROM=TO"))),
+        })
+        .collect::<Result<_, _>>()?;
+    let inputs = match &commands {
+        Some(bag) => {
+            let inputs = bubbly::cosim::replay::recorded_inputs(bag)?;
+            let inputs: Vec<_> = inputs
+                .into_iter()
+                .map(|i| bubbly::cosim::replay::remap_input(i, &remap))
+                .collect();
+            eprintln!(
+                "driven by {}: {} received messages, each at the time it came",
+                bag.display(),
+                inputs.len()
+            );
+            inputs
+        }
+        None => Vec::new(),
+    };
     let scene = Scene::load(&scene_path, &overrides)?;
     let mut config = match &node {
         Some(path) => NodeConfig::load(path)?,
@@ -501,10 +369,23 @@ fn run(
         ("scene_source.toml", source.as_str()),
         ("node.toml", config_text.as_str()),
     ];
+    let mut metadata = std::collections::BTreeMap::new();
+    if let Some(bag) = &commands {
+        metadata.insert("commands_from".to_string(), bag.display().to_string());
+    }
     let mut runtime = match &follows {
-        Some(previous) => Runtime::continuing(cosim, Some(&out), &attachments, previous)?,
-        None => Runtime::new(cosim, Some(&out), &attachments)?,
+        Some(previous) => {
+            Runtime::continuing(cosim, Some(&out), &attachments, previous, metadata)?
+        }
+        None => Runtime::with_metadata(cosim, Some(&out), &attachments, metadata)?,
     };
+    // A resumed run has received what came before its time already.
+    let now = runtime.cosim().simulation().time();
+    for (at, topic, cdr) in inputs {
+        if at >= now {
+            runtime.inject(at, topic, cdr);
+        }
+    }
     if let Some(path) = &checkpoint {
         runtime.save_checkpoints(path, bubbly::cases::CHECKPOINT_EVERY);
     }
@@ -638,6 +519,76 @@ fn validate(case: &str, opts: &CaseOptions, json: bool) -> Result<Exit> {
         return Ok(Exit::Missed);
     }
     Ok(Exit::Done)
+}
+
+fn replay(path: &Path, compare: bool, until: Option<f64>, json: bool) -> Result<Exit> {
+    use bubbly::cosim::replay::{Recording, replay};
+    let recording = Recording::read(path)?;
+    let (messages, received) = recording.counts();
+    let parts = match recording.parts.len() {
+        1 => String::new(),
+        n => format!(" in {n} parts"),
+    };
+    eprintln!(
+        "{}: {messages} messages{parts} to t = {} s, {received} received; scene {}",
+        path.display(),
+        recording.end(),
+        recording.scene.name
+    );
+    let this = env!("BUBBLY_GIT_COMMIT");
+    match recording.commit.as_deref() {
+        Some(commit) if commit == this => {}
+        Some(commit) => eprintln!(
+            "note: recorded by the build of commit {commit}, replayed by {this}: a difference \
+             may come from the build"
+        ),
+        None => eprintln!("note: the recording names no build; replayed by {this}"),
+    }
+    if recording.undecodable > 0 {
+        eprintln!(
+            "note: {} received inputs did not decode (kept as attachments) and are not replayed: \
+             a comparison differs from the first of them on",
+            recording.undecodable
+        );
+    }
+    if recording.truncated {
+        eprintln!("note: the recording breaks off (a killed run?): replayed up to the break");
+    }
+    let report = replay(&recording, compare, until);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    }
+    let reached = format!(
+        "{} messages, {} received re-applied, t = {} s, {} steps",
+        report.messages, report.commands, report.time, report.steps
+    );
+    let exit = match (&report.divergence, compare) {
+        (Some(d), _) => {
+            if !json {
+                println!(
+                    "diverged at t = {} s (step {}) on {}: {} recorded {}, replayed {}",
+                    d.time, d.step, d.topic, d.field, d.recorded, d.replayed
+                );
+            }
+            Exit::Missed
+        }
+        (None, true) => {
+            if !json {
+                println!("identical: {reached}");
+            }
+            Exit::Done
+        }
+        (None, false) => {
+            if !json {
+                println!("replayed: {reached}");
+            }
+            Exit::Done
+        }
+    };
+    if let Some(failure) = &report.failed {
+        eprintln!("the replay stopped on the solver's failure (as the recording does): {failure}");
+    }
+    Ok(exit)
 }
 
 fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {

@@ -451,6 +451,16 @@ fn cyclone_dds_peer_gets_metrics_and_its_heater_commands_are_applied() {
                 && s.last_command_accepted
                 && s.last_command_detail.starts_with("applied"))
     );
+    // Recorded live, the peer's commands taken between steps whenever they came: replayed
+    // offline (no network), every message is the same.
+    let out = Command::new(env!("CARGO_BIN_EXE_bubbly"))
+        .args(["replay", mcap.to_str().unwrap(), "--compare"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("identical:"), "{text}");
 }
 
 /// Regression: the Foxglove context was dropped after start-up, so no channel was advertised.
@@ -485,8 +495,9 @@ fn foxglove_client_sees_every_channel_and_gets_metrics() {
         // ("bottom_wall" and three f64): 188; the separator's fields (NaN without
         // [separator]: ten f64, three u32 counts each padded to its f64 d32, three empty
         // lists: 140) shift the HeaterZone so that its f64 need 4 bytes less padding: 136
-        // more; then the empty inlet and outlet lists, a 4-byte count each: 332.
-        assert_eq!(m["length"], 332);
+        // more; then the empty inlet and outlet lists, a 4-byte count each: 332; the zone's
+        // measured wall and fluid temperatures, two f64 more: 348.
+        assert_eq!(m["length"], 348);
     }
 }
 

@@ -583,3 +583,126 @@ fn two_nodes_under_their_own_namespaces_both_publish_frames() {
         assert_eq!(summary.transport_errors, 0, "{summary:?}");
     }
 }
+
+/// Node settings with every transport off (a recording only).
+const OFFLINE: &str = "[ros2]\nenabled = false\n[zenoh]\nenabled = false\n[shm]\nenabled = false\n[foxglove]\nenabled = false\n";
+
+/// Records the coarse heated bubble to t = 0.1 with three inputs: at t = 0 a heater command
+/// stamped for t = 0.05 and one for a zone the scene lacks (rejected), at t = 0.03 an outlet
+/// command (rejected: the scene has no outlet). Returns the recording.
+fn record_with_commands(dir: &std::path::Path) -> std::path::PathBuf {
+    use bubbly::cosim::runtime::Runtime;
+    let path = dir.join("run.mcap");
+    let cosim = node(OFFLINE, 0.1);
+    let scene = toml::to_string(cosim.simulation().scene()).unwrap();
+    let config = toml::to_string(cosim.config()).unwrap();
+    let attachments = [("scene.toml", scene.as_str()), ("node.toml", config.as_str())];
+    let mut runtime = Runtime::new(cosim, Some(&path), &attachments).unwrap();
+    runtime.inject(0.0, TopicKind::Heater, heater(0.05, "bottom_wall", 330.0));
+    runtime.inject(0.0, TopicKind::Heater, heater(0.0, "nowhere", 330.0));
+    runtime.inject(0.03, TopicKind::Outlet, outlet("drain", bubbly::command::OUTLET_OPENING, 0.5));
+    runtime.run(&mut |_| {}).unwrap();
+    path
+}
+
+/// A recording replays message for message, at one thread and at two, its rejections
+/// rejected again; `until` stops it early; a recording cut short (a killed run) replays to
+/// its break; and a changed scene is caught at its first difference, by field.
+#[test]
+fn a_recording_replays_identically_and_a_changed_run_diverges() {
+    use bubbly::cosim::replay::{Recording, replay};
+    let dir = std::env::temp_dir().join(format!("bubbly-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = record_with_commands(&dir);
+    let recording = Recording::read(&path).unwrap();
+    let (messages, received) = recording.counts();
+    assert_eq!(received, 3, "three inputs recorded");
+    assert!(messages > 20, "{messages}");
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let report = pool.install(|| replay(&recording, true, None));
+        assert_eq!(report.divergence, None, "{threads} threads");
+        assert_eq!((report.messages, report.commands), (messages, 3));
+        assert!((report.time - 0.1).abs() < 1e-12, "{}", report.time);
+    }
+    let early = replay(&recording, true, Some(0.05));
+    assert_eq!(early.divergence, None);
+    assert!(early.messages < messages && early.time <= 0.05 + 1e-12, "{early:?}");
+
+    // Cut in the middle, as a killed run leaves it: what is there replays.
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let partial = Recording::read(&cut).unwrap();
+    assert!(partial.truncated && partial.counts().0 < messages);
+    let report = replay(&partial, true, None);
+    assert_eq!(report.divergence, None);
+    assert_eq!(report.messages, partial.counts().0);
+
+    // Another CFL number: the first status after the start counts other steps (measured:
+    // 60 against the recorded 48 at t = 0.03, where the outlet command came).
+    let mut changed = Recording::read(&path).unwrap();
+    changed.scene.numerics.cfl = 0.2;
+    let report = replay(&changed, true, None);
+    let d = report.divergence.expect("a changed scene differs");
+    assert!(d.topic.ends_with("status") && d.field == "step" && d.time > 0.0, "{d:?}");
+    assert_ne!(d.recorded, d.replayed);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The inputs of a recording drive another run (here at another CFL number, as `bubbly run
+/// --commands` does): each is received at the time it came, and a remapped zone name turns
+/// the command the first run rejected into one applied. The driven run's recording replays
+/// identically in its turn.
+#[test]
+fn a_recordings_commands_drive_a_changed_run() {
+    use bubbly::cosim::replay::{Recording, recorded_inputs, remap_input, replay};
+    use bubbly::cosim::runtime::Runtime;
+    let dir = std::env::temp_dir().join(format!("bubbly-drive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bag = record_with_commands(&dir);
+    let remap = [("nowhere".to_string(), "bottom_wall".to_string())];
+    let inputs: Vec<_> = recorded_inputs(&bag)
+        .unwrap()
+        .into_iter()
+        .map(|i| remap_input(i, &remap))
+        .collect();
+    assert_eq!(
+        inputs.iter().map(|(at, topic, _)| (*at, *topic)).collect::<Vec<_>>(),
+        [(0.0, TopicKind::Heater), (0.0, TopicKind::Heater), (0.03, TopicKind::Outlet)]
+    );
+    let cosim = node_set("heated_bubble", OFFLINE, 0.1, &["numerics.cfl=0.2"]);
+    let scene = toml::to_string(cosim.simulation().scene()).unwrap();
+    let config = toml::to_string(cosim.config()).unwrap();
+    let attachments = [("scene.toml", scene.as_str()), ("node.toml", config.as_str())];
+    let driven = dir.join("driven.mcap");
+    let mut runtime = Runtime::new(cosim, Some(&driven), &attachments).unwrap();
+    for (at, topic, cdr) in inputs {
+        runtime.inject(at, topic, cdr);
+    }
+    runtime.run(&mut |_| {}).unwrap();
+    let recording = Recording::read(&driven).unwrap();
+    assert_eq!(recording.counts().1, 3);
+    // Both heater commands accepted now, the outlet one still refused.
+    let verdicts: Vec<(String, bool)> = recording_statuses(&driven)
+        .iter()
+        .filter(|s| !s.last_command_topic.is_empty())
+        .map(|s| (s.last_command_topic.clone(), s.last_command_accepted))
+        .collect();
+    assert!(verdicts.iter().all(|(t, ok)| (t == "/bubbly/heater") == *ok), "{verdicts:?}");
+    assert!(verdicts.iter().any(|(t, _)| t == "/bubbly/outlet"), "{verdicts:?}");
+    let report = replay(&recording, true, None);
+    assert_eq!(report.divergence, None);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The statuses of a recording, in order.
+fn recording_statuses(path: &std::path::Path) -> Vec<SolverStatus> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == "/bubbly/status")
+        .map(|m| SolverStatus::from_cdr(&m.data).unwrap())
+        .collect()
+}

@@ -342,6 +342,66 @@ fn a_mixed_inflow_runs_the_same_on_one_and_two_threads_and_brings_its_fractions(
     assert!((share - 0.2).abs() < 0.08, "oil share {share}");
 }
 
+/// An inflow command that changes the fractions and the droplet size changes what comes in
+/// from the side: the metrics' delivered fractions are over the window since the change,
+/// its oil share moves from the 20 % set before to near the 35 % set after, and every
+/// droplet laid out after the change has the new size (those already coming in finish).
+#[test]
+fn a_commanded_change_of_fractions_and_droplet_size_changes_what_comes_in() {
+    use bubbly::cosim::convert::separator_metrics;
+    let mut sim = channel(&MIXTURE);
+    for _ in 0..600 {
+        sim.step().unwrap();
+    }
+    let feed = |sim: &Simulation| {
+        let (m, _) = separator_metrics(sim, &sim.bodies(), "map", None);
+        m.inlets[0].clone()
+    };
+    let before = feed(&sim);
+    assert!((before.delivered_window - sim.time()).abs() < 1e-9);
+    assert!((before.delivered_oil_fraction - 0.2).abs() < 0.1, "{before:?}");
+    let changed_at = sim.time();
+    let front = {
+        let run = &sim.solver().openings().unwrap().state().inlets[0];
+        run.rows.iter().copied().max().unwrap() as f64 * 0.00025
+    };
+    sim.apply(bubbly::Command::Inflow {
+        inlet: "feed".into(),
+        velocity: 0.02,
+        fractions: bubbly::command::PhaseFractions {
+            oil: 0.35,
+            water: 0.65,
+            gas: 0.0,
+        },
+        droplet_diameter: 0.0008,
+    })
+    .unwrap();
+    for _ in 0..600 {
+        sim.step().unwrap();
+    }
+    let after = feed(&sim);
+    let window = sim.time() - changed_at;
+    assert!(
+        (after.delivered_window - window).abs() < 0.01 * window,
+        "{} against {window}",
+        after.delivered_window
+    );
+    eprintln!(
+        "oil delivered {:.3} before the change, {:.3} after",
+        before.delivered_oil_fraction, after.delivered_oil_fraction
+    );
+    assert!((after.delivered_oil_fraction - 0.35).abs() < 0.07, "{after:?}");
+    let run = &sim.solver().openings().unwrap().state().inlets[0];
+    let laid_after: Vec<f64> = run
+        .droplets
+        .iter()
+        .filter(|d| d.q - d.radius >= front)
+        .map(|d| d.radius)
+        .collect();
+    assert!(!laid_after.is_empty());
+    assert!(laid_after.iter().all(|&r| r == 0.0004), "{laid_after:?}");
+}
+
 #[test]
 fn a_run_with_inflow_and_outflow_resumes_bit_identically() {
     let mut straight = channel(&MIXTURE);

@@ -265,3 +265,72 @@ fn a_run_keeps_a_recording_of_other_settings() {
     assert!(metadata.contains("bubbly_commit") && metadata.contains(commit));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The small separator at its start: its walls (the diverter, the weir) drawn grey, its
+/// feed on the left green, its outlets red, each where the scene puts it.
+#[test]
+fn render_draws_the_walls_inlets_and_outlets() {
+    use bubbly::render::colour::{INLET_COLOUR, OUTLET_COLOUR, WALL_COLOUR};
+    let dir = std::env::temp_dir().join(format!("bubbly-render-openings-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mcap = dir.join("separator.mcap");
+    let out = bubbly(&[
+        "run",
+        "config/scenes/separator_small.toml",
+        "--offline",
+        "--set",
+        "numerics.end_time=0.001",
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let png = dir.join("separator.png");
+    let out = bubbly(&["render", mcap.to_str().unwrap(), "--time", "0", "--out", png.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out));
+    let (width, _, pixels) = decode(&png);
+    // The mean x (in pixels) of each colour: the feed lies left of the diverter, which lies
+    // left of the weir and outlets.
+    let mean_x = |colour: [u8; 3]| {
+        let xs: Vec<f64> = (0..pixels.len())
+            .filter(|&k| pixels[k] == colour)
+            .map(|k| (k % width as usize) as f64)
+            .collect();
+        assert!(xs.len() > 20, "{colour:?}: {} pixels", xs.len());
+        xs.iter().sum::<f64>() / xs.len() as f64
+    };
+    let (inlet, wall, outlet) = (mean_x(INLET_COLOUR), mean_x(WALL_COLOUR), mean_x(OUTLET_COLOUR));
+    assert!(inlet < wall && wall < outlet, "inlet {inlet}, walls {wall}, outlets {outlet}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `bubbly replay --compare` of a run under the namespace `/tank` finds every message the
+/// same and exits 0; a file that is not a recording is bad input (2); `run --commands`
+/// takes a recording's inputs, and a `--remap` that is not FROM=TO is bad input.
+#[test]
+fn replay_compares_a_recording_from_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("bubbly-replay-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mcap = record(&dir);
+    let out = bubbly(&["replay", mcap.to_str().unwrap(), "--compare"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(text(&out).contains("identical:"), "{}", text(&out));
+    let out = bubbly(&["replay", "Cargo.toml", "--compare"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(text(&out).contains("not a readable MCAP file"), "{}", text(&out));
+    // A recording drives a new run with what its node received, and says so.
+    let driven = dir.join("driven.mcap");
+    let (mcap, driven) = (mcap.to_str().unwrap(), driven.to_str().unwrap());
+    let run = |remap: &str| {
+        bubbly(&[
+            "run", "config/scenes/hysing1.toml", "--offline", "--set", "numerics.dx=0.05", "--set",
+            "numerics.end_time=0.02", "--out", driven, "--commands", mcap, "--remap", remap,
+        ])
+    };
+    let out = run("a=b");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(text(&out).contains("driven by"), "{}", text(&out));
+    let out = run("a");
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(text(&out).contains("--remap a: expected FROM=TO"), "{}", text(&out));
+    std::fs::remove_dir_all(&dir).ok();
+}

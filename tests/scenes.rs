@@ -523,3 +523,257 @@ fn an_unreadable_file_names_its_cause_once() {
         assert_eq!(message.matches("os error").count(), 1, "{message}");
     }
 }
+
+/// The command-line definitions of the binary, to parse the commands the docs show.
+#[path = "../src/cli.rs"]
+#[allow(dead_code)]
+mod cli;
+
+/// The Markdown files a user reads: the README, docs/ and the examples' guide.
+fn user_docs() -> Vec<std::path::PathBuf> {
+    let mut files = vec!["README.md".into(), "examples/README.md".into()];
+    let mut docs: Vec<_> = std::fs::read_dir("docs")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    docs.sort();
+    files.extend(docs);
+    files
+}
+
+/// A fenced block: its info string (language), the line its body starts on, its body.
+struct Block {
+    language: String,
+    line: usize,
+    body: String,
+}
+
+fn fenced_blocks(text: &str) -> Vec<Block> {
+    let mut blocks = Vec::new();
+    let mut open: Option<Block> = None;
+    for (k, line) in text.lines().enumerate() {
+        match (&mut open, line.strip_prefix("```")) {
+            (None, Some(info)) => {
+                open = Some(Block {
+                    language: info.trim().to_string(),
+                    line: k + 2,
+                    body: String::new(),
+                })
+            }
+            (Some(_), Some("")) => blocks.push(open.take().unwrap()),
+            (Some(b), _) => {
+                b.body.push_str(line);
+                b.body.push('\n');
+            }
+            (None, None) => {}
+        }
+    }
+    assert!(open.is_none(), "a fenced block is not closed");
+    blocks
+}
+
+/// Words of a command line, with '…' and "…" quoting, and without its `#` comment.
+fn shell_words(line: &str) -> Vec<String> {
+    let mut words = Vec::new();
+    let (mut word, mut quote, mut started) = (String::new(), None, false);
+    for c in line.chars() {
+        match (quote, c) {
+            (None, '#') if !started => break,
+            (None, '\'' | '"') => (quote, started) = (Some(c), true),
+            (Some(q), c) if c == q => quote = None,
+            (None, c) if c.is_whitespace() => {
+                if started {
+                    words.push(std::mem::take(&mut word));
+                }
+                started = false;
+            }
+            (_, c) => {
+                word.push(c);
+                started = true;
+            }
+        }
+    }
+    if started {
+        words.push(word);
+    }
+    words
+}
+
+/// Checks one command of a `sh` block: a `bubbly` command (or `cargo run --release --` one)
+/// parses with the binary's own definitions, names files that exist and scenes that load
+/// with its `--set`s, and a case `validate` knows; an example exists; `cargo test` and
+/// `bash .ci/run` stand as they are.
+fn check_command(words: &[String]) -> Result<(), String> {
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    let args = match words.as_slice() {
+        ["bubbly", rest @ ..] => rest.to_vec(),
+        ["cargo", "run", "--release", "--", rest @ ..] => rest.to_vec(),
+        ["cargo", "run", "--release", "--example", name, ..] => {
+            let file = format!("examples/{name}.rs");
+            return std::path::Path::new(&file)
+                .exists()
+                .then_some(())
+                .ok_or(format!("no {file}"));
+        }
+        ["cargo", "test", ..] | ["bash", ".ci/run"] => return Ok(()),
+        _ => return Err("not a bubbly, cargo or .ci/run command".into()),
+    };
+    use clap::Parser;
+    let parsed = cli::Cli::try_parse_from(std::iter::once("bubbly").chain(args.iter().copied()))
+        .map_err(|e| e.to_string())?;
+    for file in args.iter().filter(|a| a.ends_with(".toml")) {
+        if !std::path::Path::new(file).exists() {
+            return Err(format!("no {file}"));
+        }
+    }
+    let scene = |path: &std::path::Path, sets: &[String]| {
+        Scene::load(path, sets).map(drop).map_err(|e| e.to_string())
+    };
+    match parsed.command {
+        cli::Command::Run(run) => scene(&run.scene, &run.overrides),
+        cli::Command::Validate { case, .. } => bubbly::cases::CASES
+            .contains(&case.as_str())
+            .then_some(())
+            .ok_or(format!("no case {case}")),
+        cli::Command::Bench(bench) => match bench.scene {
+            Some(path) => scene(&path, &bench.overrides),
+            None => Ok(()),
+        },
+        _ => Ok(()),
+    }
+}
+
+/// Every fenced block a user reads says what it is, and each is checked: a scene (whole, or
+/// a shipped file as it stands without its comments, or a fragment added to one) parses; a
+/// command runs as far as its arguments go ([`check_command`]); Rust compiles as a doc test
+/// (src/lib.rs includes the files that have it). The README's block said to be hysing1.toml
+/// held a `[heater]` table the file does not have.
+#[test]
+fn every_code_block_in_the_docs_is_checked() {
+    let lib = std::fs::read_to_string("src/lib.rs").unwrap();
+    let mut checked = 0;
+    for file in user_docs() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for block in fenced_blocks(&text) {
+            let at = format!("{}:{}", file.display(), block.line);
+            let first = block.body.lines().next().unwrap_or("");
+            match block.language.as_str() {
+                "toml" => {
+                    let shipped = |prefix: &str| {
+                        first
+                            .strip_prefix(prefix)
+                            .map(|f| std::fs::read_to_string(f.trim()).unwrap())
+                    };
+                    let whole = if let Some(file_text) = shipped("# added to ") {
+                        format!("{file_text}\n{}", block.body)
+                    } else {
+                        if let Some(file_text) = shipped("# ") {
+                            let table = |t: &str| t.parse::<toml::Table>().unwrap();
+                            assert_eq!(
+                                table(&block.body),
+                                table(&file_text),
+                                "{at}: not {first} as it stands"
+                            );
+                        }
+                        block.body.clone()
+                    };
+                    if let Err(e) = Scene::parse(&whole, &at, &[]) {
+                        panic!("{at}: {e}");
+                    }
+                }
+                "sh" => {
+                    for line in block.body.lines() {
+                        let words = shell_words(line);
+                        if !words.is_empty() {
+                            check_command(&words).unwrap_or_else(|e| panic!("{at}: {line}: {e}"));
+                        }
+                    }
+                }
+                "rust" | "rust,no_run" => {
+                    let name = file.file_name().unwrap().to_str().unwrap();
+                    assert!(
+                        file.to_str() == Some("README.md") && lib.contains("include_str!(\"../README.md\")"),
+                        "{at}: a Rust block in {name}, which src/lib.rs does not compile as a doc test"
+                    );
+                }
+                "text" => continue,
+                other => panic!("{at}: a block of {other:?}: say sh, toml, rust or text"),
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "only {checked} blocks");
+}
+
+/// docs/scenes.md documents every key of every table of the scene schema, and no key that
+/// is not in it: each table's keys are read from the schema itself (the error of an
+/// unknown key lists the table's fields).
+#[test]
+fn docs_scenes_documents_exactly_the_schema() {
+    let text = std::fs::read_to_string("docs/scenes.md").unwrap();
+    let base = "config/scenes/separator_small.toml";
+    // The tables of the schema as the docs name them, and the path that reaches each in the
+    // base scene.
+    let path_of = |label: &str| -> String {
+        match label.trim_matches(['[', ']']) {
+            "body" | "wall" => format!("{}.0", label.trim_matches(['[', ']'])),
+            label => label
+                .replace("phase.NAME", "phase.oil")
+                .replace("inlet.NAME", "inlet.feed")
+                .replace("outlet.NAME", "outlet.oil")
+                .replace("heater.NAME", "heater.probe"),
+        }
+    };
+    let mut documented: std::collections::BTreeMap<String, std::collections::BTreeSet<String>> =
+        Default::default();
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        if let Some(heading) = line.strip_prefix("### ") {
+            current = match heading.split('`').nth(1) {
+                Some(label) if label.starts_with('[') => Some(label.to_string()),
+                _ if heading == "Top level" => Some(String::new()),
+                _ => None,
+            };
+        } else if line.starts_with("`[") {
+            current = line.split('`').nth(1).map(String::from);
+        } else if let (Some(label), Some(cell)) = (&current, line.strip_prefix("| `")) {
+            let keys = cell.split(" |").next().unwrap();
+            let entry = documented.entry(label.clone()).or_default();
+            entry.extend(keys.split(',').map(|k| k.trim().trim_matches('`').to_string()));
+        }
+    }
+    // A table is a key of the one it sits in (`[phase.NAME.melting]` of `[phase.NAME]`), or
+    // of the top level.
+    let labels: Vec<String> = documented.keys().filter(|l| !l.is_empty()).cloned().collect();
+    for label in labels {
+        let inner = label.trim_matches(['[', ']']);
+        let (parent, key) = match inner.rsplit_once('.') {
+            Some((parent, key)) if documented.contains_key(&format!("[{parent}]")) => {
+                (format!("[{parent}]"), key)
+            }
+            _ => (String::new(), inner.split('.').next().unwrap()),
+        };
+        documented.entry(parent).or_default().insert(key.to_string());
+    }
+    assert!(documented.len() > 20, "{:?}", documented.keys());
+    for (label, keys) in &documented {
+        let key = match path_of(label) {
+            path if path.is_empty() => "__probe__".to_string(),
+            path => format!("{path}.__probe__"),
+        };
+        let e = Scene::load(base.as_ref(), &[format!("{key}=1")]).unwrap_err().to_string();
+        // "expected one of `a`, `b`", "expected `a` or `b`", or "expected `a`".
+        let fields = e
+            .split("expected one of ")
+            .nth(1)
+            .or_else(|| e.split("expected ").nth(1))
+            .unwrap_or_else(|| panic!("{label}: {e}"));
+        let schema: std::collections::BTreeSet<String> = fields
+            .replace("` or `", "`, `")
+            .split(", ")
+            .map(|f| f.trim().trim_matches('`').to_string())
+            .collect();
+        assert_eq!(keys, &schema, "docs/scenes.md `{label}` against the schema");
+    }
+}

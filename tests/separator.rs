@@ -127,6 +127,7 @@ fn known_outflows_give_their_cuts_and_the_residence_time() {
         time: sim.time() - 0.5,
         inlets: Vec::new(),
         outlets: vec![vec![-0.004, -0.17, -0.05], vec![0.0, -0.017, -0.3]],
+        outlets_fed: Vec::new(),
     };
     let (m, _) = separator_metrics(&sim, &sim.bodies(), "map", Some(&before));
     let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b.abs().max(1.0);
@@ -163,8 +164,10 @@ fn known_outflows_give_their_cuts_and_the_residence_time() {
 }
 
 /// The separation efficiency from known masses: two feeds on the vessel's left had let in
-/// 0.2 and 0.14 kg/m of oil, the vent (the oil outlet) had let out 0.17 and the water valve
-/// 0.017. It is of all the oil that came in since the start, whatever the previous message.
+/// 0.2 and 0.14 kg/m of oil, the vent (the oil outlet) had let out 0.17, of which 0.12 had
+/// come in through the feeds (the rest is oil the vessel held at the start), and the water
+/// valve 0.017. It is the share of the oil that came in since the start that left through
+/// the oil outlet, whatever the previous message.
 #[test]
 fn known_inflows_and_outflows_give_the_separation_efficiency() {
     let feeds = r#"
@@ -185,12 +188,13 @@ max_velocity = 0.05
         time: sim.time(),
         inlets: vec![vec![0.0, 0.14, 0.5], vec![0.01, 0.2, 0.4]],
         outlets: vec![vec![0.004, 0.17, 0.05], vec![0.0, 0.017, 0.3]],
+        outlets_fed: vec![vec![0.004, 0.12, 0.05], vec![0.0, 0.017, 0.3]],
     };
     let efficiency = |before: Option<&FlowMark>| {
         let (m, _) = separator_metrics_with(&sim, &sim.bodies(), "map", mark.clone(), before);
         m.separation_efficiency
     };
-    let known = 0.17 / (0.2 + 0.14);
+    let known = 0.12 / (0.2 + 0.14);
     assert!(
         (efficiency(None) - known).abs() < 1e-12,
         "{}",
@@ -200,6 +204,7 @@ max_velocity = 0.05
         time: sim.time() - 0.5,
         inlets: vec![vec![0.0, 0.1, 0.3], vec![0.0, 0.1, 0.3]],
         outlets: vec![vec![0.0, 0.1, 0.0], vec![0.0, 0.0, 0.1]],
+        outlets_fed: vec![vec![0.0, 0.05, 0.0], vec![0.0, 0.0, 0.1]],
     };
     assert!((efficiency(Some(&before)) - known).abs() < 1e-12);
     // Before any oil has come in there is no share to give.
@@ -299,4 +304,27 @@ fn the_feeds_buffer_makes_no_bodies() {
             );
         }
     }
+}
+
+/// The small separator's oil outlet lets out the oil its bucket holds from the start at
+/// once, while the oil of the feed needs at least 0.13 m / 0.2 m/s = 0.65 s to reach it: at
+/// t = 0.05 s its separation efficiency is 0, known (it read 0.57 when the bucket's oil
+/// counted), though the outlet has let out oil and the feed has let some in.
+#[test]
+fn the_separation_efficiency_counts_only_the_oil_that_came_in() {
+    let scene = Scene::load("config/scenes/separator_small.toml".as_ref(), &[]).unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.advance_to(0.05).unwrap();
+    let (m, _) = separator_metrics(&sim, &sim.bodies(), "map", None);
+    let oil = sim.phase_index("oil").unwrap() as usize;
+    let outlet = m.outlets.iter().find(|o| o.name == "oil").unwrap();
+    let feed_oil: f64 = m.inlets.iter().map(|i| i.mass[oil]).sum();
+    assert!(outlet.mass[oil] > 0.0 && feed_oil > 0.0, "{outlet:?}");
+    assert_eq!(outlet.fed_mass[oil], 0.0);
+    assert_eq!(m.separation_efficiency, 0.0);
+    // The feed's delivered fractions are over the run so far (no command changed them).
+    let feed = &m.inlets[0];
+    assert!((feed.delivered_window - sim.time()).abs() < 1e-9, "{feed:?}");
+    let sum = feed.delivered_oil_fraction + feed.delivered_water_fraction + feed.delivered_gas_fraction;
+    assert!((sum - 1.0).abs() < 1e-12, "{feed:?}");
 }

@@ -71,6 +71,15 @@ fn a_hotter_pipe_wall_melts_more_wax_and_draws_more_heat() {
     let (zl, zh) = (zone(&low).unwrap(), zone(&high).unwrap());
     assert_eq!((zl.set_point, zh.set_point), (350.0, 400.0));
     assert_eq!((zl.temperature, zh.temperature), (350.0, 400.0));
+    // Measured from the particles: the wall midway between the fluid and its images holds
+    // the zone's temperature; the wax and water within a kernel support of it, which began
+    // at 320 K, are warmer the hotter the wall and still below it (measured 321.71 K under
+    // 350 K, 323.72 K under 400 K: four rows deep, most of them barely warmed yet).
+    for z in [&zl, &zh] {
+        assert!((z.wall_temperature - z.temperature).abs() < 1e-9, "{z:?}");
+        assert!(z.fluid_temperature > 320.0 && z.fluid_temperature < z.temperature, "{z:?}");
+    }
+    assert!(zh.fluid_temperature > zl.fluid_temperature + 1.0, "{zl:?} {zh:?}");
     assert!(low.melted_mass >= 0.0, "{}", low.melted_mass);
     // No particle has melted through yet: the smooth melted mass tells the runs apart.
     assert_eq!((low.solid_fraction, high.solid_fraction), (1.0, 1.0));

@@ -8,3 +8,10 @@ float64 temperature
 # Heat flow from the zone into the fluid and solids in W per metre of depth (negative when
 # the zone takes heat out).
 float64 heat_flow
+# Measured from the particles: the mean temperature of what the zone holds (its wall
+# particles, or the wall midway between a side's fluid and its mirror images), and the
+# mass-weighted mean temperature of the fluid and solid within a kernel support of it, in K
+# (NaN where nothing is). The walls have no heat capacity: they hold the zone's temperature,
+# and wall_temperature equals temperature. fluid_temperature is what a loop closes on.
+float64 wall_temperature
+float64 fluid_temperature

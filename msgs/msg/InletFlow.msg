@@ -12,3 +12,11 @@ float64 droplet_diameter
 string[] phases
 float64[] mass
 float64[] mass_flow
+# What it delivered since its fractions or droplet diameter were last set (or since the
+# start): the window's length in s, and the volume fractions of what came in over it (each
+# phase's mass over its rest density; NaN for a role the inlet lacks or before anything came
+# in). A change takes effect at the side: the droplets already coming in finish coming in.
+float64 delivered_window
+float64 delivered_oil_fraction
+float64 delivered_water_fraction
+float64 delivered_gas_fraction

@@ -14,3 +14,6 @@ float64 pressure
 string[] phases
 float64[] mass
 float64[] mass_flow
+# Of mass, the mass of particles that came in through an inlet (kg per metre of depth): the
+# fluid the scene started with is not in it.
+float64[] fed_mass

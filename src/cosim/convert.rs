@@ -228,6 +228,9 @@ pub struct FlowMark {
     pub inlets: Vec<Vec<f64>>,
     /// Per outlet, per phase, in kg/m.
     pub outlets: Vec<Vec<f64>>,
+    /// Per outlet, per phase, of `outlets` the mass that came in through an inlet, in kg/m.
+    #[serde(default)]
+    pub outlets_fed: Vec<Vec<f64>>,
 }
 
 impl FlowMark {
@@ -242,6 +245,9 @@ impl FlowMark {
             outlets: state.map_or_else(Vec::new, |s| {
                 s.outlets.iter().map(|o| o.mass_out.clone()).collect()
             }),
+            outlets_fed: state.map_or_else(Vec::new, |s| {
+                s.outlets.iter().map(|o| o.fed_mass_out.clone()).collect()
+            }),
         }
     }
 }
@@ -254,15 +260,35 @@ fn mass_flow(now: &[f64], before: Option<&Vec<f64>>, dt: f64) -> Vec<f64> {
     }
 }
 
-/// Each inlet's set points and the mass it let in, in name order.
+/// Each inlet's set points, the mass it let in, and the fractions it delivered since they
+/// or the droplet diameter were last set, in name order.
 fn inlets(sim: &Simulation, now: &FlowMark, before: Option<&FlowMark>) -> Vec<InletFlow> {
     let dt = before.map_or(0.0, |b| now.time - b.time);
+    let rest_density: Vec<Real> = sim
+        .solver()
+        .config()
+        .phases
+        .iter()
+        .map(|ph| ph.rest_density)
+        .collect();
+    let openings = sim.solver().openings();
+    let delivered = |k: usize| {
+        openings
+            .and_then(|o| {
+                let window = &o.state().inlets.get(k)?.window;
+                let roles = &o.config().inlets[k].roles;
+                Some((window.duration, window.delivered(roles, &rest_density)))
+            })
+            .unwrap_or((f64::NAN, [f64::NAN; 3]))
+    };
     sim.controls()
         .inlets
         .iter()
         .zip(&now.inlets)
         .enumerate()
-        .map(|(k, ((name, i), mass))| InletFlow {
+        .map(|(k, ((name, i), mass))| {
+            let (window, [oil, water, gas]) = delivered(k);
+            InletFlow {
             name: name.clone(),
             velocity: i.velocity,
             oil_fraction: i.fractions.oil,
@@ -272,7 +298,11 @@ fn inlets(sim: &Simulation, now: &FlowMark, before: Option<&FlowMark>) -> Vec<In
             phases: sim.phase_names().to_vec(),
             mass: mass.clone(),
             mass_flow: mass_flow(mass, before.and_then(|b| b.inlets.get(k)), dt),
-        })
+            delivered_window: window,
+            delivered_oil_fraction: oil,
+            delivered_water_fraction: water,
+            delivered_gas_fraction: gas,
+        }})
         .collect()
 }
 
@@ -293,6 +323,11 @@ fn outlets(sim: &Simulation, now: &FlowMark, before: Option<&FlowMark>) -> Vec<O
             phases: sim.phase_names().to_vec(),
             mass: mass.clone(),
             mass_flow: mass_flow(mass, before.and_then(|b| b.outlets.get(k)), dt),
+            fed_mass: now
+                .outlets_fed
+                .get(k)
+                .cloned()
+                .unwrap_or_else(|| vec![f64::NAN; mass.len()]),
         })
         .collect()
 }
@@ -396,19 +431,25 @@ pub fn separator_metrics_with(
     (metrics, mark)
 }
 
-/// Each heater zone's set point and temperature (from the controls) and heat flow (from the
-/// solver), in name order.
+/// Each heater zone's set point and temperature (from the controls), and its heat flow and
+/// the temperatures measured by it (from the solver), in name order.
 fn heaters(sim: &Simulation) -> Vec<HeaterZone> {
     let flows = sim.solver().zone_heat_flows();
+    let measured = sim.solver().zone_measured_temperatures();
     sim.controls()
         .heaters
         .iter()
-        .zip(flows.iter().copied().chain(std::iter::repeat(f64::NAN)))
-        .map(|((name, h), heat_flow)| HeaterZone {
-            name: name.clone(),
-            set_point: h.target,
-            temperature: h.temperature,
-            heat_flow,
+        .enumerate()
+        .map(|(k, (name, h))| {
+            let [wall, fluid] = measured.get(k).copied().unwrap_or([f64::NAN; 2]);
+            HeaterZone {
+                name: name.clone(),
+                set_point: h.target,
+                temperature: h.temperature,
+                heat_flow: flows.get(k).copied().unwrap_or(f64::NAN),
+                wall_temperature: wall,
+                fluid_temperature: fluid,
+            }
         })
         .collect()
 }
@@ -491,10 +532,13 @@ fn separator_readings(
         _ => f64::NAN,
     };
     let (oil_outlet, water_outlet) = (outlet(&spec.oil_outlet), outlet(&spec.water_outlet));
+    // Of the oil that came in through the inlets, the share that left through the oil
+    // outlet: the oil the vessel held at the start is not counted.
     let efficiency = match (oil_outlet, oil) {
         (Some(o), Some(k)) => {
             let oil_in: f64 = inlets.iter().map(|i| i.mass[k as usize]).sum();
-            separator::ratio(o.mass[k as usize], oil_in)
+            let fed_out = o.fed_mass.get(k as usize).copied().unwrap_or(f64::NAN);
+            separator::ratio(fed_out, oil_in)
         }
         _ => f64::NAN,
     };

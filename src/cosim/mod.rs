@@ -6,6 +6,7 @@
 //! directly with the same messages (or typed [`Command`]s) and reads the same outputs.
 
 pub mod convert;
+pub mod replay;
 pub mod runtime;
 
 // The contract the node speaks, re-exported for its users.

@@ -75,6 +75,9 @@ pub struct Runtime {
     /// File name of the recording (what a resumed run's recording says it follows).
     recording_name: Option<String>,
     checkpoints: Option<CheckpointPlan>,
+    /// Scripted inputs, `(time, topic, CDR)` in time order: each is received at the first
+    /// step end at or after its time, as if a transport had brought it then.
+    script: std::collections::VecDeque<(f64, TopicKind, Vec<u8>)>,
 }
 
 fn direction_code(d: Direction) -> u8 {
@@ -102,13 +105,24 @@ impl Runtime {
         record: Option<&Path>,
         attachments: &[(&str, &str)],
         follows: &str,
+        mut metadata: BTreeMap<String, String>,
     ) -> Result<Runtime, RuntimeError> {
-        let mut metadata = BTreeMap::new();
         metadata.insert("follows".to_string(), follows.to_string());
         metadata.insert(
             "resumed_at".to_string(),
             format!("{}", cosim.simulation().time()),
         );
+        Self::open(cosim, record, attachments, metadata)
+    }
+
+    /// [`Runtime::new`] with more entries for the recording's `bubbly` metadata (say, the
+    /// recording whose commands drive the run).
+    pub fn with_metadata(
+        cosim: CoSim,
+        record: Option<&Path>,
+        attachments: &[(&str, &str)],
+        metadata: BTreeMap<String, String>,
+    ) -> Result<Runtime, RuntimeError> {
         Self::open(cosim, record, attachments, metadata)
     }
 
@@ -149,6 +163,7 @@ impl Runtime {
                 .and_then(|p| p.file_name())
                 .map(|n| n.to_string_lossy().into_owned()),
             checkpoints: None,
+            script: Default::default(),
         })
     }
 
@@ -175,6 +190,14 @@ impl Runtime {
             plan.last = Instant::now();
         }
         Ok(())
+    }
+
+    /// Scripts an input: `cdr` on `topic` is received at the first step end at or after
+    /// simulation time `at` (inputs of one time in the order given), recorded with its
+    /// verdict as a transport's would be. A command's own stamp still says when it applies.
+    pub fn inject(&mut self, at: f64, topic: TopicKind, cdr: Vec<u8>) {
+        let k = self.script.partition_point(|(t, _, _)| *t <= at);
+        self.script.insert(k, (at, topic, cdr));
     }
 
     /// The node state.
@@ -212,6 +235,15 @@ impl Runtime {
         while !self.stop.load(std::sync::atomic::Ordering::Relaxed) {
             for t in &mut self.transports {
                 t.poll(&mut inbox);
+            }
+            let now = self.cosim.simulation().time();
+            while self
+                .script
+                .front()
+                .is_some_and(|(at, _, _)| *at <= now + 1e-12 * now.abs().max(1.0))
+            {
+                let (_, topic, cdr) = self.script.pop_front().expect("a scripted input");
+                self.cosim.receive(topic, &cdr);
             }
             for inbound in inbox.drain(..) {
                 self.cosim.receive_inbound(inbound);

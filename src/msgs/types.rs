@@ -235,7 +235,10 @@ ros_message!(
 ros_message!(
     /// `bubbly_msgs/msg/HeaterZone`: one heater zone's set point, temperature and heat flow.
     HeaterZone = "bubbly_msgs/msg/HeaterZone", bubbly!("HeaterZone"),
-    { name: String, set_point: f64, temperature: f64, heat_flow: f64 }
+    {
+        name: String, set_point: f64, temperature: f64, heat_flow: f64, wall_temperature: f64,
+        fluid_temperature: f64,
+    }
 );
 
 ros_message!(
@@ -244,6 +247,8 @@ ros_message!(
     {
         name: String, velocity: f64, oil_fraction: f64, water_fraction: f64, gas_fraction: f64,
         droplet_diameter: f64, phases: Vec<String>, mass: Vec<f64>, mass_flow: Vec<f64>,
+        delivered_window: f64, delivered_oil_fraction: f64, delivered_water_fraction: f64,
+        delivered_gas_fraction: f64,
     }
 );
 
@@ -252,7 +257,7 @@ ros_message!(
     OutletFlow = "bubbly_msgs/msg/OutletFlow", bubbly!("OutletFlow"),
     {
         name: String, control: String, opening: f64, flow_rate: f64, pressure: f64,
-        phases: Vec<String>, mass: Vec<f64>, mass_flow: Vec<f64>,
+        phases: Vec<String>, mass: Vec<f64>, mass_flow: Vec<f64>, fed_mass: Vec<f64>,
     }
 );
 

@@ -14,6 +14,13 @@ const RAMP: [(f64, [f64; 3]); 5] = [
     (1.00, [246.0, 226.0, 52.0]),
 ];
 
+/// Colour of the scene's walls: a dark grey, apart from every phase colour.
+pub const WALL_COLOUR: Rgb = [90, 90, 90];
+/// Colour of an inlet's segment and name.
+pub const INLET_COLOUR: Rgb = [110, 30, 170];
+/// Colour of an outlet's segment and name.
+pub const OUTLET_COLOUR: Rgb = [200, 30, 30];
+
 /// Colour of a value not a number (shown, not hidden).
 pub const NAN_COLOUR: Rgb = [160, 160, 160];
 

@@ -1,6 +1,7 @@
 //! `bubbly render`: one recorded moment ([`Snapshot`]) as a picture. Particles are filled
 //! discs coloured by phase (with a legend) or by a scalar field (with a colour bar), the
-//! contours closed black lines, in the scene's domain at its true aspect ratio, y up, with a
+//! contours closed black lines, the scene's `[[wall]]`s grey, its inlets and outlets thick
+//! lines with their names, in the scene's domain at its true aspect ratio, y up, with a
 //! title and the axes' extent in metres.
 //!
 //! Drawing is self-contained: [`raster`] has the shapes and the PNG output, `font` a 5×7
@@ -13,7 +14,7 @@ pub mod raster;
 use crate::msgs::cloud::CloudError;
 use crate::msgs::types::{Contours, PointCloud2};
 use crate::record::read::Snapshot;
-use colour::{phase_colour, ramp};
+use colour::{INLET_COLOUR, OUTLET_COLOUR, WALL_COLOUR, phase_colour, ramp};
 use font::{draw_text, text_height, text_width};
 use raster::{BLACK, Image, Rgb, WHITE};
 use std::collections::{BTreeMap, BTreeSet};
@@ -142,12 +143,14 @@ pub fn render(snapshot: &Snapshot, options: &RenderOptions) -> Result<Image, Ren
     let layout = Layout::new(options.width, extent, &colouring.key)?;
     let mut image = Image::new(layout.width, layout.height, WHITE);
     draw_particles(&mut image, &layout, &x, &y, &colouring.colours);
+    draw_walls(&mut image, &layout, &scene.walls);
     if let Some(contours) = &snapshot.contours {
         draw_contours(&mut image, &layout, contours);
     }
     // Discs at the walls reach past the domain: the margins are cleared before the axes.
     layout.clear_margins(&mut image);
     draw_axes(&mut image, &layout);
+    draw_openings(&mut image, &layout, &scene.openings);
     let s = layout.scale;
     let title = title(&scene, snapshot, x.len(), layout.width as i64 - 8 * s, s);
     draw_text(&mut image, 4 * s, 3 * s, &title, s, BLACK);
@@ -216,7 +219,21 @@ struct SceneInfo {
     domain: Option<Extent>,
     /// Phase names by index.
     phases: Vec<String>,
+    /// Each `[[wall]]` as a polygon in m (a rectangle as its four corners).
+    walls: Vec<Vec<[f64; 2]>>,
+    /// The inlets and outlets, in name order (inlets first).
+    openings: Vec<Opening>,
 }
+
+/// An inlet or outlet: its segment in m.
+#[derive(Debug, PartialEq)]
+struct Opening {
+    name: String,
+    inlet: bool,
+    from: [f64; 2],
+    to: [f64; 2],
+}
+
 
 impl SceneInfo {
     /// Reads what it can; a missing or unreadable scene gives nothing.
@@ -242,10 +259,75 @@ impl SceneInfo {
             .map(|t| t.keys().cloned().collect())
             .unwrap_or_default();
         phases.sort();
+        let point = |v: &toml::Value| -> Option<[f64; 2]> {
+            let a = v.as_array()?;
+            Some([number(a.first()?)?, number(a.get(1)?)?])
+        };
+        let rectangle = |r: &toml::Value| -> Option<([f64; 2], [f64; 2])> {
+            Some((point(r.get("min")?)?, point(r.get("max")?)?))
+        };
+        let walls_table: Vec<&toml::Value> = table
+            .get("wall")
+            .and_then(|w| w.as_array())
+            .map(|w| w.iter().collect())
+            .unwrap_or_default();
+        let walls = walls_table
+            .iter()
+            .filter_map(|w| {
+                if let Some((a, b)) = w.get("rectangle").and_then(rectangle) {
+                    return Some(vec![a, [b[0], a[1]], b, [a[0], b[1]]]);
+                }
+                let polygon = w.get("polygon")?.as_array()?;
+                polygon.iter().map(point).collect()
+            })
+            .collect();
+        // An opening's line: a box side, or (an outlet's `wall`) that wall's face.
+        let line = |spec: &toml::Value| -> Option<([f64; 2], [f64; 2])> {
+            let side = spec.get("side")?.as_str()?;
+            let (lo, hi) = match spec.get("wall").and_then(|w| w.as_str()) {
+                None => (domain?.min, domain?.max),
+                Some(name) => walls_table
+                    .iter()
+                    .find(|w| w.get("name").and_then(|n| n.as_str()) == Some(name))
+                    .and_then(|w| rectangle(w.get("rectangle")?))?,
+            };
+            let range = spec.get("range").and_then(point);
+            let (from, to) = match side {
+                "left" | "right" => {
+                    let x = if side == "left" { lo[0] } else { hi[0] };
+                    let [a, b] = range.unwrap_or([lo[1], hi[1]]);
+                    ([x, a], [x, b])
+                }
+                "bottom" | "top" => {
+                    let y = if side == "bottom" { lo[1] } else { hi[1] };
+                    let [a, b] = range.unwrap_or([lo[0], hi[0]]);
+                    ([a, y], [b, y])
+                }
+                _ => return None,
+            };
+            Some((from, to))
+        };
+        let openings = [("inlet", true), ("outlet", false)]
+            .into_iter()
+            .flat_map(|(key, inlet)| {
+                let specs = table.get(key).and_then(|t| t.as_table());
+                specs.into_iter().flatten().filter_map(move |(name, spec)| {
+                    let (from, to) = line(spec)?;
+                    Some(Opening {
+                        name: name.clone(),
+                        inlet,
+                        from,
+                        to,
+                    })
+                })
+            })
+            .collect();
         SceneInfo {
             name: table.get("name").and_then(|v| v.as_str()).map(String::from),
             domain,
             phases,
+            walls,
+            openings,
         }
     }
 }
@@ -483,6 +565,40 @@ fn draw_particles(image: &mut Image, layout: &Layout, x: &[f64], y: &[f64], colo
     }
 }
 
+/// The scene's walls, filled (their particles are not in the cloud).
+fn draw_walls(image: &mut Image, layout: &Layout, walls: &[Vec<[f64; 2]>]) {
+    for wall in walls {
+        let points: Vec<(f64, f64)> = wall.iter().map(|p| layout.to_px(p[0], p[1])).collect();
+        image.fill_polygon(&points, WALL_COLOUR);
+    }
+}
+
+/// Each inlet and outlet as a thick line over its segment, its name beside it inside the
+/// plot ("in feed", "out oil").
+fn draw_openings(image: &mut Image, layout: &Layout, openings: &[Opening]) {
+    let s = layout.scale;
+    let [x0, y0, x1, y1] = layout.plot;
+    for o in openings {
+        let colour = if o.inlet { INLET_COLOUR } else { OUTLET_COLOUR };
+        let (a, b) = (layout.to_px(o.from[0], o.from[1]), layout.to_px(o.to[0], o.to[1]));
+        image.line(a, b, 1.5 * s as f64, colour);
+        let text = format!("{} {}", if o.inlet { "in" } else { "out" }, o.name);
+        let (w, h) = (text_width(&text, s), text_height(s));
+        let (mx, my) = (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1));
+        // Beside the middle of the segment, kept inside the plot.
+        let vertical = (a.0 - b.0).abs() < (a.1 - b.1).abs();
+        let (x, y) = if vertical {
+            (mx.round() as i64 + 3 * s, my.round() as i64 - h / 2)
+        } else {
+            (mx.round() as i64 - w / 2, my.round() as i64 + 3 * s)
+        };
+        let x = x.clamp(x0 + 2 * s, (x1 - w - 2 * s).max(x0 + 2 * s));
+        let y = y.clamp(y0 + 2 * s, (y1 - h - 2 * s).max(y0 + 2 * s));
+        image.fill_rect(x - s, y - s, x + w + s, y + h + s, WHITE);
+        draw_text(image, x, y, &text, s, colour);
+    }
+}
+
 /// Each contour as a closed black line on a white halo, so it shows on any colour, and its
 /// id (the tracker's, kept from output to output) at its centroid on a white patch.
 fn draw_contours(image: &mut Image, layout: &Layout, contours: &Contours) {
@@ -687,5 +803,51 @@ mod tests {
         );
         assert_eq!(info.phases, ["air", "water"]);
         assert!(SceneInfo::parse(Some("not toml [")).domain.is_none());
+    }
+
+    #[test]
+    fn the_scene_gives_its_walls_and_openings() {
+        let text = r#"
+[domain]
+min = [0.0, 0.0]
+max = [2.0, 1.0]
+[[wall]]
+name = "weir"
+rectangle = { min = [1.0, 0.0], max = [1.2, 0.5] }
+[[wall]]
+polygon = [[0.2, 0.2], [0.4, 0.2], [0.3, 0.4]]
+[inlet.feed]
+side = "left"
+range = [0.1, 0.3]
+[outlet.drain]
+side = "bottom"
+[outlet.over]
+side = "left"
+wall = "weir"
+range = [0.1, 0.2]
+"#;
+        let info = SceneInfo::parse(Some(text));
+        assert_eq!(
+            info.walls,
+            [
+                vec![[1.0, 0.0], [1.2, 0.0], [1.2, 0.5], [1.0, 0.5]],
+                vec![[0.2, 0.2], [0.4, 0.2], [0.3, 0.4]]
+            ]
+        );
+        let opening = |name: &str, inlet, from, to| Opening {
+            name: name.into(),
+            inlet,
+            from,
+            to,
+        };
+        assert_eq!(
+            info.openings,
+            [
+                opening("feed", true, [0.0, 0.1], [0.0, 0.3]),
+                opening("drain", false, [0.0, 0.0], [2.0, 0.0]),
+                // The weir's left face, where the fluid before it leaves.
+                opening("over", false, [1.0, 0.1], [1.0, 0.2]),
+            ]
+        );
     }
 }

@@ -1,5 +1,5 @@
-//! An RGB picture and the few shapes the renderer needs: rectangles, filled discs, thick line
-//! segments; saved as PNG. Coordinates are pixels, x right and y down; anything drawn outside
+//! An RGB picture and the few shapes the renderer needs: rectangles, filled discs and
+//! polygons, thick line segments; saved as PNG. Coordinates are pixels, x right and y down; anything drawn outside
 //! the picture is dropped.
 
 use std::path::Path;
@@ -94,6 +94,37 @@ impl Image {
         }
     }
 
+    /// Fills the closed polygon `points` by the even-odd rule: the pixels whose centres lie
+    /// inside it.
+    pub fn fill_polygon(&mut self, points: &[(f64, f64)], colour: Rgb) {
+        if points.len() < 3 {
+            return;
+        }
+        let (top, bottom) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+        let last = ((bottom - 0.5).floor() as i64).min(self.height as i64 - 1);
+        let mut crossings = Vec::new();
+        for y in (top - 0.5).ceil().max(0.0) as i64..=last {
+            let cy = y as f64 + 0.5;
+            crossings.clear();
+            for (k, &a) in points.iter().enumerate() {
+                let b = points[(k + 1) % points.len()];
+                if (a.1 <= cy) != (b.1 <= cy) {
+                    crossings.push(a.0 + (cy - a.1) / (b.1 - a.1) * (b.0 - a.0));
+                }
+            }
+            crossings.sort_by(f64::total_cmp);
+            for span in crossings.chunks_exact(2) {
+                let x0 = ((span[0] - 0.5).ceil() as i64).max(0);
+                let x1 = ((span[1] - 0.5).floor() as i64).min(self.width as i64 - 1);
+                for x in x0..=x1 {
+                    self.set(x, y, colour);
+                }
+            }
+        }
+    }
+
     /// The outline of the rectangle `x0 <= x < x1`, `y0 <= y < y1`, `t` pixels thick, inside it.
     pub fn frame(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, t: i64, colour: Rgb) {
         self.fill_rect(x0, y0, x1, y0 + t, colour);
@@ -135,5 +166,22 @@ mod tests {
         let mut image = Image::new(4, 4, WHITE);
         image.disc(2.2, 1.7, 0.1, BLACK);
         assert_eq!(image.pixel(2, 1), Some(BLACK));
+    }
+
+    #[test]
+    fn a_filled_polygon_covers_the_pixels_whose_centres_it_holds() {
+        let black = |image: &Image| image.pixels.iter().filter(|&&p| p == BLACK).count();
+        // An L of 300 px², concave, and a triangle of 200 px², partly outside the picture.
+        let mut image = Image::new(40, 40, WHITE);
+        let l = [(10.0, 10.0), (30.0, 10.0), (30.0, 20.0), (20.0, 20.0), (20.0, 30.0), (10.0, 30.0)];
+        image.fill_polygon(&l, BLACK);
+        assert_eq!(black(&image), 300);
+        assert_eq!(image.pixel(25, 25), Some(WHITE));
+        assert_eq!(image.pixel(25, 15), Some(BLACK));
+        let mut image = Image::new(40, 40, WHITE);
+        image.fill_polygon(&[(-10.0, 0.0), (30.0, 0.0), (-10.0, 20.0)], BLACK);
+        let inside = black(&image);
+        // Of its 400 px², the part at x ≥ 0: the triangle (0, 0), (30, 0), (0, 15), 225 px².
+        assert!((inside as i64 - 225).abs() <= 20, "{inside}");
     }
 }

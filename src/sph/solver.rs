@@ -452,12 +452,12 @@ impl Solver {
             .as_mut()
             .map(|heat| Thermal::new(heat, boundaries, h, &mut particles));
         let fixed_limits = fixed_time_step_limits(&cfg, thermal.as_ref());
-        let openings = cfg.openings.clone().map(Openings::new);
+        let mut openings = cfg.openings.clone().map(Openings::new);
         let open_segments = cfg
             .openings
             .as_ref()
             .map_or_else(Vec::new, OpeningsConfig::open_segments);
-        if let Some(o) = &openings {
+        if let Some(o) = &mut openings {
             o.claim_initial_buffers(&mut particles);
         }
         let walls_by_phase = (particles.n_wall > 0 && cfg.phases.len() > 1)
@@ -579,6 +579,14 @@ impl Solver {
     pub fn zone_heat_flows(&self) -> Vec<f64> {
         self.thermal.as_ref().map_or_else(Vec::new, |t| {
             t.zone_heat_flows(&self.particles, &self.neighbours)
+        })
+    }
+
+    /// Per heater zone, `[wall, fluid]` temperatures measured from the particles (see
+    /// [`Thermal::zone_measured_temperatures`]; empty without heat).
+    pub fn zone_measured_temperatures(&self) -> Vec<[f64; 2]> {
+        self.thermal.as_ref().map_or_else(Vec::new, |t| {
+            t.zone_measured_temperatures(&self.particles, &self.neighbours, &self.ghost_maps)
         })
     }
 

@@ -66,6 +66,8 @@ class HeaterZone(IdlStruct, typename="bubbly_msgs::msg::dds_::HeaterZone_"):
     set_point: float64
     temperature: float64
     heat_flow: float64
+    wall_temperature: float64
+    fluid_temperature: float64
 
 
 @dataclass
@@ -79,6 +81,10 @@ class InletFlow(IdlStruct, typename="bubbly_msgs::msg::dds_::InletFlow_"):
     phases: sequence[str]
     mass: sequence[float64]
     mass_flow: sequence[float64]
+    delivered_window: float64
+    delivered_oil_fraction: float64
+    delivered_water_fraction: float64
+    delivered_gas_fraction: float64
 
 
 @dataclass
@@ -91,6 +97,7 @@ class OutletFlow(IdlStruct, typename="bubbly_msgs::msg::dds_::OutletFlow_"):
     phases: sequence[str]
     mass: sequence[float64]
     mass_flow: sequence[float64]
+    fed_mass: sequence[float64]
 
 
 @dataclass

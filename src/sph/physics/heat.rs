@@ -420,6 +420,60 @@ impl Thermal {
         flow
     }
 
+    /// Per heater zone, measured from the particles: the mean temperature of what holds it
+    /// (its wall particles; across a box side, the wall midway between each mirror image and
+    /// its source, `(T_image + T_source) / 2`), and the mass-weighted mean temperature of the
+    /// fluid and solid particles with a neighbour it holds; NaN where there is none. Sums in
+    /// particle order: the same for any thread count.
+    pub fn zone_measured_temperatures(
+        &self,
+        p: &Particles,
+        nl: &NeighbourList,
+        maps: &[GhostMap],
+    ) -> Vec<[f64; 2]> {
+        let zones = self.cfg.zones.len();
+        let mut held = vec![(0.0f64, 0usize); zones];
+        let mut near = vec![(0.0f64, 0.0f64); zones];
+        if zones == 0 || self.zone_of.len() < p.len() {
+            return vec![[f64::NAN; 2]; zones];
+        }
+        let t = p.extra.get(self.temperature);
+        let n_real = p.n_real();
+        for (j, &z) in self.zone_of.iter().enumerate().take(p.len()) {
+            if z == NO_ZONE {
+                continue;
+            }
+            let wall = match j.checked_sub(n_real) {
+                None => t[j] as f64,
+                Some(g) => 0.5 * (t[j] + t[maps[g].source as usize]) as f64,
+            };
+            held[z as usize].0 += wall;
+            held[z as usize].1 += 1;
+        }
+        let mut touched = vec![false; zones];
+        for i in 0..n_real {
+            if p.kind[i] == ParticleKind::Wall {
+                continue;
+            }
+            touched.fill(false);
+            for &j in nl.of(i) {
+                let z = self.zone_of[j as usize];
+                if z != NO_ZONE {
+                    touched[z as usize] = true;
+                }
+            }
+            for (z, _) in touched.iter().enumerate().filter(|(_, t)| **t) {
+                near[z].0 += p.mass[i] as f64 * t[i] as f64;
+                near[z].1 += p.mass[i] as f64;
+            }
+        }
+        let mean = |sum: f64, weight: f64| if weight > 0.0 { sum / weight } else { f64::NAN };
+        held.iter()
+            .zip(&near)
+            .map(|(h, n)| [mean(h.0, h.1 as f64), mean(n.0, n.1)])
+            .collect()
+    }
+
     /// `Σ m h` over the fluid and solid particles, in J per metre of depth.
     pub fn thermal_energy(&self, p: &Particles) -> f64 {
         let h = p.extra.get(self.enthalpy);

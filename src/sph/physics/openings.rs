@@ -274,6 +274,51 @@ pub struct InletRun {
     pub droplets: Vec<StreamDroplet>,
     /// Mass created per phase, in kg per metre of depth.
     pub mass_in: Vec<f64>,
+    /// What came in since the fractions or droplet diameter last changed.
+    #[serde(default)]
+    pub window: InflowWindow,
+}
+
+/// What an inlet let in since its fractions or droplet diameter last changed (or since the
+/// start): the window over which what it delivers is compared with what it was set to. A
+/// change takes effect at the side ([`Openings::restart_stream`]): the droplets already
+/// coming in finish coming in.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct InflowWindow {
+    /// The `[oil, water, gas]` fractions set over the window.
+    pub fractions: [f64; 3],
+    /// The droplet diameter set over the window, in m.
+    pub droplet_diameter: f64,
+    /// Its length so far, in s.
+    pub duration: f64,
+    /// Mass created per phase over it, in kg per metre of depth.
+    pub mass_in: Vec<f64>,
+}
+
+impl InflowWindow {
+    fn new(set_point: &InflowSetPoint, phases: usize) -> Self {
+        InflowWindow {
+            fractions: set_point.fractions,
+            droplet_diameter: set_point.droplet_diameter,
+            duration: 0.0,
+            mass_in: vec![0.0; phases],
+        }
+    }
+
+    /// The `[oil, water, gas]` volume fractions of what came in over the window (each
+    /// phase's mass over its rest density), for an inlet whose roles are `roles`; NaN for
+    /// a role it does not have, or before anything came in.
+    pub fn delivered(&self, roles: &[Option<u8>; 3], rest_density: &[Real]) -> [f64; 3] {
+        let volume = |k: u8| {
+            let k = k as usize;
+            self.mass_in.get(k).map_or(0.0, |m| m / rest_density[k] as f64)
+        };
+        let total: f64 = roles.iter().flatten().map(|&k| volume(k)).sum();
+        roles.map(|r| match r {
+            Some(k) if total > 0.0 => volume(k) / total,
+            _ => f64::NAN,
+        })
+    }
 }
 
 /// An outlet's running state.
@@ -281,6 +326,9 @@ pub struct InletRun {
 pub struct OutletRun {
     /// Mass removed per phase, in kg per metre of depth.
     pub mass_out: Vec<f64>,
+    /// Of `mass_out`, the mass of particles that came in through an inlet.
+    #[serde(default)]
+    pub fed_mass_out: Vec<f64>,
     /// A pressure outlet's backflow held back so far, per Δx along it, in m (at most
     /// [`Openings::MAX_WITHHELD`] Δx): outflow pays it back before it moves the buffer.
     #[serde(default)]
@@ -294,6 +342,10 @@ pub struct OpeningsState {
     pub inlets: Vec<InletRun>,
     /// Per outlet, in name order.
     pub outlets: Vec<OutletRun>,
+    /// The first id the inlets gave: a particle whose id is at least this came in through
+    /// an inlet (every particle of the start has a smaller one).
+    #[serde(default)]
+    pub first_fed_id: u32,
 }
 
 /// What an inlet's set point asks: normal velocity, `[oil, water, gas]` fractions and the
@@ -388,6 +440,7 @@ impl Openings {
                     rows: vec![0; inlet_columns(&i.segment, cfg.dx)],
                     velocity: i.initial.velocity,
                     mass_in: vec![0.0; phases],
+                    window: InflowWindow::new(&i.initial, phases),
                     ..InletRun::default()
                 })
                 .collect(),
@@ -396,9 +449,11 @@ impl Openings {
                 .iter()
                 .map(|_| OutletRun {
                     mass_out: vec![0.0; phases],
+                    fed_mass_out: vec![0.0; phases],
                     withheld: Vec::new(),
                 })
                 .collect(),
+            first_fed_id: 0,
         };
         let profiles = cfg
             .inlets
@@ -431,8 +486,13 @@ impl Openings {
         &self.state
     }
 
-    /// Takes a saved running state (same scene).
-    pub fn restore(&mut self, state: OpeningsState) {
+    /// Takes a saved running state (same scene; one saved before the outlets counted what
+    /// came in through an inlet counts it from now on).
+    pub fn restore(&mut self, mut state: OpeningsState) {
+        let phases = self.cfg.particle_mass.len();
+        for o in &mut state.outlets {
+            o.fed_mass_out.resize(phases, 0.0);
+        }
         self.state = state;
     }
 
@@ -661,8 +721,10 @@ impl Openings {
     }
 
     /// Marks the fluid particles inside an outlet zone or an inlet's zone at the start as
-    /// buffer particles, with their opening's velocity (at rest where it ramps up).
-    pub fn claim_initial_buffers(&self, p: &mut Particles) {
+    /// buffer particles, with their opening's velocity (at rest where it ramps up), and
+    /// notes the first id the inlets will give.
+    pub fn claim_initial_buffers(&mut self, p: &mut Particles) {
+        self.state.first_fed_id = p.next_id;
         let (inflow, outflow) = self.initial_set_points();
         let (inflow, outflow) = self.ramped(&inflow, &outflow, 0.0);
         for i in 0..p.n_fluid {
@@ -785,8 +847,12 @@ impl Openings {
                 }
                 (ParticleKind::Buffer, Place::Outlet(k, s)) => {
                     if s < 0.0 {
-                        let phase = p.phase[i] as usize;
-                        self.state.outlets[k].mass_out[phase] += p.mass[i] as f64;
+                        let (phase, mass) = (p.phase[i] as usize, p.mass[i] as f64);
+                        let run = &mut self.state.outlets[k];
+                        run.mass_out[phase] += mass;
+                        if p.id[i] >= self.state.first_fed_id {
+                            run.fed_mass_out[phase] += mass;
+                        }
                         gone.push(i);
                     } else {
                         let t = self.cfg.outlets[k].segment.local(p.pos[i]).1;
@@ -827,6 +893,19 @@ impl Openings {
         // at the set point's.
         let moved = self.state.inlets[k].velocity;
         self.state.inlets[k].velocity = set_point.velocity;
+        let phases = self.cfg.particle_mass.len();
+        let window = &mut self.state.inlets[k].window;
+        let changed = window.fractions != set_point.fractions
+            || window.droplet_diameter != set_point.droplet_diameter;
+        if changed || window.mass_in.len() != phases {
+            // (A state saved before windows were kept starts its window here.)
+            let restart = changed && window.mass_in.len() == phases;
+            *window = InflowWindow::new(set_point, phases);
+            if restart {
+                self.restart_stream(k);
+            }
+        }
+        self.state.inlets[k].window.duration += dt;
         for j in 0..columns {
             let t = segment.from as f64 + (j as f64 + 0.5) * spacing;
             let profile = self.profiles[k][j];
@@ -841,6 +920,7 @@ impl Openings {
                 let phase = self.stream_phase(k, q, t, set_point);
                 let mass = self.cfg.particle_mass[phase as usize];
                 self.state.inlets[k].mass_in[phase as usize] += mass as f64;
+                self.state.inlets[k].window.mass_in[phase as usize] += mass as f64;
                 new.push(NewParticle {
                     kind: ParticleKind::Buffer,
                     phase,
@@ -858,6 +938,19 @@ impl Openings {
         let slowest = run.rows.iter().copied().min().unwrap_or(0);
         let passed = slowest as f64 * dx - 2.0 * dx;
         run.droplets.retain(|d| d.q + d.radius >= passed);
+    }
+
+    /// After a change of inlet `k`'s fractions or droplet diameter: the droplets laid out
+    /// ahead that no column has reached yet are dropped, and the stream is laid out again
+    /// from the most advanced column at the new set point (those already coming in finish
+    /// coming in). Without it a change would come in only after the block laid out before
+    /// it, twenty radii of stream later.
+    fn restart_stream(&mut self, k: usize) {
+        let dx = self.cfg.dx as f64;
+        let run = &mut self.state.inlets[k];
+        let front = run.rows.iter().copied().max().unwrap_or(0) as f64 * dx;
+        run.droplets.retain(|d| d.q - d.radius < front);
+        run.generated = run.generated.min(front);
     }
 
     fn stream_phase(&self, k: usize, q: f64, t: f64, set_point: &InflowSetPoint) -> u8 {
