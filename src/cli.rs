@@ -99,6 +99,11 @@ pub enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Record the recording again, on purpose, with this build: its scene and node
+        /// settings, fed its received messages at their times, offline; the file is
+        /// replaced (a golden recording whose results a change was meant to alter).
+        #[arg(long, conflicts_with_all = ["compare", "until", "json"])]
+        rebless: bool,
     },
     /// Measure throughput and memory per particle.
     Bench(BenchArgs),

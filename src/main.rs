@@ -181,9 +181,15 @@ fn dispatch(command: Command) -> Result<Exit> {
         Command::Topics { node, json } => topics(node, json).map(|()| Exit::Done),
         Command::Replay {
             recording,
+            rebless: true,
+            ..
+        } => rebless(&recording),
+        Command::Replay {
+            recording,
             compare,
             until,
             json,
+            ..
         } => replay(&recording, compare, until, json),
         Command::Render {
             recording,
@@ -589,6 +595,57 @@ fn replay(path: &Path, compare: bool, until: Option<f64>, json: bool) -> Result<
         eprintln!("the replay stopped on the solver's failure (as the recording does): {failure}");
     }
     Ok(exit)
+}
+
+/// Records `path` again with this build, from its own scene, node settings and inputs.
+fn rebless(path: &Path) -> Result<Exit> {
+    use bubbly::cosim::replay::{Recording, recorded_inputs};
+    let recording = Recording::read(path)?;
+    require(recording.parts.len() == 1, || {
+        format!(
+            "{} is one part of a resumed run: record it again in one piece to rebless it",
+            path.display()
+        )
+    })?;
+    let inputs = recorded_inputs(path)?;
+    let scene_source = bubbly::record::read::attachments_of(path, &["scene_source.toml"])
+        .pop()
+        .flatten()
+        .unwrap_or_default();
+    let scene_text = toml::to_string(&recording.scene).context("scene as TOML")?;
+    let config_text = toml::to_string(&recording.config).context("node config as TOML")?;
+    // The run itself opens no transport; a lockstep run whose grants stop ends there.
+    let mut config = recording.config.clone();
+    config.ros2.enabled = false;
+    config.zenoh.enabled = false;
+    config.shm.enabled = false;
+    config.foxglove.enabled = false;
+    if config.pacing.lockstep_timeout_s == 0.0 {
+        config.pacing.lockstep_timeout_s = 1.0;
+    }
+    let cosim = CoSim::new(Simulation::new(recording.scene.clone())?, config);
+    let fresh = path.with_extension("rebless.mcap");
+    let attachments = [
+        ("scene.toml", scene_text.as_str()),
+        ("scene_source.toml", scene_source.as_str()),
+        ("node.toml", config_text.as_str()),
+    ];
+    let metadata = [("reblessed".to_string(), "true".to_string())].into();
+    let mut runtime = Runtime::with_metadata(cosim, Some(&fresh), &attachments, metadata)?;
+    let count = inputs.len();
+    for (at, topic, cdr) in inputs {
+        runtime.inject(at, topic, cdr);
+    }
+    let summary = runtime.run(&mut |_| {})?;
+    std::fs::rename(&fresh, path)
+        .with_context(|| format!("cannot replace {} with {}", path.display(), fresh.display()))?;
+    println!(
+        "reblessed {}: {} messages published, {count} received re-applied, {:.1} s wall",
+        path.display(),
+        summary.published,
+        summary.wall_s
+    );
+    Ok(Exit::Done)
 }
 
 fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {

@@ -706,3 +706,109 @@ fn recording_statuses(path: &std::path::Path) -> Vec<SolverStatus> {
         .map(|m| SolverStatus::from_cdr(&m.data).unwrap())
         .collect()
 }
+
+/// The golden recordings (tests/golden/*.mcap), replayed with `--compare` by
+/// [`golden_recordings_replay_identically`].
+const GOLDEN: [&str; 3] = ["heater_change", "separator_commands", "lockstep"];
+
+/// Records one golden recording: `scene` (a shipped scene with `set`) under `node_toml`,
+/// every transport off, fed `inputs` (time, topic, CDR), to `tests/golden/NAME.mcap`.
+fn record_golden(name: &str, scene: &str, set: &[&str], node_toml: &str, inputs: Vec<(f64, TopicKind, Vec<u8>)>) {
+    use bubbly::cosim::runtime::Runtime;
+    let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let scene = Scene::load(format!("config/scenes/{scene}.toml").as_ref(), &overrides).unwrap();
+    let config = NodeConfig::parse(&format!("{OFFLINE}{node_toml}"), "golden").unwrap();
+    let scene_text = toml::to_string(&scene).unwrap();
+    let config_text = toml::to_string(&config).unwrap();
+    let cosim = CoSim::new(Simulation::new(scene).unwrap(), config);
+    let attachments = [("scene.toml", scene_text.as_str()), ("node.toml", config_text.as_str())];
+    std::fs::create_dir_all("tests/golden").unwrap();
+    let path = format!("tests/golden/{name}.mcap");
+    let mut runtime = Runtime::new(cosim, Some(path.as_ref()), &attachments).unwrap();
+    for (at, topic, cdr) in inputs {
+        runtime.inject(at, topic, cdr);
+    }
+    runtime.run(&mut |_| {}).unwrap();
+}
+
+/// Makes the golden recordings anew (`cargo test --release --test node -- --ignored
+/// golden`); `bubbly replay --rebless FILE` records one again from its own inputs.
+#[test]
+#[ignore]
+fn golden_recordings_are_made() {
+    // The heated bubble, coarse: the wall raised at t = 0.05 (commanded at 0.02), and a
+    // command for a zone the scene lacks, rejected.
+    record_golden(
+        "heater_change",
+        "heated_bubble",
+        &["numerics.dx=0.05", "numerics.end_time=0.1"],
+        "[rates]\nparticles = 20.0\n",
+        vec![
+            (0.02, TopicKind::Heater, heater(0.05, "bottom_wall", 330.0)),
+            (0.04, TopicKind::Heater, heater(0.0, "pipe_wall", 330.0)),
+        ],
+    );
+    // The small separator: the water valve closed to 0.4 and more oil, less gas in the
+    // feed, mid-run.
+    let inflow = InflowCommand {
+        inlet: "feed".into(),
+        velocity: 0.2,
+        oil_fraction: 0.2,
+        water_fraction: 0.75,
+        gas_fraction: 0.05,
+        droplet_diameter: 0.006,
+        ..Default::default()
+    };
+    record_golden(
+        "separator_commands",
+        "separator_small",
+        &["numerics.end_time=0.04"],
+        "[rates]\nparticles = 50.0\nmetrics = 100.0\n[particles]\nmax_points = 500\n",
+        vec![
+            (0.01, TopicKind::Outlet, outlet("water", bubbly::command::OUTLET_OPENING, 0.4)),
+            (0.02, TopicKind::Inflow, inflow.to_cdr()),
+        ],
+    );
+    // Lockstep: three grants, one of them to a time already granted.
+    let grant = |until: f64| {
+        StepRequest {
+            until,
+            ..Default::default()
+        }
+        .to_cdr()
+    };
+    record_golden(
+        "lockstep",
+        "heated_bubble",
+        &["numerics.dx=0.05", "numerics.end_time=0.06"],
+        "[pacing]\nmode = \"lockstep\"\nlockstep_timeout_s = 1.0\n",
+        vec![
+            (0.0, TopicKind::StepRequest, grant(0.025)),
+            (0.025, TopicKind::StepRequest, grant(0.02)),
+            (0.025, TopicKind::StepRequest, grant(0.06)),
+        ],
+    );
+}
+
+/// Every golden recording replays message for message on this build. A change that alters
+/// results fails here until its recordings are recorded again on purpose (`bubbly replay
+/// --rebless tests/golden/NAME.mcap`), and its commit says why.
+#[test]
+fn golden_recordings_replay_identically() {
+    use bubbly::cosim::replay::{Recording, replay};
+    for name in GOLDEN {
+        let path = format!("tests/golden/{name}.mcap");
+        let size = std::fs::metadata(&path).unwrap().len();
+        assert!(size < 1 << 20, "{path}: {size} bytes");
+        let recording = Recording::read(path.as_ref()).unwrap();
+        let (messages, received) = recording.counts();
+        assert!(received >= 2 && messages > 10, "{path}: {messages} messages, {received} received");
+        let report = replay(&recording, true, None);
+        assert_eq!(
+            report.divergence, None,
+            "{path} no longer replays: if the change is meant to alter results, run \
+             `bubbly replay --rebless {path}` and say why in the commit"
+        );
+        assert_eq!((report.messages, report.commands), (messages, received), "{path}");
+    }
+}

@@ -332,5 +332,14 @@ fn replay_compares_a_recording_from_the_command_line() {
     let out = run("a");
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     assert!(text(&out).contains("--remap a: expected FROM=TO"), "{}", text(&out));
+    // A golden recording recorded again on purpose replays identically.
+    let golden = dir.join("golden.mcap");
+    std::fs::copy("tests/golden/heater_change.mcap", &golden).unwrap();
+    let golden = golden.to_str().unwrap();
+    let out = bubbly(&["replay", golden, "--rebless"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(text(&out).contains("2 received re-applied"), "{}", text(&out));
+    let out = bubbly(&["replay", golden, "--compare"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     std::fs::remove_dir_all(&dir).ok();
 }
