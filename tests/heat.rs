@@ -248,6 +248,24 @@ fn coarse_cavity_convects() {
     assert!((hot - cold).abs() < 0.3 * hot, "{rows:?}");
 }
 
+/// Regression: under the dual-criteria scheme the cavity's shifting was taken once from the
+/// advection step's start and spread over its sub-steps, 35 times the acoustic step's push
+/// at once, and at L/Δx 40 a particle left through the wall at t = 2.03 s. Taken at each
+/// sub-step it runs (to t = 40: Nu −1.85 % and −1.93 %, docs/validation.md).
+#[test]
+fn the_cavity_keeps_its_particles_under_the_dual_criteria_scheme() {
+    let rows = case(
+        "cavity",
+        CaseOptions {
+            resolution: Some(40.0),
+            end_time: Some(3.0),
+            overrides: vec!["numerics.scheme=\"dual_time\"".into()],
+            ..Default::default()
+        },
+    );
+    assert!(rows.iter().all(|r| r.value.is_finite() && r.value > 0.0), "{rows:?}");
+}
+
 #[test]
 fn a_zone_holds_a_named_wall_and_unknown_or_repeated_names_are_refused() {
     let walls = "\n[[wall]]\nname = \"block\"\nrectangle = { min = [0.4, 0.4], max = [0.6, 0.6] }\n\

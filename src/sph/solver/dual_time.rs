@@ -9,14 +9,12 @@
 //! An advection step of `dt` from the evaluated state at its start (`acc` then holds the
 //! slow accelerations):
 //!
-//! 1. shifting and enthalpy from that state (the predictor–corrector also takes them once a
-//!    step);
+//! 1. enthalpy from that state (the predictor–corrector also takes it once a step);
 //! 2. `k = ⌈dt / dt_acoustic⌉` sub-steps of `h = dt / k`, each symmetric (drift, kick,
 //!    drift): `r += v h/2`; number density by summation, EOS, walls and ghosts, and the
 //!    pressure, repulsion and viscous forces and the transport-velocity displacement
-//!    `h² a_b` at the half step; `v += (a_slow + a_acoustic) h`; `r += v h/2 + h² a_b`;
-//!    the shifting displacement is spread over the sub-steps (`h/dt` of it with each second
-//!    drift);
+//!    `h² a_b` and the shifting displacement (its step `h`) at the half step;
+//!    `v += (a_slow + a_acoustic) h`; `r += v h/2 + h² a_b + δr_shift`;
 //! 3. the caller then evaluates every term at the new positions, which is the next step's
 //!    start.
 //!
@@ -72,14 +70,6 @@ impl Solver {
         let substeps = substeps as u64;
 
         // What the predictor–corrector also takes once a step, from the state at the start.
-        if let Some(shifting) = &mut self.cfg.shifting {
-            let started = Instant::now();
-            shifting.compute(&self.particles, &self.neighbours, &self.cfg.kernel, dt);
-            if self.openings.is_some() {
-                hold_buffers(&self.particles.kind[..n], &mut shifting.displacement);
-            }
-            self.counters.add(Pass::Shifting, started);
-        }
         if let Some(thermal) = &mut self.thermal {
             let started = Instant::now();
             thermal.begin_step(&self.particles);
@@ -89,15 +79,15 @@ impl Solver {
         self.evaluated = false;
 
         let passes = self.acoustic_passes();
-        let shift_share = h / dt;
         for _ in 0..substeps {
-            self.drift(h, None);
+            self.drift(h, false);
             for &pass in &passes {
                 let started = Instant::now();
                 self.run(pass);
                 self.counters.add(pass, started);
             }
             self.transport_displacement(h);
+            self.shifting_displacement(h);
             let started = Instant::now();
             let fast = self
                 .acoustic_acc
@@ -107,7 +97,7 @@ impl Solver {
                 .into_par_iter()
                 .for_each(|(v, slow, fast)| *v += (*slow + *fast) * h);
             self.counters.add(Pass::Integrate, started);
-            self.drift(h, Some(shift_share));
+            self.drift(h, true);
         }
         self.counters.substeps += substeps;
 
@@ -136,24 +126,39 @@ impl Solver {
         self.counters.add(Pass::TransportVelocity, started);
     }
 
-    /// Half a sub-step's drift, `r += v h/2` for the fluid run; when `displaced` (the
-    /// sub-step's share of the advection step), plus the transport displacement and that
-    /// share of the shifting one. The ghosts move with their sources, or the lists are built
-    /// again when particles outran the skin.
-    fn drift(&mut self, h: Real, displaced: Option<Real>) {
+    /// The shifting displacement of a sub-step of `h` at its half step, from the positions
+    /// there. Taken once from the advection step's start and spread over its sub-steps, it
+    /// pushed a particle that had come close to another away open-loop, 35 times the
+    /// acoustic step's push at once: the heated cavity lost a particle through its wall at
+    /// t = 2.03 s (docs/validation.md).
+    fn shifting_displacement(&mut self, h: Real) {
+        let Some(shifting) = &mut self.cfg.shifting else {
+            return;
+        };
+        let started = Instant::now();
+        let p = &self.particles;
+        shifting.compute(p, &self.neighbours, &self.cfg.kernel, h);
+        if self.openings.is_some() {
+            hold_buffers(&p.kind[..p.n_fluid], &mut shifting.displacement);
+        }
+        self.counters.add(Pass::Shifting, started);
+    }
+
+    /// Half a sub-step's drift, `r += v h/2` for the fluid run; when `displaced`, plus the
+    /// sub-step's transport and shifting displacements. The ghosts move with their sources,
+    /// or the lists are built again when particles outran the skin.
+    fn drift(&mut self, h: Real, displaced: bool) {
         let started = Instant::now();
         let n = self.particles.n_fluid;
         let half = 0.5 * h;
         let p = &mut self.particles;
-        let (transport, shift) = match displaced {
-            Some(share) => (
+        let (transport, shift) = if displaced {
+            (
                 self.transport.as_deref(),
-                self.cfg
-                    .shifting
-                    .as_ref()
-                    .map(|s| (&s.displacement[..], share)),
-            ),
-            None => (None, None),
+                self.cfg.shifting.as_ref().map(|s| &s.displacement[..]),
+            )
+        } else {
+            (None, None)
         };
         (&mut p.pos[..n], &p.vel[..n])
             .into_par_iter()
@@ -163,8 +168,8 @@ impl Solver {
                 if let Some(t) = transport {
                     dr += t[i];
                 }
-                if let Some((s, share)) = shift {
-                    dr += s[i] * share;
+                if let Some(s) = shift {
+                    dr += s[i];
                 }
                 *x += dr;
             });
