@@ -347,6 +347,24 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
     // 0.2 s at 20 Hz: t = 0, 0.05, ..., 0.2.
     assert_eq!(channels["/bubbly/particles"]["count"], 5);
     assert_eq!(channels["/bubbly/metrics"]["first"]["body_count"], 1);
+    // Recorded again on purpose (`replay --rebless`), it reads the same for both readers,
+    // the received commands and their rejections included.
+    let golden = dir.join("reblessed.mcap");
+    std::fs::copy("tests/golden/heater_change.mcap", &golden).unwrap();
+    let rebless = Command::new(env!("CARGO_BIN_EXE_bubbly"))
+        .args(["replay", "--rebless"])
+        .arg(&golden)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(rebless.status.success(), "{}", String::from_utf8_lossy(&rebless.stderr));
+    let summary = decode_with_peers(&py, &golden, &["--msg-dir", "msgs/msg"]);
+    let channels = summary["channels"].as_object().unwrap();
+    for topic in ["/bubbly/particles", "/bubbly/status", "/bubbly/heater", "/bubbly/heater/rejected"] {
+        let c = &channels[topic];
+        assert!(c["count"].as_u64().unwrap() >= 1, "{topic}: {c}");
+        assert_eq!(c["count"], c["rosbags_count"], "{topic}: both readers see every message");
+    }
 }
 
 #[test]
