@@ -332,6 +332,22 @@ fn replay_compares_a_recording_from_the_command_line() {
     let out = run("a");
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     assert!(text(&out).contains("--remap a: expected FROM=TO"), "{}", text(&out));
+    // A run resumed to a later end time is recorded in two parts; the second replays from
+    // the first across the resumption, the first part's end (its status said finished)
+    // included.
+    let (ck, parts) = (dir.join("run.ck"), dir.join("parts.mcap"));
+    for end in ["0.05", "0.1"] {
+        let out = bubbly(&[
+            "run", "config/scenes/heated_bubble.toml", "--offline", "--set", "numerics.dx=0.05",
+            "--set", &format!("numerics.end_time={end}"), "--checkpoint", ck.to_str().unwrap(),
+            "--out", parts.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out));
+    }
+    let second = dir.join("parts.part2.mcap");
+    let out = bubbly(&["replay", second.to_str().unwrap(), "--compare"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(text(&out).contains("in 2 parts"), "{}", text(&out));
     // A golden recording recorded again on purpose replays identically.
     let golden = dir.join("golden.mcap");
     std::fs::copy("tests/golden/heater_change.mcap", &golden).unwrap();

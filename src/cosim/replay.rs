@@ -70,6 +70,9 @@ struct Recorded {
     direction: Direction,
     time_ns: u64,
     cdr: Vec<u8>,
+    /// At the last time of a part that another follows: a status there may say the run
+    /// finished (the part's own end time), where the replay goes on.
+    part_end: bool,
 }
 
 /// A recording read for replay.
@@ -96,22 +99,31 @@ impl Recording {
     pub fn read(path: &Path) -> Result<Recording, ReplayError> {
         let parts = parts_of(path)?;
         let first = &parts[0];
+        // A resumed part may run to a later end time: its scene is the one that ran last.
+        let last = parts.last().unwrap_or(first);
         let [scene_text, node_text] =
-            attachments(first, &[SCENE_ATTACHMENT, NODE_ATTACHMENT])?;
+            attachments(last, &[SCENE_ATTACHMENT, NODE_ATTACHMENT])?;
         let rebuild = |what, cause: String| ReplayError::Rebuild {
-            path: first.clone(),
+            path: last.clone(),
             what,
             cause,
         };
-        let scene = Scene::parse(&scene_text, &first.display().to_string(), &[])
+        let scene = Scene::parse(&scene_text, &last.display().to_string(), &[])
             .map_err(|e| rebuild("scene", e.to_string()))?;
-        let config = NodeConfig::parse(&node_text, &first.display().to_string())
+        let config = NodeConfig::parse(&node_text, &last.display().to_string())
             .map_err(|e| rebuild("node settings", e.to_string()))?;
         let commit = metadata(first)?.get("bubbly_commit").cloned();
         let topics = Topics::new(&config);
         let (mut messages, mut undecodable, mut truncated) = (Vec::new(), 0, false);
-        for part in &parts {
-            let read = messages_of(part, &topics)?;
+        for (k, part) in parts.iter().enumerate() {
+            let mut read = messages_of(part, &topics)?;
+            if k + 1 < parts.len()
+                && let Some(end) = read.messages.last().map(|m| m.time_ns)
+            {
+                for m in read.messages.iter_mut().filter(|m| m.time_ns == end) {
+                    m.part_end = true;
+                }
+            }
             messages.extend(read.messages);
             undecodable += read.undecodable;
             truncated |= read.truncated;
@@ -312,6 +324,7 @@ fn messages_of(path: &Path, topics: &Topics) -> Result<PartMessages, ReplayError
             direction,
             time_ns: m.log_time,
             cdr: m.data.into_owned(),
+            part_end: false,
         });
     }
     let options = mcap::read::Options::IgnoreEndMagic.into();
@@ -532,6 +545,10 @@ fn difference(r: &Recorded, p: &Message) -> Option<(String, String, String)> {
             })
         };
         return match (decode(&r.cdr), decode(&p.cdr)) {
+            (Ok(mut a), Ok(b)) if r.part_end && a.health == SolverStatus::HEALTH_FINISHED => {
+                a.health = b.health;
+                (a != b).then(|| first_field(&format!("{a:?}"), &format!("{b:?}")))
+            }
             (Ok(a), Ok(b)) if a == b => None,
             (Ok(a), Ok(b)) => Some(first_field(&format!("{a:?}"), &format!("{b:?}"))),
             _ => Some(("bytes".into(), "undecodable".into(), "".into())),
