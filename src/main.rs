@@ -287,10 +287,7 @@ fn run(args: RunArgs) -> Result<()> {
         None => NodeConfig::default(),
     };
     if offline {
-        config.ros2.enabled = false;
-        config.zenoh.enabled = false;
-        config.shm.enabled = false;
-        config.foxglove.enabled = false;
+        config.disable_transports();
     }
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}.mcap", scene.name)));
     if out.extension().is_none_or(|e| e != "mcap") {
@@ -380,9 +377,7 @@ fn run(args: RunArgs) -> Result<()> {
         metadata.insert("commands_from".to_string(), bag.display().to_string());
     }
     let mut runtime = match &follows {
-        Some(previous) => {
-            Runtime::continuing(cosim, Some(&out), &attachments, previous, metadata)?
-        }
+        Some(previous) => Runtime::continuing(cosim, Some(&out), &attachments, previous, metadata)?,
         None => Runtime::with_metadata(cosim, Some(&out), &attachments, metadata)?,
     };
     // A resumed run has received what came before its time already.
@@ -616,10 +611,7 @@ fn rebless(path: &Path) -> Result<Exit> {
     let config_text = toml::to_string(&recording.config).context("node config as TOML")?;
     // The run itself opens no transport; a lockstep run whose grants stop ends there.
     let mut config = recording.config.clone();
-    config.ros2.enabled = false;
-    config.zenoh.enabled = false;
-    config.shm.enabled = false;
-    config.foxglove.enabled = false;
+    config.disable_transports();
     if config.pacing.lockstep_timeout_s == 0.0 {
         config.pacing.lockstep_timeout_s = 1.0;
     }

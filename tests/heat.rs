@@ -263,7 +263,10 @@ fn the_cavity_keeps_its_particles_under_the_dual_criteria_scheme() {
             ..Default::default()
         },
     );
-    assert!(rows.iter().all(|r| r.value.is_finite() && r.value > 0.0), "{rows:?}");
+    assert!(
+        rows.iter().all(|r| r.value.is_finite() && r.value > 0.0),
+        "{rows:?}"
+    );
 }
 
 #[test]

@@ -357,13 +357,25 @@ fn third_party_readers_decode_every_channel_and_agree_on_type_hashes() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    assert!(rebless.status.success(), "{}", String::from_utf8_lossy(&rebless.stderr));
+    assert!(
+        rebless.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rebless.stderr)
+    );
     let summary = decode_with_peers(&py, &golden, &["--msg-dir", "msgs/msg"]);
     let channels = summary["channels"].as_object().unwrap();
-    for topic in ["/bubbly/particles", "/bubbly/status", "/bubbly/heater", "/bubbly/heater/rejected"] {
+    for topic in [
+        "/bubbly/particles",
+        "/bubbly/status",
+        "/bubbly/heater",
+        "/bubbly/heater/rejected",
+    ] {
         let c = &channels[topic];
         assert!(c["count"].as_u64().unwrap() >= 1, "{topic}: {c}");
-        assert_eq!(c["count"], c["rosbags_count"], "{topic}: both readers see every message");
+        assert_eq!(
+            c["count"], c["rosbags_count"],
+            "{topic}: both readers see every message"
+        );
     }
 }
 
@@ -476,7 +488,8 @@ fn cyclone_dds_peer_gets_metrics_and_its_heater_commands_are_applied() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(text.contains("identical:"), "{text}");
 }

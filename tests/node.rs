@@ -596,11 +596,18 @@ fn record_with_commands(dir: &std::path::Path) -> std::path::PathBuf {
     let cosim = node(OFFLINE, 0.1);
     let scene = toml::to_string(cosim.simulation().scene()).unwrap();
     let config = toml::to_string(cosim.config()).unwrap();
-    let attachments = [("scene.toml", scene.as_str()), ("node.toml", config.as_str())];
+    let attachments = [
+        ("scene.toml", scene.as_str()),
+        ("node.toml", config.as_str()),
+    ];
     let mut runtime = Runtime::new(cosim, Some(&path), &attachments).unwrap();
     runtime.inject(0.0, TopicKind::Heater, heater(0.05, "bottom_wall", 330.0));
     runtime.inject(0.0, TopicKind::Heater, heater(0.0, "nowhere", 330.0));
-    runtime.inject(0.03, TopicKind::Outlet, outlet("drain", bubbly::command::OUTLET_OPENING, 0.5));
+    runtime.inject(
+        0.03,
+        TopicKind::Outlet,
+        outlet("drain", bubbly::command::OUTLET_OPENING, 0.5),
+    );
     runtime.run(&mut |_| {}).unwrap();
     path
 }
@@ -619,7 +626,10 @@ fn a_recording_replays_identically_and_a_changed_run_diverges() {
     assert_eq!(received, 3, "three inputs recorded");
     assert!(messages > 20, "{messages}");
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let report = pool.install(|| replay(&recording, true, None));
         assert_eq!(report.divergence, None, "{threads} threads");
         assert_eq!((report.messages, report.commands), (messages, 3));
@@ -627,7 +637,10 @@ fn a_recording_replays_identically_and_a_changed_run_diverges() {
     }
     let early = replay(&recording, true, Some(0.05));
     assert_eq!(early.divergence, None);
-    assert!(early.messages < messages && early.time <= 0.05 + 1e-12, "{early:?}");
+    assert!(
+        early.messages < messages && early.time <= 0.05 + 1e-12,
+        "{early:?}"
+    );
 
     // Cut in the middle, as a killed run leaves it: what is there replays.
     let bytes = std::fs::read(&path).unwrap();
@@ -645,7 +658,10 @@ fn a_recording_replays_identically_and_a_changed_run_diverges() {
     changed.scene.numerics.cfl = 0.2;
     let report = replay(&changed, true, None);
     let d = report.divergence.expect("a changed scene differs");
-    assert!(d.topic.ends_with("status") && d.field == "step" && d.time > 0.0, "{d:?}");
+    assert!(
+        d.topic.ends_with("status") && d.field == "step" && d.time > 0.0,
+        "{d:?}"
+    );
     assert_ne!(d.recorded, d.replayed);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -668,13 +684,23 @@ fn a_recordings_commands_drive_a_changed_run() {
         .map(|i| remap_input(i, &remap))
         .collect();
     assert_eq!(
-        inputs.iter().map(|(at, topic, _)| (*at, *topic)).collect::<Vec<_>>(),
-        [(0.0, TopicKind::Heater), (0.0, TopicKind::Heater), (0.03, TopicKind::Outlet)]
+        inputs
+            .iter()
+            .map(|(at, topic, _)| (*at, *topic))
+            .collect::<Vec<_>>(),
+        [
+            (0.0, TopicKind::Heater),
+            (0.0, TopicKind::Heater),
+            (0.03, TopicKind::Outlet)
+        ]
     );
     let cosim = node_set("heated_bubble", OFFLINE, 0.1, &["numerics.cfl=0.2"]);
     let scene = toml::to_string(cosim.simulation().scene()).unwrap();
     let config = toml::to_string(cosim.config()).unwrap();
-    let attachments = [("scene.toml", scene.as_str()), ("node.toml", config.as_str())];
+    let attachments = [
+        ("scene.toml", scene.as_str()),
+        ("node.toml", config.as_str()),
+    ];
     let driven = dir.join("driven.mcap");
     let mut runtime = Runtime::new(cosim, Some(&driven), &attachments).unwrap();
     for (at, topic, cdr) in inputs {
@@ -689,8 +715,16 @@ fn a_recordings_commands_drive_a_changed_run() {
         .filter(|s| !s.last_command_topic.is_empty())
         .map(|s| (s.last_command_topic.clone(), s.last_command_accepted))
         .collect();
-    assert!(verdicts.iter().all(|(t, ok)| (t == "/bubbly/heater") == *ok), "{verdicts:?}");
-    assert!(verdicts.iter().any(|(t, _)| t == "/bubbly/outlet"), "{verdicts:?}");
+    assert!(
+        verdicts
+            .iter()
+            .all(|(t, ok)| (t == "/bubbly/heater") == *ok),
+        "{verdicts:?}"
+    );
+    assert!(
+        verdicts.iter().any(|(t, _)| t == "/bubbly/outlet"),
+        "{verdicts:?}"
+    );
     let report = replay(&recording, true, None);
     assert_eq!(report.divergence, None);
     std::fs::remove_dir_all(&dir).ok();
@@ -713,7 +747,13 @@ const GOLDEN: [&str; 3] = ["heater_change", "separator_commands", "lockstep"];
 
 /// Records one golden recording: `scene` (a shipped scene with `set`) under `node_toml`,
 /// every transport off, fed `inputs` (time, topic, CDR), to `tests/golden/NAME.mcap`.
-fn record_golden(name: &str, scene: &str, set: &[&str], node_toml: &str, inputs: Vec<(f64, TopicKind, Vec<u8>)>) {
+fn record_golden(
+    name: &str,
+    scene: &str,
+    set: &[&str],
+    node_toml: &str,
+    inputs: Vec<(f64, TopicKind, Vec<u8>)>,
+) {
     use bubbly::cosim::runtime::Runtime;
     let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();
     let scene = Scene::load(format!("config/scenes/{scene}.toml").as_ref(), &overrides).unwrap();
@@ -721,7 +761,10 @@ fn record_golden(name: &str, scene: &str, set: &[&str], node_toml: &str, inputs:
     let scene_text = toml::to_string(&scene).unwrap();
     let config_text = toml::to_string(&config).unwrap();
     let cosim = CoSim::new(Simulation::new(scene).unwrap(), config);
-    let attachments = [("scene.toml", scene_text.as_str()), ("node.toml", config_text.as_str())];
+    let attachments = [
+        ("scene.toml", scene_text.as_str()),
+        ("node.toml", config_text.as_str()),
+    ];
     std::fs::create_dir_all("tests/golden").unwrap();
     let path = format!("tests/golden/{name}.mcap");
     let mut runtime = Runtime::new(cosim, Some(path.as_ref()), &attachments).unwrap();
@@ -765,7 +808,11 @@ fn golden_recordings_are_made() {
         &["numerics.end_time=0.04"],
         "[rates]\nparticles = 50.0\nmetrics = 100.0\n[particles]\nmax_points = 500\n",
         vec![
-            (0.01, TopicKind::Outlet, outlet("water", bubbly::command::OUTLET_OPENING, 0.4)),
+            (
+                0.01,
+                TopicKind::Outlet,
+                outlet("water", bubbly::command::OUTLET_OPENING, 0.4),
+            ),
             (0.02, TopicKind::Inflow, inflow.to_cdr()),
         ],
     );
@@ -802,13 +849,20 @@ fn golden_recordings_replay_identically() {
         assert!(size < 1 << 20, "{path}: {size} bytes");
         let recording = Recording::read(path.as_ref()).unwrap();
         let (messages, received) = recording.counts();
-        assert!(received >= 2 && messages > 10, "{path}: {messages} messages, {received} received");
+        assert!(
+            received >= 2 && messages > 10,
+            "{path}: {messages} messages, {received} received"
+        );
         let report = replay(&recording, true, None);
         assert_eq!(
             report.divergence, None,
             "{path} no longer replays: if the change is meant to alter results, run \
              `bubbly replay --rebless {path}` and say why in the commit"
         );
-        assert_eq!((report.messages, report.commands), (messages, received), "{path}");
+        assert_eq!(
+            (report.messages, report.commands),
+            (messages, received),
+            "{path}"
+        );
     }
 }

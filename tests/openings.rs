@@ -359,7 +359,10 @@ fn a_commanded_change_of_fractions_and_droplet_size_changes_what_comes_in() {
     };
     let before = feed(&sim);
     assert!((before.delivered_window - sim.time()).abs() < 1e-9);
-    assert!((before.delivered_oil_fraction - 0.2).abs() < 0.1, "{before:?}");
+    assert!(
+        (before.delivered_oil_fraction - 0.2).abs() < 0.1,
+        "{before:?}"
+    );
     let changed_at = sim.time();
     let front = {
         let run = &sim.solver().openings().unwrap().state().inlets[0];
@@ -390,7 +393,10 @@ fn a_commanded_change_of_fractions_and_droplet_size_changes_what_comes_in() {
         "oil delivered {:.3} before the change, {:.3} after",
         before.delivered_oil_fraction, after.delivered_oil_fraction
     );
-    assert!((after.delivered_oil_fraction - 0.35).abs() < 0.07, "{after:?}");
+    assert!(
+        (after.delivered_oil_fraction - 0.35).abs() < 0.07,
+        "{after:?}"
+    );
     let run = &sim.solver().openings().unwrap().state().inlets[0];
     let laid_after: Vec<f64> = run
         .droplets

@@ -285,7 +285,14 @@ fn render_draws_the_walls_inlets_and_outlets() {
     ]);
     assert!(out.status.success(), "{}", text(&out));
     let png = dir.join("separator.png");
-    let out = bubbly(&["render", mcap.to_str().unwrap(), "--time", "0", "--out", png.to_str().unwrap()]);
+    let out = bubbly(&[
+        "render",
+        mcap.to_str().unwrap(),
+        "--time",
+        "0",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", text(&out));
     let (width, _, pixels) = decode(&png);
     // The mean x (in pixels) of each colour: the feed lies left of the diverter, which lies
@@ -298,8 +305,15 @@ fn render_draws_the_walls_inlets_and_outlets() {
         assert!(xs.len() > 20, "{colour:?}: {} pixels", xs.len());
         xs.iter().sum::<f64>() / xs.len() as f64
     };
-    let (inlet, wall, outlet) = (mean_x(INLET_COLOUR), mean_x(WALL_COLOUR), mean_x(OUTLET_COLOUR));
-    assert!(inlet < wall && wall < outlet, "inlet {inlet}, walls {wall}, outlets {outlet}");
+    let (inlet, wall, outlet) = (
+        mean_x(INLET_COLOUR),
+        mean_x(WALL_COLOUR),
+        mean_x(OUTLET_COLOUR),
+    );
+    assert!(
+        inlet < wall && wall < outlet,
+        "inlet {inlet}, walls {wall}, outlets {outlet}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -316,14 +330,29 @@ fn replay_compares_a_recording_from_the_command_line() {
     assert!(text(&out).contains("identical:"), "{}", text(&out));
     let out = bubbly(&["replay", "Cargo.toml", "--compare"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
-    assert!(text(&out).contains("not a readable MCAP file"), "{}", text(&out));
+    assert!(
+        text(&out).contains("not a readable MCAP file"),
+        "{}",
+        text(&out)
+    );
     // A recording drives a new run with what its node received, and says so.
     let driven = dir.join("driven.mcap");
     let (mcap, driven) = (mcap.to_str().unwrap(), driven.to_str().unwrap());
     let run = |remap: &str| {
         bubbly(&[
-            "run", "config/scenes/hysing1.toml", "--offline", "--set", "numerics.dx=0.05", "--set",
-            "numerics.end_time=0.02", "--out", driven, "--commands", mcap, "--remap", remap,
+            "run",
+            "config/scenes/hysing1.toml",
+            "--offline",
+            "--set",
+            "numerics.dx=0.05",
+            "--set",
+            "numerics.end_time=0.02",
+            "--out",
+            driven,
+            "--commands",
+            mcap,
+            "--remap",
+            remap,
         ])
     };
     let out = run("a=b");
@@ -331,16 +360,28 @@ fn replay_compares_a_recording_from_the_command_line() {
     assert!(text(&out).contains("driven by"), "{}", text(&out));
     let out = run("a");
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
-    assert!(text(&out).contains("--remap a: expected FROM=TO"), "{}", text(&out));
+    assert!(
+        text(&out).contains("--remap a: expected FROM=TO"),
+        "{}",
+        text(&out)
+    );
     // A run resumed to a later end time is recorded in two parts; the second replays from
     // the first across the resumption, the first part's end (its status said finished)
     // included.
     let (ck, parts) = (dir.join("run.ck"), dir.join("parts.mcap"));
     for end in ["0.05", "0.1"] {
         let out = bubbly(&[
-            "run", "config/scenes/heated_bubble.toml", "--offline", "--set", "numerics.dx=0.05",
-            "--set", &format!("numerics.end_time={end}"), "--checkpoint", ck.to_str().unwrap(),
-            "--out", parts.to_str().unwrap(),
+            "run",
+            "config/scenes/heated_bubble.toml",
+            "--offline",
+            "--set",
+            "numerics.dx=0.05",
+            "--set",
+            &format!("numerics.end_time={end}"),
+            "--checkpoint",
+            ck.to_str().unwrap(),
+            "--out",
+            parts.to_str().unwrap(),
         ]);
         assert!(out.status.success(), "{}", text(&out));
     }
@@ -354,7 +395,11 @@ fn replay_compares_a_recording_from_the_command_line() {
     let golden = golden.to_str().unwrap();
     let out = bubbly(&["replay", golden, "--rebless"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
-    assert!(text(&out).contains("2 received re-applied"), "{}", text(&out));
+    assert!(
+        text(&out).contains("2 received re-applied"),
+        "{}",
+        text(&out)
+    );
     let out = bubbly(&["replay", golden, "--compare"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     std::fs::remove_dir_all(&dir).ok();

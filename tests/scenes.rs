@@ -693,7 +693,8 @@ fn every_code_block_in_the_docs_is_checked() {
                 "rust" | "rust,no_run" => {
                     let name = file.file_name().unwrap().to_str().unwrap();
                     assert!(
-                        file.to_str() == Some("README.md") && lib.contains("include_str!(\"../README.md\")"),
+                        file.to_str() == Some("README.md")
+                            && lib.contains("include_str!(\"../README.md\")"),
                         "{at}: a Rust block in {name}, which src/lib.rs does not compile as a doc test"
                     );
                 }
@@ -740,12 +741,19 @@ fn docs_scenes_documents_exactly_the_schema() {
         } else if let (Some(label), Some(cell)) = (&current, line.strip_prefix("| `")) {
             let keys = cell.split(" |").next().unwrap();
             let entry = documented.entry(label.clone()).or_default();
-            entry.extend(keys.split(',').map(|k| k.trim().trim_matches('`').to_string()));
+            entry.extend(
+                keys.split(',')
+                    .map(|k| k.trim().trim_matches('`').to_string()),
+            );
         }
     }
     // A table is a key of the one it sits in (`[phase.NAME.melting]` of `[phase.NAME]`), or
     // of the top level.
-    let labels: Vec<String> = documented.keys().filter(|l| !l.is_empty()).cloned().collect();
+    let labels: Vec<String> = documented
+        .keys()
+        .filter(|l| !l.is_empty())
+        .cloned()
+        .collect();
     for label in labels {
         let inner = label.trim_matches(['[', ']']);
         let (parent, key) = match inner.rsplit_once('.') {
@@ -754,7 +762,10 @@ fn docs_scenes_documents_exactly_the_schema() {
             }
             _ => (String::new(), inner.split('.').next().unwrap()),
         };
-        documented.entry(parent).or_default().insert(key.to_string());
+        documented
+            .entry(parent)
+            .or_default()
+            .insert(key.to_string());
     }
     assert!(documented.len() > 20, "{:?}", documented.keys());
     for (label, keys) in &documented {
@@ -762,7 +773,9 @@ fn docs_scenes_documents_exactly_the_schema() {
             path if path.is_empty() => "__probe__".to_string(),
             path => format!("{path}.__probe__"),
         };
-        let e = Scene::load(base.as_ref(), &[format!("{key}=1")]).unwrap_err().to_string();
+        let e = Scene::load(base.as_ref(), &[format!("{key}=1")])
+            .unwrap_err()
+            .to_string();
         // "expected one of `a`, `b`", "expected `a` or `b`", or "expected `a`".
         let fields = e
             .split("expected one of ")

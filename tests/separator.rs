@@ -324,7 +324,11 @@ fn the_separation_efficiency_counts_only_the_oil_that_came_in() {
     assert_eq!(m.separation_efficiency, 0.0);
     // The feed's delivered fractions are over the run so far (no command changed them).
     let feed = &m.inlets[0];
-    assert!((feed.delivered_window - sim.time()).abs() < 1e-9, "{feed:?}");
-    let sum = feed.delivered_oil_fraction + feed.delivered_water_fraction + feed.delivered_gas_fraction;
+    assert!(
+        (feed.delivered_window - sim.time()).abs() < 1e-9,
+        "{feed:?}"
+    );
+    let sum =
+        feed.delivered_oil_fraction + feed.delivered_water_fraction + feed.delivered_gas_fraction;
     assert!((sum - 1.0).abs() < 1e-12, "{feed:?}");
 }

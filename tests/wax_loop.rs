@@ -77,9 +77,15 @@ fn a_hotter_pipe_wall_melts_more_wax_and_draws_more_heat() {
     // 350 K, 323.72 K under 400 K: four rows deep, most of them barely warmed yet).
     for z in [&zl, &zh] {
         assert!((z.wall_temperature - z.temperature).abs() < 1e-9, "{z:?}");
-        assert!(z.fluid_temperature > 320.0 && z.fluid_temperature < z.temperature, "{z:?}");
+        assert!(
+            z.fluid_temperature > 320.0 && z.fluid_temperature < z.temperature,
+            "{z:?}"
+        );
     }
-    assert!(zh.fluid_temperature > zl.fluid_temperature + 1.0, "{zl:?} {zh:?}");
+    assert!(
+        zh.fluid_temperature > zl.fluid_temperature + 1.0,
+        "{zl:?} {zh:?}"
+    );
     assert!(low.melted_mass >= 0.0, "{}", low.melted_mass);
     // No particle has melted through yet: the smooth melted mass tells the runs apart.
     assert_eq!((low.solid_fraction, high.solid_fraction), (1.0, 1.0));

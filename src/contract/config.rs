@@ -189,6 +189,15 @@ impl Default for NodeConfig {
 }
 
 impl NodeConfig {
+    /// Turns every transport off (ROS 2, Zenoh, iceoryx2, Foxglove): a run that only
+    /// records, or a replay.
+    pub fn disable_transports(&mut self) {
+        self.ros2.enabled = false;
+        self.zenoh.enabled = false;
+        self.shm.enabled = false;
+        self.foxglove.enabled = false;
+    }
+
     /// Reads a file; options it leaves out keep the shipped defaults.
     pub fn load(path: &Path) -> Result<NodeConfig, NodeConfigError> {
         let file = path.display().to_string();

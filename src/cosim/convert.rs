@@ -289,20 +289,21 @@ fn inlets(sim: &Simulation, now: &FlowMark, before: Option<&FlowMark>) -> Vec<In
         .map(|(k, ((name, i), mass))| {
             let (window, [oil, water, gas]) = delivered(k);
             InletFlow {
-            name: name.clone(),
-            velocity: i.velocity,
-            oil_fraction: i.fractions.oil,
-            water_fraction: i.fractions.water,
-            gas_fraction: i.fractions.gas,
-            droplet_diameter: i.droplet_diameter,
-            phases: sim.phase_names().to_vec(),
-            mass: mass.clone(),
-            mass_flow: mass_flow(mass, before.and_then(|b| b.inlets.get(k)), dt),
-            delivered_window: window,
-            delivered_oil_fraction: oil,
-            delivered_water_fraction: water,
-            delivered_gas_fraction: gas,
-        }})
+                name: name.clone(),
+                velocity: i.velocity,
+                oil_fraction: i.fractions.oil,
+                water_fraction: i.fractions.water,
+                gas_fraction: i.fractions.gas,
+                droplet_diameter: i.droplet_diameter,
+                phases: sim.phase_names().to_vec(),
+                mass: mass.clone(),
+                mass_flow: mass_flow(mass, before.and_then(|b| b.inlets.get(k)), dt),
+                delivered_window: window,
+                delivered_oil_fraction: oil,
+                delivered_water_fraction: water,
+                delivered_gas_fraction: gas,
+            }
+        })
         .collect()
 }
 

@@ -101,8 +101,7 @@ impl Recording {
         let first = &parts[0];
         // A resumed part may run to a later end time: its scene is the one that ran last.
         let last = parts.last().unwrap_or(first);
-        let [scene_text, node_text] =
-            attachments(last, &[SCENE_ATTACHMENT, NODE_ATTACHMENT])?;
+        let [scene_text, node_text] = attachments(last, &[SCENE_ATTACHMENT, NODE_ATTACHMENT])?;
         let rebuild = |what, cause: String| ReplayError::Rebuild {
             path: last.clone(),
             what,
@@ -263,7 +262,7 @@ fn attachments<const N: usize>(
     path: &Path,
     names: &[&'static str; N],
 ) -> Result<[String; N], ReplayError> {
-    read_file(path)?;
+    // (`parts_of` has read the file as an MCAP one already.)
     let texts = crate::record::read::attachments_of(path, names);
     let mut out: [String; N] = std::array::from_fn(|_| String::new());
     for (k, text) in texts.into_iter().enumerate() {
@@ -358,7 +357,7 @@ pub struct Divergence {
 }
 
 /// What a replay did.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct ReplayReport {
     /// Messages compared (or replayed, without comparing).
     pub messages: usize,
@@ -380,20 +379,13 @@ pub fn replay(recording: &Recording, compare: bool, until: Option<f64>) -> Repla
     let until_ns = until.map(Time::nanos_of);
     let mut config = recording.config.clone();
     // No transport, no recorder of its own: the replay is offline.
-    config.ros2.enabled = false;
-    config.zenoh.enabled = false;
-    config.shm.enabled = false;
-    config.foxglove.enabled = false;
+    config.disable_transports();
     let sim = match Simulation::new(recording.scene.clone()) {
         Ok(sim) => sim,
         Err(e) => {
             return ReplayReport {
-                messages: 0,
-                commands: 0,
-                time: 0.0,
-                steps: 0,
-                divergence: None,
                 failed: Some(e.to_string()),
+                ..ReplayReport::default()
             };
         }
     };
@@ -401,14 +393,7 @@ pub fn replay(recording: &Recording, compare: bool, until: Option<f64>) -> Repla
     let topics = Topics::new(node.config());
     node.start();
     let mut produced: std::collections::VecDeque<Message> = node.drain().collect();
-    let mut report = ReplayReport {
-        messages: 0,
-        commands: 0,
-        time: 0.0,
-        steps: 0,
-        divergence: None,
-        failed: None,
-    };
+    let mut report = ReplayReport::default();
     let diverge = |node: &CoSim, topic: String, time_ns: u64, field: &str, a: String, b: String| {
         Some(Divergence {
             topic,

@@ -234,7 +234,6 @@ struct Opening {
     to: [f64; 2],
 }
 
-
 impl SceneInfo {
     /// Reads what it can; a missing or unreadable scene gives nothing.
     fn parse(text: Option<&str>) -> SceneInfo {
@@ -580,7 +579,10 @@ fn draw_openings(image: &mut Image, layout: &Layout, openings: &[Opening]) {
     let [x0, y0, x1, y1] = layout.plot;
     for o in openings {
         let colour = if o.inlet { INLET_COLOUR } else { OUTLET_COLOUR };
-        let (a, b) = (layout.to_px(o.from[0], o.from[1]), layout.to_px(o.to[0], o.to[1]));
+        let (a, b) = (
+            layout.to_px(o.from[0], o.from[1]),
+            layout.to_px(o.to[0], o.to[1]),
+        );
         image.line(a, b, 1.5 * s as f64, colour);
         let text = format!("{} {}", if o.inlet { "in" } else { "out" }, o.name);
         let (w, h) = (text_width(&text, s), text_height(s));

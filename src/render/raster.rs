@@ -100,9 +100,11 @@ impl Image {
         if points.len() < 3 {
             return;
         }
-        let (top, bottom) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.1), b.max(p.1))
-        });
+        let (top, bottom) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
         let last = ((bottom - 0.5).floor() as i64).min(self.height as i64 - 1);
         let mut crossings = Vec::new();
         for y in (top - 0.5).ceil().max(0.0) as i64..=last {
@@ -173,7 +175,14 @@ mod tests {
         let black = |image: &Image| image.pixels.iter().filter(|&&p| p == BLACK).count();
         // An L of 300 px², concave, and a triangle of 200 px², partly outside the picture.
         let mut image = Image::new(40, 40, WHITE);
-        let l = [(10.0, 10.0), (30.0, 10.0), (30.0, 20.0), (20.0, 20.0), (20.0, 30.0), (10.0, 30.0)];
+        let l = [
+            (10.0, 10.0),
+            (30.0, 10.0),
+            (30.0, 20.0),
+            (20.0, 20.0),
+            (20.0, 30.0),
+            (10.0, 30.0),
+        ];
         image.fill_polygon(&l, BLACK);
         assert_eq!(black(&image), 300);
         assert_eq!(image.pixel(25, 25), Some(WHITE));

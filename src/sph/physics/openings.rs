@@ -311,7 +311,9 @@ impl InflowWindow {
     pub fn delivered(&self, roles: &[Option<u8>; 3], rest_density: &[Real]) -> [f64; 3] {
         let volume = |k: u8| {
             let k = k as usize;
-            self.mass_in.get(k).map_or(0.0, |m| m / rest_density[k] as f64)
+            self.mass_in
+                .get(k)
+                .map_or(0.0, |m| m / rest_density[k] as f64)
         };
         let total: f64 = roles.iter().flatten().map(|&k| volume(k)).sum();
         roles.map(|r| match r {
