@@ -1212,6 +1212,10 @@ impl Solver {
                     .as_mut()
                     .expect("the dual-criteria scheme");
                 resize_exact(acoustic, n, Vec2::ZERO);
+                let ordering = self.transport.as_mut().map(|sums| {
+                    resize_exact(sums, n, Vec2::ZERO);
+                    &mut sums[..]
+                });
                 momentum::acoustic_accelerations(
                     p,
                     &self.neighbours,
@@ -1219,6 +1223,7 @@ impl Solver {
                     &self.cfg.momentum,
                     self.walls_by_phase.as_ref(),
                     acoustic,
+                    ordering,
                 );
                 if self.openings.is_some() {
                     hold_buffers(&p.kind[..n], acoustic);

@@ -38,13 +38,18 @@ pub fn accelerations(
     acc: &mut [Vec2],
 ) {
     let forces = (surface_tension, walls_by_phase);
-    sum::<true, true, true>(p, nl, kernel, terms, forces, acc);
+    sum::<true, true, true, false>(p, nl, kernel, terms, forces, acc, &mut []);
 }
 
 /// The terms the dual-criteria scheme's acoustic sub-steps advance, as [`accelerations`]
 /// sums them: the pressure gradient, the interface repulsion (a stress of `|P|`) and the
 /// pair viscosity, which damps the sub-steps' sound (held over the advection step instead,
 /// it let the gas of Hysing's case 1 ring: its rise velocity 28 % high at R/Δx 12.5).
+///
+/// With `ordering`, the same loop also writes each particle's background sum (the
+/// transport displacement before its scale,
+/// [`sums_to_displacements`](pressure_gradient::sums_to_displacements)): in a pass of its
+/// own it took a third as long as the force (hysing2, one thread).
 pub fn acoustic_accelerations(
     p: &Particles,
     nl: &NeighbourList,
@@ -52,8 +57,15 @@ pub fn acoustic_accelerations(
     terms: &MomentumTerms,
     walls_by_phase: Option<&PressureSeen>,
     acc: &mut [Vec2],
+    ordering: Option<&mut [Vec2]>,
 ) {
-    sum::<true, true, false>(p, nl, kernel, terms, (None, walls_by_phase), acc);
+    let forces = (None, walls_by_phase);
+    match ordering {
+        Some(ordering) => {
+            sum::<true, true, false, true>(p, nl, kernel, terms, forces, acc, ordering)
+        }
+        None => sum::<true, true, false, false>(p, nl, kernel, terms, forces, acc, &mut []),
+    }
 }
 
 /// The rest, which the dual-criteria scheme holds over an advection step: surface tension
@@ -66,19 +78,23 @@ pub fn slow_accelerations(
     surface_tension: Option<SurfaceForce<'_>>,
     acc: &mut [Vec2],
 ) {
-    sum::<false, false, true>(p, nl, kernel, terms, (surface_tension, None), acc);
+    let forces = (surface_tension, None);
+    sum::<false, false, true, false>(p, nl, kernel, terms, forces, acc, &mut []);
 }
 
 /// The pair loop, with the pressure and repulsion (`PRESSURE`), the viscosity (`VISCOUS`) and
 /// the body forces (`BODY`: surface tension, gravity) chosen at compile time; with all three,
-/// every sum is taken in the same order as with one loop of all.
-fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool>(
+/// every sum is taken in the same order as with one loop of all. With `ORDERING`, the
+/// background sum of every particle goes to `ordering` (else it is not taken and `ordering`
+/// is not touched).
+fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool, const ORDERING: bool>(
     p: &Particles,
     nl: &NeighbourList,
     kernel: &Kernel,
     terms: &MomentumTerms,
     (surface_tension, walls_by_phase): (Option<SurfaceForce<'_>>, Option<&PressureSeen>),
     acc: &mut [Vec2],
+    ordering: &mut [Vec2],
 ) {
     let eps_h2 = (viscosity::EPSILON * kernel.h()).powi(2);
     let first_seen = walls_by_phase.map_or(usize::MAX, PressureSeen::first);
@@ -91,7 +107,8 @@ fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool>(
             v * v
         })
         .collect();
-    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+    // Particle i's acceleration and background sum.
+    let particle = |i: usize| {
         let pi = p.pos[i];
         let vi = p.vel[i];
         let ph_i = p.phase[i];
@@ -104,6 +121,7 @@ fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool>(
             .as_ref()
             .map_or(0.0, |r| r.pressure(p.pressure[i]) * vol2_i);
         let mut force = Vec2::ZERO;
+        let mut background = Vec2::ZERO;
         for (j, factor) in nl.pairs(i) {
             if factor == 0.0 {
                 continue; // beyond the support
@@ -111,6 +129,10 @@ fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool>(
             let rij = pi - p.pos[j];
             let grad = rij * factor;
             let vol2_j = vol2[j];
+            if ORDERING {
+                // In `background_displacement`'s order of operations, for its bits.
+                background -= (vol2_i + vol2_j) * rij * factor;
+            }
             if PRESSURE {
                 let p_j = if j >= first_seen {
                     shown[j - first_seen]
@@ -148,8 +170,19 @@ fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool>(
                 total += st.acceleration(i, p.density(i));
             }
         }
-        *a = total;
-    });
+        (total, background)
+    };
+    if ORDERING {
+        assert_eq!(ordering.len(), acc.len());
+        (acc, ordering)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (a, b))| (*a, *b) = particle(i));
+    } else {
+        acc.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, a)| *a = particle(i).0);
+    }
 }
 
 #[cfg(test)]
@@ -465,7 +498,9 @@ mod tests {
     }
 
     /// The dual-criteria scheme's two parts add up to the one loop of every term (to
-    /// round-off: each part is its own sum), and each part holds what it says.
+    /// round-off: each part is its own sum), and each part holds what it says; the
+    /// background sums the acoustic loop takes on the way are the transport pass's, bit for
+    /// bit, and taking them leaves the accelerations as they were.
     #[test]
     fn the_acoustic_and_slow_parts_add_up_to_every_term() {
         let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |x| Vec2::new(x.y, -0.5 * x.x));
@@ -492,8 +527,25 @@ mod tests {
             vec![Vec2::ZERO; n],
         );
         accelerations(&p, &nl, &kernel, &terms, None, None, &mut all);
-        acoustic_accelerations(&p, &nl, &kernel, &terms, None, &mut acoustic);
+        acoustic_accelerations(&p, &nl, &kernel, &terms, None, &mut acoustic, None);
         slow_accelerations(&p, &nl, &kernel, &terms, None, &mut slow);
+        let (mut with_sums, mut sums) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
+        acoustic_accelerations(
+            &p,
+            &nl,
+            &kernel,
+            &terms,
+            None,
+            &mut with_sums,
+            Some(&mut sums),
+        );
+        assert_eq!(with_sums, acoustic);
+        let (background, dt) = (20.0, 1e-4);
+        let mut separate = Vec::new();
+        pressure_gradient::background_displacement(&p, &nl, background, dt, &mut separate);
+        pressure_gradient::sums_to_displacements(&p, background, dt, &mut sums);
+        assert_eq!(sums, separate);
+        assert!(sums.iter().any(|d| d.length() > 0.0));
         let scale = all.iter().map(|a| a.length()).fold(0.0, Real::max);
         for i in 0..n {
             let error = (acoustic[i] + slow[i] - all[i]).length();

@@ -59,16 +59,27 @@ pub fn background_displacement(
     resize_exact(out, n, Vec2::ZERO);
     out.par_iter_mut().enumerate().for_each(|(i, dr)| {
         let vol_i = 1.0 / p.number_density[i];
-        let mut force = Vec2::ZERO;
+        let mut sum = Vec2::ZERO;
         for (j, factor) in nl.pairs(i) {
             if factor == 0.0 {
                 continue; // beyond the support
             }
             let vol_j = 1.0 / p.number_density[j];
-            force -= (vol_i * vol_i + vol_j * vol_j) * (p.pos[i] - p.pos[j]) * factor;
+            sum -= (vol_i * vol_i + vol_j * vol_j) * (p.pos[i] - p.pos[j]) * factor;
         }
-        *dr = force * (background / p.mass[i]) * dt * dt;
+        *dr = sum;
     });
+    sums_to_displacements(p, background, dt, out);
+}
+
+/// Turns each particle's background sum `-Σ_j (V_i² + V_j²) ∇_i W_ij` (as
+/// [`background_displacement`] takes it, or a pair loop that takes it on the way) into its
+/// displacement `dt² (P_b / m_i) sum`, in place.
+pub fn sums_to_displacements(p: &Particles, background: Real, dt: Real, sums: &mut [Vec2]) {
+    let mass = &p.mass[..sums.len()];
+    sums.par_iter_mut()
+        .zip(mass)
+        .for_each(|(dr, &m)| *dr = *dr * (background / m) * dt * dt);
 }
 
 #[cfg(test)]

@@ -109,7 +109,8 @@ impl Solver {
     }
 
     /// The transport-velocity displacement of a sub-step of `h`, `h² a_b`, at its half step
-    /// (as the predictor–corrector takes it at its step).
+    /// (as the predictor–corrector takes it at its step), from the background sums the
+    /// acoustic force took.
     fn transport_displacement(&mut self, h: Real) {
         let (Some(background), Some(transport)) =
             (self.cfg.transport_background, &mut self.transport)
@@ -118,8 +119,7 @@ impl Solver {
         };
         let started = Instant::now();
         let p = &self.particles;
-        let nl = &self.neighbours;
-        pressure_gradient::background_displacement(p, nl, background, h, transport);
+        pressure_gradient::sums_to_displacements(p, background, h, transport);
         if self.openings.is_some() {
             hold_buffers(&p.kind[..p.n_fluid], transport);
         }
