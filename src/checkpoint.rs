@@ -17,6 +17,7 @@ use crate::real::Real;
 use crate::sph::fields::{ColumnData, FieldType};
 use crate::sph::particles::{Particles, SavedState};
 use crate::sph::physics::openings::OpeningsState;
+use crate::sph::solver::Clock;
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -68,6 +69,10 @@ struct Header {
     time: f64,
     step: u64,
     last_dt: f64,
+    /// Acoustic sub-steps so far (absent before 2026-12-24: 0). A counter, not state: the
+    /// hash leaves it out.
+    #[serde(default)]
+    substeps: u64,
     /// Real particles (fluid, then walls).
     particles: usize,
     /// How many of them are walls.
@@ -96,13 +101,18 @@ impl Checkpoint {
     /// A checkpoint of the given state; `scene` is the scene as run, as TOML, end time 0.
     pub(crate) fn new(
         scene: String,
-        clock: (f64, u64, f64),
+        clock: Clock,
         controls: &Controls,
         particles: &Particles,
         openings: Option<&OpeningsState>,
         extra: toml::Value,
     ) -> Self {
-        let (time, step, last_dt) = clock;
+        let Clock {
+            time,
+            step,
+            last_dt,
+            substeps,
+        } = clock;
         let state = particles.saved_state();
         Checkpoint {
             header: Header {
@@ -112,6 +122,7 @@ impl Checkpoint {
                 time,
                 step,
                 last_dt,
+                substeps,
                 particles: state.n,
                 walls: state.walls,
                 next_id: state.next_id,
@@ -138,9 +149,15 @@ impl Checkpoint {
         self.header.step
     }
 
-    /// `(time, step, last_dt)`.
-    pub(crate) fn clock(&self) -> (f64, u64, f64) {
-        (self.header.time, self.header.step, self.header.last_dt)
+    /// Where the saved run stood.
+    pub(crate) fn clock(&self) -> Clock {
+        let h = &self.header;
+        Clock {
+            time: h.time,
+            step: h.step,
+            last_dt: h.last_dt,
+            substeps: h.substeps,
+        }
     }
 
     /// The saved controls.
@@ -361,7 +378,7 @@ mod tests {
         let extra = toml::Value::Table(Default::default());
         Checkpoint::new(
             scene,
-            (0.0, 0, 0.0),
+            Clock::default(),
             &Controls::default(),
             &particles,
             None,

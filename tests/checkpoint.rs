@@ -47,11 +47,11 @@ fn a_resumed_run_is_bit_identical_to_an_unbroken_one() {
     resumed_matches_unbroken(&[]);
 }
 
-/// The dual-criteria scheme's checkpoint falls between advection steps: what follows needs
-/// nothing the state does not hold.
+/// The default scheme (dual-criteria) checkpoints between advection steps: what follows
+/// needs nothing the state does not hold. The predictor–corrector's resumes as exactly.
 #[test]
-fn a_resumed_dual_time_run_is_bit_identical_to_an_unbroken_one() {
-    resumed_matches_unbroken(&["numerics.scheme=dual_time"]);
+fn a_resumed_predictor_corrector_run_is_bit_identical_to_an_unbroken_one() {
+    resumed_matches_unbroken(&["numerics.scheme=predictor_corrector"]);
 }
 
 fn resumed_matches_unbroken(options: &[&str]) {

@@ -224,7 +224,9 @@ fn each_step_reports_the_limit_that_bound_it() {
         .iter()
         .map(|l| l.name)
         .collect();
-    assert!(limits.contains(&"acoustic") && limits.contains(&"surface_tension"));
+    // The default scheme's advection limit stands for the acoustic one.
+    assert!(limits.contains(&"advection") && limits.contains(&"surface_tension"));
+    assert!(!limits.contains(&"acoustic"), "{limits:?}");
     let report = sim.step().unwrap();
     assert!(limits.contains(&report.limited_by), "{}", report.limited_by);
     let (dt, name) = sim.solver().tightest_limit();

@@ -76,17 +76,18 @@ fn one_and_two_threads_give_bit_identical_states() {
     assert_ne!(one, again_zero);
 }
 
-/// The dual-criteria scheme: the same bits at 1 and 2 threads too (its sub-steps rebuild
-/// lists mid-step when particles outrun the skin, reorder at its advection steps).
+/// The predictor–corrector: the same bits at 1 and 2 threads too (the default scheme,
+/// above, rebuilds lists mid-step when particles outrun the skin and reorders at its
+/// advection steps; this one at its steps).
 #[test]
-fn the_dual_time_scheme_keeps_threads_bit_identical() {
-    let dual = ["numerics.scheme=dual_time".to_string()];
-    let one = run_with_options(1, 30, &dual);
-    assert_eq!(one, run_with_options(2, 30, &dual));
+fn the_predictor_corrector_keeps_threads_bit_identical() {
+    let pc = ["numerics.scheme=predictor_corrector".to_string()];
+    let one = run_with_options(1, 30, &pc);
+    assert_eq!(one, run_with_options(2, 30, &pc));
     assert_ne!(
         one,
         run_with_threads(1, 30),
-        "the dual-time run took the other scheme"
+        "the predictor-corrector run took the other scheme"
     );
 }
 
@@ -132,9 +133,10 @@ fn state_hash(sim: &Simulation) -> u64 {
 
 /// The coarse square droplet with Wendland C2 and γ = 7 for both phases, so that its step
 /// is IEEE arithmetic and `powi` only (no libm function whose last bit could differ between
-/// machines), run to t = 0.05.
-fn coarse_droplet_state(text: &str) -> u64 {
+/// machines), run to t = 0.05 under `scheme`.
+fn coarse_droplet_state(text: &str, scheme: &str) -> u64 {
     let overrides: Vec<String> = [
+        &format!("numerics.scheme={scheme}"),
         "numerics.dx=0.04",
         "numerics.kernel=wendland_c2",
         "numerics.h_over_dx=1.6",
@@ -155,19 +157,27 @@ fn coarse_droplet_state(text: &str) -> u64 {
 /// at h = 1.4 Δx from the mass as the rest density over the kernel's lattice number density,
 /// 0x18ac_c485_90f3_dbfb from index-ordered lists and the inlined `exp`,
 /// and 0xaf27_77cb_02f4_496a from 5641157, the version before the σ matrix), and naming the
-/// one pair in `[surface_tension.pairs]` instead of `coefficient` changes no bit. A change
-/// meant to move two-phase results updates the recorded hash and says so in its commit.
+/// one pair in `[surface_tension.pairs]` instead of `coefficient` changes no bit. That hash
+/// is the predictor–corrector's; the default scheme's was recorded when it became the
+/// default (2026-12-24). A change meant to move two-phase results updates the recorded
+/// hash and says so in its commit.
 #[test]
 fn two_phase_scenes_keep_their_bits() {
     const RECORDED: u64 = 0xbe66_acaf_c813_7068;
+    const RECORDED_DUAL_TIME: u64 = 0x8ec3_5859_ced1_0140;
     let text = std::fs::read_to_string("config/scenes/square_droplet.toml").unwrap();
-    let coefficient = coarse_droplet_state(&text);
+    let coefficient = coarse_droplet_state(&text, "predictor_corrector");
     assert_eq!(coefficient, RECORDED, "state hash {coefficient:#018x}");
+    let dual = coarse_droplet_state(&text, "dual_time");
+    assert_eq!(dual, RECORDED_DUAL_TIME, "state hash {dual:#018x}");
     let sigma = "[surface_tension]\nmodel = \"csf\"\ncoefficient = 1.0";
     assert!(text.contains(sigma), "the scene's σ moved");
     let paired = text.replace(
         sigma,
         "[surface_tension]\nmodel = \"csf\"\npairs.gas.liquid = 1.0",
     );
-    assert_eq!(coarse_droplet_state(&paired), coefficient);
+    assert_eq!(
+        coarse_droplet_state(&paired, "predictor_corrector"),
+        coefficient
+    );
 }

@@ -44,16 +44,19 @@ fn coarse_stefan_front_follows_the_neumann_solution() {
 
 #[test]
 fn an_adiabatic_box_keeps_its_thermal_energy_over_ten_thousand_steps() {
-    // The shipped scene (400 particles): 10^4 steps, drift below 1e-6 of Σ m h.
+    // The shipped scene (400 particles) to t = 2625 s, drift below 1e-6 of Σ m h: 10 500
+    // predictor–corrector steps, 2 100 advection steps of the default scheme (each of
+    // several acoustic sub-steps).
     let r = &case("adiabatic_box", CaseOptions::default())[0];
-    assert!(r.steps >= 10_000, "{r:?}");
+    assert!(r.steps >= 2_000, "{r:?}");
     assert!(r.pass, "{r:?}");
 }
 
 #[test]
 fn a_melting_box_keeps_its_enthalpy_while_the_wax_melts() {
+    // 2 415 advection steps (10 500 predictor–corrector steps).
     let rows = case("melting_box", CaseOptions::default());
-    assert!(rows[0].steps >= 10_000 && rows[0].pass, "{:?}", rows[0]);
+    assert!(rows[0].steps >= 2_000 && rows[0].pass, "{:?}", rows[0]);
     assert_eq!(rows[1].metric, "melted_fraction");
     assert_eq!(rows[1].value, 1.0, "all the wax melted: {:?}", rows[1]);
 }

@@ -652,14 +652,15 @@ fn a_recording_replays_identically_and_a_changed_run_diverges() {
     assert_eq!(report.divergence, None);
     assert_eq!(report.messages, partial.counts().0);
 
-    // Another CFL number: the first status after the start counts other steps (measured:
-    // 60 against the recorded 48 at t = 0.03, where the outlet command came).
+    // Another CFL number: the first status after the start counts other acoustic sub-steps
+    // (the advection steps do not depend on it; measured: 60 against the recorded 48 at
+    // t = 0.03, where the outlet command came).
     let mut changed = Recording::read(&path).unwrap();
     changed.scene.numerics.cfl = 0.2;
     let report = replay(&changed, true, None);
     let d = report.divergence.expect("a changed scene differs");
     assert!(
-        d.topic.ends_with("status") && d.field == "step" && d.time > 0.0,
+        d.topic.ends_with("status") && d.field == "acoustic_substeps" && d.time > 0.0,
         "{d:?}"
     );
     assert_ne!(d.recorded, d.replayed);

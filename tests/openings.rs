@@ -148,13 +148,16 @@ fn the_channel_develops_poiseuille_flow_with_a_steady_count_and_exact_mass_balan
 #[test]
 fn an_unchanged_outlet_set_point_does_not_redo_the_evaluation() {
     // Regression: a pressure outlet's unused opening is NaN, and NaN != NaN made every step
-    // evaluate the state twice.
-    let mut sim = channel(&[]);
-    for _ in 0..50 {
-        sim.step().unwrap();
+    // evaluate the state once more (the predictor–corrector evaluates twice a step, the
+    // default scheme once an advection step).
+    for (scheme, per_step) in [("predictor_corrector", 2), ("dual_time", 1)] {
+        let mut sim = channel(&[&format!("numerics.scheme={scheme}")]);
+        for _ in 0..50 {
+            sim.step().unwrap();
+        }
+        let c = sim.solver().counters();
+        assert_eq!(c.evaluations, 1 + per_step * 50, "{scheme}");
     }
-    let c = sim.solver().counters();
-    assert_eq!(c.evaluations, 1 + 2 * 50, "two evaluations per step");
 }
 
 #[test]

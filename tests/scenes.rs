@@ -115,8 +115,10 @@ fn shipped_scenes_run_coarse_and_keep_their_physics() {
             .map(|p| p.sound_speed as f64)
             .fold(0.0, f64::max);
         let mut peak_speed: f64 = 0.0;
-        for _ in 0..300 {
-            sim.step().unwrap_or_else(|e| panic!("{name}: {e}"));
+        let until = predictor_corrector_steps(&sim, 300);
+        while sim.time() < until {
+            sim.step_toward(until)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
             peak_speed = peak_speed.max(sim.diagnostics().max_speed);
         }
         let end = sim.diagnostics();
@@ -132,14 +134,27 @@ fn shipped_scenes_run_coarse_and_keep_their_physics() {
     }
 }
 
+/// The simulated time `steps` steps of the predictor–corrector's first step length take
+/// from `sim`'s scene: what the step-counted runs of these tests covered before the
+/// dual-criteria scheme, whose longer advection steps would take them much further.
+fn predictor_corrector_steps(sim: &Simulation, steps: u32) -> f64 {
+    let mut scene = sim.scene().clone();
+    scene.numerics.scheme = bubbly::sph::solver::Scheme::PredictorCorrector;
+    let pc = Simulation::new(scene).unwrap();
+    sim.time() + steps as f64 * pc.solver().stable_time_step()
+}
+
 /// Regression: the stress (type-1) viscosity at the Laplacian form's viscous step limit blew
 /// the PySPH square droplet up at step 61 (Wendland C2). Its step limit is a third of it.
+/// Both schemes: the viscosity is in the default scheme's acoustic sub-steps.
 #[test]
 fn stress_viscosity_is_stable_at_its_own_step_limit() {
-    let scene = load("pysph_square", &["viscosity.form=stress"]).unwrap();
-    let mut sim = Simulation::new(scene).unwrap();
-    for _ in 0..200 {
-        sim.step().unwrap();
+    for scheme in ["predictor_corrector", "dual_time"] {
+        let scheme = format!("numerics.scheme={scheme}");
+        let scene = load("pysph_square", &["viscosity.form=stress", &scheme]).unwrap();
+        let mut sim = Simulation::new(scene).unwrap();
+        let until = predictor_corrector_steps(&sim, 200);
+        sim.advance_to(until).unwrap();
     }
 }
 
@@ -472,24 +487,21 @@ fn the_coarse_bubble_set_runs_its_first_steps() {
     };
     let start = bubbles(&sim);
     assert!(start >= 10, "{start} gas bodies at the start");
-    for _ in 0..300 {
-        sim.step().unwrap();
-    }
+    let until = predictor_corrector_steps(&sim, 300);
+    sim.advance_to(until).unwrap();
     assert_eq!(bubbles(&sim), start);
     let d = sim.diagnostics();
     assert!(d.max_density_error < 0.05, "{}", d.max_density_error);
 }
 
-/// The CI variant of the separator (config/scenes/separator_small.toml, 2080 particles) for
-/// 1000 steps (t = 0.05) with its feed, valve and outlets on: the metrics read a water layer under an
+/// The CI variant of the separator (config/scenes/separator_small.toml, 2080 particles) to
+/// t = 0.05 (1000 predictor–corrector steps) with its feed, valve and outlets on: the metrics read a water layer under an
 /// oil layer, feed coming in and water going out. Not in `SHIPPED`: coarsened, its 6 mm
 /// feed droplets would be below three particle spacings.
 #[test]
 fn the_small_separator_runs_its_first_steps_with_its_metrics() {
     let mut sim = Simulation::new(load("separator_small", &[]).unwrap()).unwrap();
-    for _ in 0..1000 {
-        sim.step().unwrap();
-    }
+    sim.advance_to(0.05).unwrap();
     let (m, _) = bubbly::cosim::convert::separator_metrics(&sim, &sim.bodies(), "map", None);
     eprintln!(
         "t = {:.4}: water level {:.2} mm, liquid level {:.2} mm, feed {:?}, valve {:?} kg/m",

@@ -373,7 +373,9 @@ end_time = 1.0
 output_interval = 0.1
 "#;
     let mut sim = Simulation::new(Scene::parse(text, "plate", &[]).unwrap()).unwrap();
-    sim.step().unwrap();
+    // One short step, about the predictor–corrector's (1.6 ms), before the flow beside the
+    // plate has slowed (an advection step of the default scheme is 11 ms here).
+    sim.step_toward(0.0016).unwrap();
     let p = sim.solver().particles();
     assert_eq!(p.n_wall, 3 * 20);
     // Mean vertical velocity of the plate's column at x.

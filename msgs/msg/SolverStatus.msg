@@ -7,8 +7,8 @@ uint8 HEALTH_FAILED=2
 
 # Steps taken (advection steps with numerics.scheme = "dual_time").
 uint64 step
-# Acoustic sub-steps of the dual-criteria scheme since this process started the run or
-# resumed it (0 with the predictor-corrector).
+# Acoustic sub-steps of the dual-criteria scheme since the run started, a resumed run's
+# earlier parts included, as step (0 with the predictor-corrector).
 uint64 acoustic_substeps
 # Simulation time in s (also in header.stamp).
 float64 sim_time

@@ -616,7 +616,7 @@ pub fn status(
     SolverStatus {
         header: header(sim.time(), frame_id),
         step: sim.solver().step_count(),
-        acoustic_substeps: sim.solver().counters().substeps,
+        acoustic_substeps: sim.solver().substep_count(),
         sim_time: sim.time(),
         dt,
         dt_limit: sim.solver().last_limit().to_string(),

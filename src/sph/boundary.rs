@@ -4,6 +4,7 @@
 
 use crate::real::{Real, Vec2};
 use crate::sph::fields::GhostMap;
+use crate::sph::fields::ParticleKind;
 use crate::sph::particles::Particles;
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +34,13 @@ pub struct Boundaries {
 /// A stretch of a side where fluid flows through (an inlet's or outlet's segment): no
 /// mirror there. Its ghosts continue the zone's stream beyond the side: the zone's inner
 /// rows, shifted out by the zone's `depth` (a whole number of rows), keep their velocity.
+/// Only buffer particles are continued, so the images change only when the openings
+/// change a particle's kind (which builds the lists again), not with when the lists
+/// were built: an inlet's buffer that has moved past the zone's depth keeps its image,
+/// inside the zone, where it stands for the buffer the inlet creates there next. (Taken
+/// by position, a build between two passes of the openings dropped that image: under the
+/// dual-criteria scheme, whose openings act once an advection step, the buffer beside it
+/// lost a tenth of its number density.)
 /// The fluid beside the zone and the zone's back rows then see a full, regular support
 /// whatever point of its one-Δx cycle the buffer is at. A mirror leaves a gap between the
 /// back row and its image that opens and closes with each Δx of flow, and the background
@@ -72,11 +80,12 @@ impl Boundaries {
     }
 
     /// Images along `axis` of position `p` (at most two): across each side within `margin`,
-    /// or, on an open segment, the zone's inner rows continued beyond the side.
+    /// or, on an open segment, a `buffer` particle of the zone's inner rows (or past them)
+    /// continued beyond the side.
     fn axis_images(
         &self,
         axis: usize,
-        p: Vec2,
+        (p, buffer): (Vec2, bool),
         margin: Real,
         open: &[OpenSegment],
         out: &mut [Option<AxisImage>; 2],
@@ -115,12 +124,15 @@ impl Boundaries {
                 .iter()
                 .find(|o| o.side == side && along >= o.from && along <= o.to);
             out[slot] = match open_here {
-                Some(o) => (s <= o.depth && s >= o.depth - margin).then_some(AxisImage {
-                    sign: 1.0,
-                    offset: outward * o.depth,
-                    no_slip: false,
-                    beyond: true,
-                }),
+                // A buffer past the depth by up to the margin: an inlet's, moved on
+                // since the openings last acted (the far side's zone lies further).
+                Some(o) => (buffer && (o.depth - margin..=o.depth + margin).contains(&s))
+                    .then_some(AxisImage {
+                        sign: 1.0,
+                        offset: outward * o.depth,
+                        no_slip: false,
+                        beyond: true,
+                    }),
                 None => (s < margin).then(|| image(self.sides[side], wall, shift)),
             };
         }
@@ -136,7 +148,9 @@ impl Boundaries {
         open: &[OpenSegment],
         maps: &mut Vec<GhostMap>,
     ) {
-        self.ghost_maps(&particles.pos[..particles.n_real()], margin, open, maps);
+        let n = particles.n_real();
+        let (pos, kind) = (&particles.pos[..n], &particles.kind[..n]);
+        self.ghost_maps(pos, kind, margin, open, maps);
         particles.make_ghosts(maps);
     }
 
@@ -144,6 +158,7 @@ impl Boundaries {
     fn ghost_maps(
         &self,
         pos: &[Vec2],
+        kind: &[ParticleKind],
         margin: Real,
         open: &[OpenSegment],
         maps: &mut Vec<GhostMap>,
@@ -156,9 +171,10 @@ impl Boundaries {
             no_slip: false,
             beyond: false,
         };
-        for (i, &p) in pos.iter().enumerate() {
-            self.axis_images(0, p, margin, open, &mut ix);
-            self.axis_images(1, p, margin, open, &mut iy);
+        for (i, (&p, &k)) in pos.iter().zip(kind).enumerate() {
+            let source = (p, k == ParticleKind::Buffer);
+            self.axis_images(0, source, margin, open, &mut ix);
+            self.axis_images(1, source, margin, open, &mut iy);
             if ix == [None, None] && iy == [None, None] {
                 continue;
             }

@@ -50,13 +50,14 @@ const SKIN: Real = 0.08;
 pub enum Scheme {
     /// The predictor–corrector (Eqs 40–41): every term at every step, the step the tightest
     /// limit, the acoustic one included.
-    #[default]
     PredictorCorrector,
     /// Dual-criteria time stepping (after Zhang, Rezavand & Hu 2020, `dual_time.rs`): an
     /// advection step bounded by the flow (velocity, viscosity, surface tension, gravity,
     /// diffusion) evaluates every term once and holds the slow ones; acoustic sub-steps
     /// inside it take number density, pressure, repulsion, viscosity and the transport
-    /// displacement again.
+    /// displacement again. The default: every validation case within a few tenths of a
+    /// point of the predictor–corrector, in half its time or less (docs/validation.md).
+    #[default]
     DualTime,
 }
 
@@ -266,6 +267,19 @@ impl Pass {
     }
 }
 
+/// Where a run stands: with the particles, all a checkpoint needs of the solver.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Clock {
+    /// Simulation time.
+    pub time: f64,
+    /// Steps taken (advection steps with the dual-criteria scheme).
+    pub step: u64,
+    /// The last step's length.
+    pub last_dt: f64,
+    /// The dual-criteria scheme's acoustic sub-steps taken (0 with the predictor–corrector).
+    pub substeps: u64,
+}
+
 /// Time spent in each stage, and how often the neighbour lists were built (in the spirit of
 /// rapier's counters). Wall-clock time: for shares and profiles, not for results.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -403,6 +417,8 @@ pub struct Solver {
     order_counts: Vec<u32>,
     time: f64,
     step: u64,
+    /// Acoustic sub-steps since the run started (resumed runs included, as `step`).
+    substeps: u64,
     last_dt: f64,
     last_limit: &'static str,
     /// The limits that do not depend on the state.
@@ -513,6 +529,7 @@ impl Solver {
             order_counts: Vec::new(),
             time: 0.0,
             step: 0,
+            substeps: 0,
             last_dt: 0.0,
             last_limit: "",
             fixed_limits,
@@ -603,6 +620,12 @@ impl Solver {
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
         self.step
+    }
+
+    /// Acoustic sub-steps since the run started, resumed runs included (0 with the
+    /// predictor–corrector).
+    pub fn substep_count(&self) -> u64 {
+        self.substeps
     }
 
     /// The limit that set the last step's length (`""` before the first step).
@@ -894,9 +917,14 @@ impl Solver {
         2.0 * largest > SKIN * self.cfg.kernel.support()
     }
 
-    /// `(time, steps, last dt)`: with the particles, all a checkpoint needs of the solver.
-    pub fn clock(&self) -> (f64, u64, f64) {
-        (self.time, self.step, self.last_dt)
+    /// With the particles, all a checkpoint needs of the solver.
+    pub fn clock(&self) -> Clock {
+        Clock {
+            time: self.time,
+            step: self.step,
+            last_dt: self.last_dt,
+            substeps: self.substeps,
+        }
     }
 
     /// Replaces the evolving state with a saved one of the same scene: the state columns
@@ -906,7 +934,7 @@ impl Solver {
     pub fn restore(
         &mut self,
         saved: &SavedState,
-        clock: (f64, u64, f64),
+        clock: Clock,
         openings: Option<&OpeningsState>,
     ) -> Result<(), StateMismatch> {
         let mut particles = self.particles.clone();
@@ -943,7 +971,8 @@ impl Solver {
             o.restore(saved.clone());
         }
         self.particles = particles;
-        (self.time, self.step, self.last_dt) = clock;
+        (self.time, self.step, self.last_dt) = (clock.time, clock.step, clock.last_dt);
+        self.substeps = clock.substeps;
         self.build_lists(false);
         self.evaluate();
         self.evaluated = true;
@@ -1499,10 +1528,15 @@ mod tests {
     use crate::scene::Scene;
 
     fn coarse_droplet(cfl: Real) -> Solver {
+        coarse_droplet_stepped_by(cfl, Scheme::default())
+    }
+
+    fn coarse_droplet_stepped_by(cfl: Real, scheme: Scheme) -> Solver {
         let overrides = ["numerics.dx=0.04".to_string()];
         let scene = Scene::load("config/scenes/square_droplet.toml".as_ref(), &overrides).unwrap();
         let mut built = scene.build().unwrap();
         built.config.cfl = cfl;
+        built.config.scheme = scheme;
         Solver::new(built.config, built.particles)
     }
 
@@ -1521,11 +1555,14 @@ mod tests {
 
     #[test]
     fn lists_are_rebuilt_when_particles_outrun_the_skin() {
-        // Rows in the middle moving left and right in turn at CFL 2: in half a step neighbours
-        // close in by more than the skin, and the lists of the step's start miss pairs. The
-        // shear is violent by design (it compresses a particle by 31 % with Wendland C2 at
-        // h = 1.6 Δx): the health check's bound is lifted, since the lists are what is tested.
-        let mut solver = coarse_droplet(2.0);
+        // Rows in the middle moving left and right in turn at CFL 2: in half a
+        // predictor–corrector step neighbours close in by more than the skin, and the lists
+        // of the step's start miss pairs. The shear is violent by design (it compresses a
+        // particle by 31 % with Wendland C2 at h = 1.6 Δx): the health check's bound is
+        // lifted, since the lists are what is tested. (The dual-criteria scheme's sub-steps
+        // rebuild them by the same check: `keeping_the_lists_changes_no_bit`.)
+        let pc = Scheme::PredictorCorrector;
+        let mut solver = coarse_droplet_stepped_by(2.0, pc);
         solver.cfg.max_density_error = 1.0;
         let n = solver.particles.n_fluid;
         let speed = 10.0 * solver.max_sound_speed;
@@ -1550,7 +1587,7 @@ mod tests {
         solver.step(None).unwrap();
         assert_eq!(solver.counters.skin_rebuilds, 1);
         // At the shipped CFL the skin holds and nothing is rebuilt.
-        let mut calm = coarse_droplet(0.25);
+        let mut calm = coarse_droplet_stepped_by(0.25, pc);
         for _ in 0..5 {
             calm.step(None).unwrap();
         }
@@ -1596,6 +1633,15 @@ mod tests {
                 s.time,
             )
         };
+        let (a, b) = (bits(&kept), bits(&rebuilt));
+        eprintln!(
+            "DEBUG pos {} vel {} nd {} p {} t {}",
+            a.0 == b.0,
+            a.1 == b.1,
+            a.2 == b.2,
+            a.3 == b.3,
+            a.4 == b.4
+        );
         assert!(
             bits(&kept) == bits(&rebuilt),
             "the kept lists changed the state"
@@ -1605,6 +1651,9 @@ mod tests {
         kept
     }
 
+    /// Under the default scheme. Regression: with inlets and outlets it caught the stream's
+    /// images taken by position, which a build between two passes of the openings changed
+    /// (an inlet's buffer lost a tenth of its number density; `OpenSegment`).
     #[test]
     fn keeping_the_lists_changes_no_bit() {
         // Walls by mirror ghosts and surface tension.
@@ -1656,8 +1705,8 @@ mod tests {
     #[test]
     fn the_dual_time_scheme_steps_at_the_flow_and_counts_its_substeps() {
         let scene = "config/scenes/hysing2.toml";
-        let overrides = ["numerics.dx=0.04", "numerics.scheme=dual_time"];
-        let mut s = solver_of(scene, &overrides);
+        let overrides = ["numerics.dx=0.04", "numerics.scheme=predictor_corrector"];
+        let mut s = solver_of(scene, &overrides[..1]);
         let h = s.cfg.kernel.h();
         let capillary = s
             .time_step_limits()
@@ -1685,7 +1734,7 @@ mod tests {
         }
         assert_eq!(s.counters.steps, 5);
         // The predictor–corrector steps at the acoustic limit and takes no sub-steps.
-        let mut pc = solver_of(scene, &overrides[..1]);
+        let mut pc = solver_of(scene, &overrides);
         assert_eq!(pc.step(None).unwrap().limited_by, "acoustic");
         assert_eq!(pc.counters.substeps, 0);
     }

@@ -100,6 +100,7 @@ impl Solver {
             self.drift(h, true);
         }
         self.counters.substeps += substeps;
+        self.substeps += substeps;
 
         let started = Instant::now();
         self.cfg
