@@ -374,14 +374,13 @@ impl Shape for WendlandC2 {
     }
 
     /// `W'(r)/r = -5 t³ σ/h²` with `t = 1 - q/2`: the `q` of `dW/dr` cancels the `r`, so no
-    /// division.
+    /// division. Without a branch: beyond the support `t` is clamped to 0, so both are zero
+    /// (the factor `-0.0`, which every pass skips as it does `0.0`), and a list's pairs past
+    /// the support (its skin) cost no mispredicted jump.
     #[inline]
     fn w_and_factor(k: &Kernel, r2: Real) -> (Real, Real) {
         let q = r2.sqrt() * k.inv_h;
-        if q >= 2.0 {
-            return (0.0, 0.0);
-        }
-        let t = 1.0 - 0.5 * q;
+        let t = (1.0 - 0.5 * q).max(0.0);
         let (t2, t3) = (t * t, t * t * t);
         (
             k.norm * t2 * t2 * (2.0 * q + 1.0),
