@@ -1547,15 +1547,6 @@ mod tests {
                 s.time,
             )
         };
-        let (a, b) = (bits(&kept), bits(&rebuilt));
-        eprintln!(
-            "DEBUG pos {} vel {} nd {} p {} t {}",
-            a.0 == b.0,
-            a.1 == b.1,
-            a.2 == b.2,
-            a.3 == b.3,
-            a.4 == b.4
-        );
         assert!(
             bits(&kept) == bits(&rebuilt),
             "the kept lists changed the state"
