@@ -14,7 +14,15 @@ pub fn number_density(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out
     }
 }
 
-/// [`number_density`] for one kernel shape and factor storage, chosen at compile time.
+/// Pairs per batch of the density loop: their distances are gathered first, then the kernel
+/// of all of them evaluated in one loop of fixed length, which the compiler vectorises (the
+/// square root and the polynomial two or four lanes at a time), then summed in list order.
+/// In one loop a pair at a time, each pair's square root and polynomial waited on the last
+/// (hysing2 at R/Δx 25: this pass 36 % of the step).
+const BATCH: usize = 8;
+
+/// [`number_density`] for one kernel shape and factor storage, chosen at compile time. The
+/// same operations in the same order as a pair at a time: the sums are the same bits.
 fn sum<S: Shape, F: Factor>(
     pos: &[Vec2],
     nl: &mut NeighbourList,
@@ -26,10 +34,20 @@ fn sum<S: Shape, F: Factor>(
     nl.for_each_filling_factors(out, |i, neighbours, sigma, factors: &mut [F]| {
         let pi = pos[i];
         let mut sum = w0;
-        for (&j, factor) in neighbours.iter().zip(factors.iter_mut()) {
-            let (w, f) = S::w_and_factor(kernel, (pi - pos[j as usize]).length_squared());
-            sum += w;
-            *factor = F::store(f * scale);
+        for (batch, stored) in neighbours.chunks(BATCH).zip(factors.chunks_mut(BATCH)) {
+            // A short last batch leaves its tail at r² = 0: evaluated, never read.
+            let mut r2 = [0.0; BATCH];
+            for (r2, &j) in r2.iter_mut().zip(batch) {
+                *r2 = (pi - pos[j as usize]).length_squared();
+            }
+            let (mut w, mut f) = ([0.0; BATCH], [0.0; BATCH]);
+            for k in 0..BATCH {
+                (w[k], f[k]) = S::w_and_factor(kernel, r2[k]);
+            }
+            for (k, stored) in stored.iter_mut().enumerate() {
+                sum += w[k];
+                *stored = F::store(f[k] * scale);
+            }
         }
         *sigma = sum;
     });
