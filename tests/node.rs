@@ -9,6 +9,42 @@ use bubbly::msgs::RosMessage;
 use bubbly::msgs::types::*;
 use bubbly::{Scene, Simulation};
 
+/// Every allocation counted against the thread that makes it, for
+/// [`a_replay_streams_its_recording`]: what a thread holds, and its peak since it was last
+/// reset. Per thread, so that the tests running beside it do not count.
+struct PerThreadCount;
+
+thread_local! {
+    static HELD: std::cell::Cell<isize> = const { std::cell::Cell::new(0) };
+    static PEAK: std::cell::Cell<isize> = const { std::cell::Cell::new(0) };
+}
+
+fn count(bytes: isize) {
+    // (`try_with`: a thread's last frees come after its locals are gone.)
+    let _ = HELD.try_with(|held| {
+        held.set(held.get() + bytes);
+        let _ = PEAK.try_with(|peak| peak.set(peak.get().max(held.get())));
+    });
+}
+
+unsafe impl std::alloc::GlobalAlloc for PerThreadCount {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        count(layout.size() as isize);
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        count(-(layout.size() as isize));
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        count(size as isize - layout.size() as isize);
+        unsafe { std::alloc::System.realloc(ptr, layout, size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: PerThreadCount = PerThreadCount;
+
 /// A coarse Hysing bubble over a heated bottom (800 particles) under `node_toml`.
 fn node(node_toml: &str, end_time: f64) -> CoSim {
     node_of("heated_bubble", node_toml, end_time)
@@ -664,6 +700,61 @@ fn a_recording_replays_identically_and_a_changed_run_diverges() {
         "{d:?}"
     );
     assert_ne!(d.recorded, d.replayed);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A replay reads its recording as it goes: comparing a recording of 200 full particle
+/// clouds (2500 particles each, a cloud every 1e-3 s), the replaying thread holds at its
+/// peak less than a quarter of the messages' bytes (when the recording was read whole
+/// first, it held all of them).
+#[test]
+fn a_replay_streams_its_recording() {
+    use bubbly::cosim::replay::{Recording, replay};
+    use bubbly::cosim::runtime::Runtime;
+    let dir = std::env::temp_dir().join(format!("bubbly-stream-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("clouds.mcap");
+    let node_toml = format!("{OFFLINE}[rates]\nparticles = 1000.0\n[particles]\nmax_points = 0\n");
+    let overrides = [
+        "numerics.dx=0.04".to_string(),
+        "numerics.end_time=0.2".to_string(),
+    ];
+    let scene = Scene::load("config/scenes/square_droplet.toml".as_ref(), &overrides).unwrap();
+    let config = NodeConfig::parse(&node_toml, "test").unwrap();
+    let attachments = [
+        ("scene.toml", toml::to_string(&scene).unwrap()),
+        ("node.toml", toml::to_string(&config).unwrap()),
+    ];
+    let attachments = attachments
+        .each_ref()
+        .map(|(name, text)| (*name, text.as_str()));
+    let cosim = CoSim::new(Simulation::new(scene).unwrap(), config);
+    Runtime::new(cosim, Some(&path), &attachments)
+        .unwrap()
+        .run(&mut |_| {})
+        .unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let clouds: Vec<usize> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == "/bubbly/particles")
+        .map(|m| m.data.len())
+        .collect();
+    drop(bytes);
+    assert!(clouds.len() >= 200, "{} clouds", clouds.len());
+    let held: usize = clouds.iter().sum();
+
+    let start = HELD.with(|held| held.get());
+    PEAK.with(|peak| peak.set(start));
+    let recording = Recording::read(&path).unwrap();
+    let report = replay(&recording, true, None);
+    assert_eq!(report.divergence, None);
+    assert!(report.messages > clouds.len());
+    let peak = PEAK.with(|peak| peak.get()) - start;
+    assert!(
+        4 * peak < held as isize,
+        "the replay held {peak} bytes at its peak, the clouds are {held}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -15,7 +15,7 @@
 use super::{CoSim, Direction, Message, NodeConfig, StepOutcome, TopicKind, Topics};
 use crate::msgs::RosMessage;
 use crate::msgs::types::{SolverStatus, Time};
-use crate::record::read::{ReadError, SCENE_ATTACHMENT};
+use crate::record::read::{ReadError, Records, SCENE_ATTACHMENT};
 use crate::{Scene, Simulation};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -90,7 +90,12 @@ pub struct Recording {
     pub undecodable: usize,
     /// True when a part breaks off (a killed run): it is read up to the break.
     pub truncated: bool,
-    messages: Vec<Recorded>,
+    /// Its topics, by the recording's own node settings.
+    topics: Topics,
+    /// Per part, the time of its last message (`None` for a part without one).
+    part_ends: Vec<Option<u64>>,
+    /// How many messages it holds, and how many of them the node received.
+    counts: (usize, usize),
 }
 
 impl Recording {
@@ -113,17 +118,20 @@ impl Recording {
             .map_err(|e| rebuild("node settings", e.to_string()))?;
         let commit = metadata(first)?.get("bubbly_commit").cloned();
         let topics = Topics::new(&config);
-        let (mut messages, mut undecodable, mut truncated) = (Vec::new(), 0, false);
-        for (k, part) in parts.iter().enumerate() {
-            let mut read = messages_of(part, &topics)?;
-            if k + 1 < parts.len()
-                && let Some(end) = read.messages.last().map(|m| m.time_ns)
-            {
-                for m in read.messages.iter_mut().filter(|m| m.time_ns == end) {
-                    m.part_end = true;
-                }
+        // A first pass for what is said before the replay starts; the messages themselves
+        // are read again as the replay goes (`messages`), so the file is never held whole.
+        let (mut undecodable, mut truncated) = (0, false);
+        let (mut part_ends, mut counts) = (Vec::new(), (0, 0));
+        for part in &parts {
+            let mut read = PartReader::open(part, &topics)?;
+            let mut end = None;
+            for m in read.by_ref() {
+                let m = m?;
+                counts.0 += 1;
+                counts.1 += usize::from(m.direction != Direction::Out);
+                end = Some(m.time_ns);
             }
-            messages.extend(read.messages);
+            part_ends.push(end);
             undecodable += read.undecodable;
             truncated |= read.truncated;
         }
@@ -134,23 +142,45 @@ impl Recording {
             commit,
             undecodable,
             truncated,
-            messages,
+            topics,
+            part_ends,
+            counts,
+        })
+    }
+
+    /// Its messages in the order they were written, read from its files as they are wanted
+    /// (one at a time: a recording of clouds of any size is compared in bounded memory).
+    /// Where the first pass read a part to its end or break, this one ends there too.
+    fn messages(&self) -> impl Iterator<Item = Recorded> + '_ {
+        let last_part = self.parts.len() - 1;
+        self.parts.iter().enumerate().flat_map(move |(k, part)| {
+            let end = self.part_ends[k].filter(|_| k < last_part);
+            PartReader::open(part, &self.topics)
+                .into_iter()
+                .flatten()
+                .map_while(move |m| match m {
+                    Ok(m) => Some(m),
+                    Err(e) => {
+                        tracing::warn!("{}: read again, it fails: {e}", part.display());
+                        None
+                    }
+                })
+                .map(move |mut m| {
+                    m.part_end = end == Some(m.time_ns);
+                    m
+                })
         })
     }
 
     /// How many messages it holds, and how many of them the node received.
     pub fn counts(&self) -> (usize, usize) {
-        let received = self
-            .messages
-            .iter()
-            .filter(|m| m.direction != Direction::Out)
-            .count();
-        (self.messages.len(), received)
+        self.counts
     }
 
     /// The simulation time of its last message in s.
     pub fn end(&self) -> f64 {
-        self.messages.last().map_or(0.0, |m| m.time_ns as f64 / 1e9)
+        let last = self.part_ends.iter().rev().find_map(|&end| end);
+        last.map_or(0.0, |ns| ns as f64 / 1e9)
     }
 }
 
@@ -174,7 +204,8 @@ pub fn recorded_inputs(path: &Path) -> Result<Vec<RecordedInput>, ReplayError> {
     let topics = Topics::new(&config);
     let mut inputs = Vec::new();
     for part in &parts {
-        for m in messages_of(part, &topics)?.messages {
+        for m in PartReader::open(part, &topics)? {
+            let m = m?;
             if m.direction != Direction::Out {
                 inputs.push((m.time_ns as f64 / 1e9, m.topic, m.cdr));
             }
@@ -227,16 +258,12 @@ fn parts_of(path: &Path) -> Result<Vec<PathBuf>, ReplayError> {
 
 /// The `bubbly` metadata record of a recording.
 fn metadata(path: &Path) -> Result<std::collections::BTreeMap<String, String>, ReplayError> {
-    let bytes = read_file(path)?;
-    let options = mcap::read::Options::IgnoreEndMagic.into();
-    let reader = mcap::read::LinearReader::new_with_options(&bytes, options).map_err(|cause| {
-        ReadError::Mcap {
-            path: path.to_path_buf(),
-            cause,
-        }
-    })?;
-    Ok(reader
-        .map_while(Result::ok)
+    check_magic(path)?;
+    let mut records = Records::open(path, true)?;
+    let first = records.next().transpose()?;
+    Ok(first
+        .into_iter()
+        .chain(records.map_while(Result::ok))
         .find_map(|record| match record {
             mcap::records::Record::Metadata(m) if m.name == "bubbly" => Some(m.metadata),
             _ => None,
@@ -244,18 +271,25 @@ fn metadata(path: &Path) -> Result<std::collections::BTreeMap<String, String>, R
         .unwrap_or_default())
 }
 
-/// The bytes of an MCAP file.
-fn read_file(path: &Path) -> Result<Vec<u8>, ReplayError> {
-    let bytes = std::fs::read(path).map_err(|cause| ReadError::Io {
+/// An error unless the file at `path` starts with the MCAP magic.
+fn check_magic(path: &Path) -> Result<(), ReplayError> {
+    use std::io::Read;
+    let io = |cause| ReadError::Io {
         path: path.to_path_buf(),
         cause,
-    })?;
-    if !bytes.starts_with(mcap::MAGIC) {
+    };
+    let mut start = Vec::with_capacity(mcap::MAGIC.len());
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(mcap::MAGIC.len() as u64)
+        .read_to_end(&mut start)
+        .map_err(io)?;
+    if start != mcap::MAGIC {
         return Err(ReplayError::NotMcap {
             path: path.to_path_buf(),
         });
     }
-    Ok(bytes)
+    Ok(())
 }
 
 fn attachments<const N: usize>(
@@ -274,69 +308,91 @@ fn attachments<const N: usize>(
     Ok(out)
 }
 
-struct PartMessages {
-    messages: Vec<Recorded>,
+/// The messages of one part in the order they were written, read from the file as they are
+/// wanted, each with its topic (by the recording's own node settings) and direction (a
+/// `/rejected` channel holds refusals). A part that breaks off after its first message ends
+/// at the break (`truncated`); one that breaks off before is an error.
+struct PartReader<'a> {
+    path: &'a Path,
+    topics: &'a Topics,
+    records: Records,
+    /// By channel id: its topic and direction, `None` for a channel of another topic.
+    channels: std::collections::HashMap<u16, Option<(TopicKind, Direction)>>,
+    read_any: bool,
+    /// Received inputs that did not decode (kept as attachments), counted as they pass.
     undecodable: usize,
     truncated: bool,
 }
 
-/// The messages of one part in the order they were written, each with its topic (by the
-/// recording's own node settings) and direction (a `/rejected` channel holds refusals).
-fn messages_of(path: &Path, topics: &Topics) -> Result<PartMessages, ReplayError> {
-    let bytes = read_file(path)?;
-    let mcap_err = |cause| ReadError::Mcap {
-        path: path.to_path_buf(),
-        cause,
-    };
-    let options = mcap::read::Options::IgnoreEndMagic.into();
-    let stream = mcap::MessageStream::new_with_options(&bytes, options).map_err(mcap_err)?;
-    let mut read = PartMessages {
-        messages: Vec::new(),
-        undecodable: 0,
-        truncated: false,
-    };
-    for message in stream {
-        let m = match message {
-            Ok(m) => m,
-            Err(e) if !read.messages.is_empty() => {
-                tracing::warn!("{}: read up to a damaged part: {e}", path.display());
-                read.truncated = true;
-                break;
-            }
-            Err(e) => return Err(mcap_err(e).into()),
-        };
-        let name = m.channel.topic.as_str();
-        let (name, rejected) = match name.strip_suffix("/rejected") {
+impl<'a> PartReader<'a> {
+    fn open(path: &'a Path, topics: &'a Topics) -> Result<PartReader<'a>, ReplayError> {
+        check_magic(path)?;
+        Ok(PartReader {
+            path,
+            topics,
+            records: Records::open(path, false)?,
+            channels: Default::default(),
+            read_any: false,
+            undecodable: 0,
+            truncated: false,
+        })
+    }
+
+    /// A channel's topic and direction.
+    fn channel(&self, topic: &str) -> Option<(TopicKind, Direction)> {
+        let (name, rejected) = match topic.strip_suffix("/rejected") {
             Some(base) => (base, true),
-            None => (name, false),
+            None => (topic, false),
         };
-        let Some(info) = topics.by_name(name) else {
-            continue;
-        };
+        let info = self.topics.by_name(name)?;
         let direction = match (info.kind.is_input(), rejected) {
             (_, true) => Direction::Rejected,
             (true, false) => Direction::In,
             (false, false) => Direction::Out,
         };
-        read.messages.push(Recorded {
-            topic: info.kind,
-            direction,
-            time_ns: m.log_time,
-            cdr: m.data.into_owned(),
-            part_end: false,
-        });
+        Some((info.kind, direction))
     }
-    let options = mcap::read::Options::IgnoreEndMagic.into();
-    if let Ok(reader) = mcap::read::LinearReader::new_with_options(&bytes, options) {
-        read.undecodable = reader
-            .map_while(Result::ok)
-            .filter(|r| {
-                matches!(r, mcap::records::Record::Attachment { header, .. }
-                    if header.name.starts_with("undecodable"))
-            })
-            .count();
+}
+
+impl Iterator for PartReader<'_> {
+    type Item = Result<Recorded, ReplayError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        use mcap::records::Record;
+        loop {
+            let record = match self.records.next()? {
+                Ok(record) => record,
+                Err(e) if self.read_any => {
+                    tracing::warn!("{}: read up to a damaged part: {e}", self.path.display());
+                    self.truncated = true;
+                    return None;
+                }
+                Err(e) => return Some(Err(e.into())),
+            };
+            match record {
+                Record::Channel(c) => {
+                    let seen = self.channel(&c.topic);
+                    self.channels.insert(c.id, seen);
+                }
+                Record::Message { header, data } => {
+                    self.read_any = true;
+                    if let Some(&Some((topic, direction))) = self.channels.get(&header.channel_id) {
+                        return Some(Ok(Recorded {
+                            topic,
+                            direction,
+                            time_ns: header.log_time,
+                            cdr: data.into_owned(),
+                            part_end: false,
+                        }));
+                    }
+                }
+                Record::Attachment { header, .. } if header.name.starts_with("undecodable") => {
+                    self.undecodable += 1;
+                }
+                _ => {}
+            }
+        }
     }
-    Ok(read)
 }
 
 /// Where a replay first differed from its recording.
@@ -405,7 +461,7 @@ pub fn replay(recording: &Recording, compare: bool, until: Option<f64>) -> Repla
         })
     };
     let name_of = |m: &Message| topics.get(m.topic).name.clone();
-    for r in &recording.messages {
+    for r in recording.messages() {
         if until_ns.is_some_and(|u| r.time_ns > u) {
             break;
         }
@@ -470,7 +526,7 @@ pub fn replay(recording: &Recording, compare: bool, until: Option<f64>) -> Repla
             break;
         };
         report.messages += 1;
-        if compare && let Some((field, a, b)) = difference(r, &p) {
+        if compare && let Some((field, a, b)) = difference(&r, &p) {
             let topic = if p.topic == r.topic {
                 name
             } else {

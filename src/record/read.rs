@@ -2,7 +2,8 @@
 //! the same stamp and the scene the run was made from (what `bubbly render` draws).
 //!
 //! Channels are found by schema name, not topic, so a node namespace other than `/bubbly`
-//! reads the same. The file is read whole into memory.
+//! reads the same. `render`'s snapshot reads the file whole into memory; [`Records`] reads
+//! one record at a time, for what may meet a recording of any size (replay, attachments).
 
 use crate::msgs::cdr::{CdrError, CdrReader};
 use crate::msgs::field::RosField;
@@ -229,18 +230,30 @@ fn stamp_of(cdr: &[u8]) -> Result<u64, CdrError> {
     Ok(Header::read_cdr(&mut CdrReader::new(cdr)?)?.stamp.nanos())
 }
 
-/// The text attachments `names` of the recording at `path`, the file read once (each `None`
-/// when the file cannot be read or has no such attachment).
+/// The text attachments `names` of the recording at `path`, read as the file streams past
+/// (each `None` when the file cannot be read or has no such attachment). Attachments lie
+/// outside chunks, so the chunks are passed over without being unpacked.
 pub fn attachments_of(path: &Path, names: &[&str]) -> Vec<Option<String>> {
-    let bytes = std::fs::read(path).ok();
-    names
-        .iter()
-        .map(|name| attachment(bytes.as_deref()?, name))
-        .collect()
+    let mut found: Vec<Option<String>> = vec![None; names.len()];
+    let Ok(records) = Records::open(path, true) else {
+        return found;
+    };
+    for record in records.map_while(Result::ok) {
+        if let mcap::records::Record::Attachment { header, data, .. } = record
+            && let Some(k) = names.iter().position(|&name| name == header.name)
+            && found[k].is_none()
+        {
+            found[k] = String::from_utf8(data.into_owned()).ok();
+            if found.iter().all(Option::is_some) {
+                break;
+            }
+        }
+    }
+    found
 }
 
-/// The text of the first attachment called `name` (attachments lie outside chunks, so this
-/// pass skips the chunks without unpacking them).
+/// The text of the first attachment called `name` in a file read whole (attachments lie
+/// outside chunks, so this pass skips the chunks without unpacking them).
 fn attachment(bytes: &[u8], name: &str) -> Option<String> {
     let options = mcap::read::Options::IgnoreEndMagic.into();
     let reader = mcap::read::LinearReader::new_with_options(bytes, options).ok()?;
@@ -252,6 +265,71 @@ fn attachment(bytes: &[u8], name: &str) -> Option<String> {
             }
             _ => None,
         })
+}
+
+/// The records of an MCAP file in file order, read from disk as they are wanted: what is
+/// held is the record at hand and the chunk it lies in, never the whole file, so a
+/// recording of any size reads in bounded memory. After an error (a file that breaks off
+/// mid-record, as a killed run leaves it) it ends.
+pub struct Records {
+    path: PathBuf,
+    file: std::fs::File,
+    reader: mcap::sans_io::linear_reader::LinearReader,
+    done: bool,
+}
+
+impl Records {
+    /// Opens the file at `path`. With `chunks_whole`, a chunk comes as one record, not
+    /// unpacked (for what lies outside chunks: attachments, metadata).
+    pub fn open(path: &Path, chunks_whole: bool) -> Result<Records, ReadError> {
+        let file = std::fs::File::open(path).map_err(|cause| ReadError::Io {
+            path: path.to_path_buf(),
+            cause,
+        })?;
+        let options = mcap::sans_io::linear_reader::LinearReaderOptions::default()
+            .with_emit_chunks(chunks_whole);
+        Ok(Records {
+            path: path.to_path_buf(),
+            file,
+            reader: mcap::sans_io::linear_reader::LinearReader::new_with_options(options),
+            done: false,
+        })
+    }
+}
+
+impl Iterator for Records {
+    type Item = Result<mcap::records::Record<'static>, ReadError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        use mcap::sans_io::linear_reader::LinearReadEvent;
+        use std::io::Read;
+        while !self.done {
+            let failed = |path: &Path, cause| ReadError::Mcap {
+                path: path.to_path_buf(),
+                cause,
+            };
+            let record = match self.reader.next_event()? {
+                Ok(LinearReadEvent::ReadRequest(need)) => {
+                    match self.file.read(self.reader.insert(need)) {
+                        Ok(read) => self.reader.notify_read(read),
+                        Err(cause) => {
+                            self.done = true;
+                            let path = self.path.clone();
+                            return Some(Err(ReadError::Io { path, cause }));
+                        }
+                    }
+                    continue;
+                }
+                Ok(LinearReadEvent::Record { opcode, data }) => {
+                    mcap::parse_record(opcode, data).map(mcap::records::Record::into_owned)
+                }
+                Err(cause) => Err(cause),
+            };
+            self.done = record.is_err();
+            return Some(record.map_err(|cause| failed(&self.path, cause)));
+        }
+        None
+    }
 }
 
 #[cfg(test)]
