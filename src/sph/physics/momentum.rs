@@ -122,10 +122,10 @@ fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool, const ORDERI
             .map_or(0.0, |r| r.pressure(p.pressure[i]) * vol2_i);
         let mut force = Vec2::ZERO;
         let mut background = Vec2::ZERO;
+        // A pair beyond the support (the lists' skin) has a factor of ±0, so each of its
+        // terms is ±0 and adds nothing: no jump to skip it (a sixth of the listed pairs, an
+        // unpredictable one), the same sums.
         for (j, factor) in nl.pairs(i) {
-            if factor == 0.0 {
-                continue; // beyond the support
-            }
             let rij = pi - p.pos[j];
             let grad = rij * factor;
             let vol2_j = vol2[j];
