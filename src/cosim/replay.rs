@@ -155,16 +155,14 @@ impl Recording {
         let last_part = self.parts.len() - 1;
         self.parts.iter().enumerate().flat_map(move |(k, part)| {
             let end = self.part_ends[k].filter(|_| k < last_part);
+            let warn = move |e: ReplayError| {
+                tracing::warn!("{}: read again, it fails: {e}", part.display());
+            };
             PartReader::open(part, &self.topics)
+                .map_err(warn)
                 .into_iter()
                 .flatten()
-                .map_while(move |m| match m {
-                    Ok(m) => Some(m),
-                    Err(e) => {
-                        tracing::warn!("{}: read again, it fails: {e}", part.display());
-                        None
-                    }
-                })
+                .map_while(move |m| m.map_err(warn).ok())
                 .map(move |mut m| {
                     m.part_end = end == Some(m.time_ns);
                     m

@@ -104,7 +104,8 @@ pub fn snapshot_at(path: &Path, time: f64) -> Result<Snapshot, ReadError> {
             Err(e) => return Err(mcap_err(e)),
         }
     }
-    let scene = attachment(&bytes, SCENE_ATTACHMENT);
+    drop(bytes);
+    let scene = attachments_of(path, &[SCENE_ATTACHMENT]).pop().flatten();
     scan.finish(path, scene)
 }
 
@@ -252,21 +253,6 @@ pub fn attachments_of(path: &Path, names: &[&str]) -> Vec<Option<String>> {
     found
 }
 
-/// The text of the first attachment called `name` in a file read whole (attachments lie
-/// outside chunks, so this pass skips the chunks without unpacking them).
-fn attachment(bytes: &[u8], name: &str) -> Option<String> {
-    let options = mcap::read::Options::IgnoreEndMagic.into();
-    let reader = mcap::read::LinearReader::new_with_options(bytes, options).ok()?;
-    reader
-        .map_while(Result::ok)
-        .find_map(|record| match record {
-            mcap::records::Record::Attachment { header, data, .. } if header.name == name => {
-                String::from_utf8(data.into_owned()).ok()
-            }
-            _ => None,
-        })
-}
-
 /// The records of an MCAP file in file order, read from disk as they are wanted: what is
 /// held is the record at hand and the chunk it lies in, never the whole file, so a
 /// recording of any size reads in bounded memory. After an error (a file that breaks off
@@ -304,10 +290,6 @@ impl Iterator for Records {
         use mcap::sans_io::linear_reader::LinearReadEvent;
         use std::io::Read;
         while !self.done {
-            let failed = |path: &Path, cause| ReadError::Mcap {
-                path: path.to_path_buf(),
-                cause,
-            };
             let record = match self.reader.next_event()? {
                 Ok(LinearReadEvent::ReadRequest(need)) => {
                     match self.file.read(self.reader.insert(need)) {
@@ -326,7 +308,11 @@ impl Iterator for Records {
                 Err(cause) => Err(cause),
             };
             self.done = record.is_err();
-            return Some(record.map_err(|cause| failed(&self.path, cause)));
+            let path = &self.path;
+            return Some(record.map_err(|cause| ReadError::Mcap {
+                path: path.clone(),
+                cause,
+            }));
         }
         None
     }

@@ -15,10 +15,9 @@ pub fn number_density(pos: &[Vec2], nl: &mut NeighbourList, kernel: &Kernel, out
 }
 
 /// Pairs per batch of the density loop: their distances are gathered first, then the kernel
-/// of all of them evaluated in one loop of fixed length, which the compiler vectorises (the
-/// square root and the polynomial two or four lanes at a time), then summed in list order.
-/// In one loop a pair at a time, each pair's square root and polynomial waited on the last
-/// (hysing2 at R/Δx 25: this pass 36 % of the step).
+/// of all of them evaluated in one loop of fixed length, whose square roots the compiler
+/// takes two at a time (`sqrtpd`), then summed in list order (hysing2 at R/Δx 25: 3–5 %
+/// faster than a pair at a time, docs/validation.md).
 const BATCH: usize = 8;
 
 /// [`number_density`] for one kernel shape and factor storage, chosen at compile time. The
