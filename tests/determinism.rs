@@ -158,13 +158,14 @@ fn coarse_droplet_state(text: &str, scheme: &str) -> u64 {
 /// 0x18ac_c485_90f3_dbfb from index-ordered lists and the inlined `exp`,
 /// and 0xaf27_77cb_02f4_496a from 5641157, the version before the σ matrix), and naming the
 /// one pair in `[surface_tension.pairs]` instead of `coefficient` changes no bit. That hash
-/// is the predictor–corrector's; the default scheme's was recorded when it became the
-/// default (2026-12-24). A change meant to move two-phase results updates the recorded
+/// is the predictor–corrector's; the default scheme's was recorded when its sub-steps went
+/// to a CFL number of 0.5 with the transport displacement measured against the acoustic
+/// step (2026-12-24; 0x8ec3_5859_ced1_0140 when it became the default). A change meant to move two-phase results updates the recorded
 /// hash and says so in its commit.
 #[test]
 fn two_phase_scenes_keep_their_bits() {
     const RECORDED: u64 = 0xbe66_acaf_c813_7068;
-    const RECORDED_DUAL_TIME: u64 = 0x8ec3_5859_ced1_0140;
+    const RECORDED_DUAL_TIME: u64 = 0x05cc_ed51_8586_414d;
     let text = std::fs::read_to_string("config/scenes/square_droplet.toml").unwrap();
     let coefficient = coarse_droplet_state(&text, "predictor_corrector");
     assert_eq!(coefficient, RECORDED, "state hash {coefficient:#018x}");

@@ -688,11 +688,11 @@ fn a_recording_replays_identically_and_a_changed_run_diverges() {
     assert_eq!(report.divergence, None);
     assert_eq!(report.messages, partial.counts().0);
 
-    // Another CFL number: the first status after the start counts other acoustic sub-steps
-    // (the advection steps do not depend on it; measured: 60 against the recorded 48 at
-    // t = 0.03, where the outlet command came).
+    // Another sub-step CFL number: the first status after the start counts other acoustic
+    // sub-steps (the advection steps do not depend on it; measured: 30 against the recorded
+    // 24 at t = 0.03, where the outlet command came).
     let mut changed = Recording::read(&path).unwrap();
-    changed.scene.numerics.cfl = 0.2;
+    changed.scene.numerics.substep_cfl = 0.4;
     let report = replay(&changed, true, None);
     let d = report.divergence.expect("a changed scene differs");
     assert!(
@@ -786,7 +786,7 @@ fn a_recordings_commands_drive_a_changed_run() {
             (0.03, TopicKind::Outlet)
         ]
     );
-    let cosim = node_set("heated_bubble", OFFLINE, 0.1, &["numerics.cfl=0.2"]);
+    let cosim = node_set("heated_bubble", OFFLINE, 0.1, &["numerics.substep_cfl=0.4"]);
     let scene = toml::to_string(cosim.simulation().scene()).unwrap();
     let config = toml::to_string(cosim.config()).unwrap();
     let attachments = [

@@ -205,6 +205,11 @@ fn invalid_values_name_key_value_and_range() {
     );
     let e = error("square_droplet", &["numerics.cfl=5"]);
     assert!(e.contains("numerics.cfl") && e.contains("(0, 2]"), "{e}");
+    let e = error("square_droplet", &["numerics.substep_cfl=0"]);
+    assert!(
+        e.contains("numerics.substep_cfl") && e.contains("(0, 2]"),
+        "{e}"
+    );
     let e = error("square_droplet", &["body.1.phase=\"oil\""]);
     assert!(
         e.contains("body.1.phase") && e.contains("oil") && e.contains("liquid"),

@@ -258,6 +258,7 @@ impl Scene {
                 .then_some(background),
             scheme: n.scheme,
             cfl: real(n.cfl),
+            substep_cfl: real(n.substep_cfl),
             characteristic_velocity: real(ch.velocity),
             max_density_error: real(n.max_density_error),
             reorder_interval: n.reorder_interval,

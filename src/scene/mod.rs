@@ -800,9 +800,13 @@ pub struct Numerics {
     /// inside them for density, pressure, repulsion and viscosity).
     #[serde(default)]
     pub scheme: Scheme,
-    /// CFL number (of the acoustic limit).
+    /// CFL number of the acoustic limit: the predictor–corrector's step, and under either
+    /// scheme the step the transport-velocity displacement is measured against.
     #[serde(default = "default_cfl")]
     pub cfl: f64,
+    /// CFL number of the dual-criteria scheme's acoustic sub-steps.
+    #[serde(default = "default_substep_cfl")]
+    pub substep_cfl: f64,
     /// Simulation end time.
     pub end_time: f64,
     /// Interval between outputs (diagnostics, frames).
@@ -859,6 +863,9 @@ fn default_kernel() -> KernelKind {
 }
 fn default_cfl() -> f64 {
     0.25
+}
+fn default_substep_cfl() -> f64 {
+    0.5
 }
 fn default_max_density_error() -> f64 {
     0.2

@@ -476,12 +476,17 @@ impl Scene {
         let n = &self.numerics;
         c.positive("numerics.dx", n.dx)?;
         c.within("numerics.h_over_dx", n.h_over_dx, 0.5, 4.0)?;
-        c.require(
-            n.cfl.is_finite() && n.cfl > 0.0 && n.cfl <= 2.0,
-            "numerics.cfl",
-            n.cfl,
-            "must lie in (0, 2]",
-        )?;
+        for (key, cfl) in [
+            ("numerics.cfl", n.cfl),
+            ("numerics.substep_cfl", n.substep_cfl),
+        ] {
+            c.require(
+                cfl.is_finite() && cfl > 0.0 && cfl <= 2.0,
+                key,
+                cfl,
+                "must lie in (0, 2]",
+            )?;
+        }
         c.positive("numerics.end_time", n.end_time)?;
         c.positive("numerics.output_interval", n.output_interval)?;
         c.within("numerics.jitter", n.jitter, 0.0, 0.49)?;

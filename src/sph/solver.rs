@@ -84,8 +84,11 @@ pub struct SolverConfig {
     pub transport_background: Option<Real>,
     /// How a step advances the state.
     pub scheme: Scheme,
-    /// CFL number (of the acoustic limit).
+    /// CFL number of the acoustic limit: the predictor–corrector's step, and the step the
+    /// transport-velocity displacement is measured against.
     pub cfl: Real,
+    /// CFL number of the dual-criteria scheme's acoustic sub-steps.
+    pub substep_cfl: Real,
     /// Characteristic velocity `U_max` (floor of the velocity in the CFL limit).
     pub characteristic_velocity: Real,
     /// Wall particles' settings (empty without `[[wall]]`).
@@ -652,11 +655,23 @@ impl Solver {
             .collect()
     }
 
-    /// The acoustic CFL limit at flow speed `u`.
+    /// The acoustic CFL limit at flow speed `u` (at `numerics.cfl`).
     fn acoustic_limit(&self, u: Real) -> TimeStepLimit {
+        self.acoustic_limit_at(self.cfg.cfl, u)
+    }
+
+    /// The predictor–corrector's stable step at flow speed `u`: the tightest of the acoustic
+    /// limit at `numerics.cfl` and the fixed ones.
+    fn predictor_corrector_step(&self, u: Real) -> Real {
+        let limits = self.fixed_limits.iter().map(|l| l.dt);
+        limits.fold(self.acoustic_limit(u).dt, Real::min)
+    }
+
+    /// The acoustic limit at CFL number `cfl` and flow speed `u`.
+    fn acoustic_limit_at(&self, cfl: Real, u: Real) -> TimeStepLimit {
         TimeStepLimit {
             name: "acoustic",
-            dt: self.cfg.cfl * self.cfg.kernel.h() / (self.max_sound_speed + u),
+            dt: cfl * self.cfg.kernel.h() / (self.max_sound_speed + u),
         }
     }
 
@@ -1450,6 +1465,7 @@ mod tests {
         let scene = Scene::load("config/scenes/square_droplet.toml".as_ref(), &overrides).unwrap();
         let mut built = scene.build().unwrap();
         built.config.cfl = cfl;
+        built.config.substep_cfl = cfl;
         built.config.scheme = scheme;
         Solver::new(built.config, built.particles)
     }
@@ -1621,7 +1637,7 @@ mod tests {
         assert!((capillary.unwrap().dt - expected).abs() < 1e-12 * expected);
         let mut substeps_before = 0;
         for _ in 0..5 {
-            let acoustic = s.acoustic_limit(s.flow_speed()).dt as f64;
+            let acoustic = s.acoustic_limit_at(s.cfg.substep_cfl, s.flow_speed()).dt as f64;
             let report = s.step(None).unwrap();
             assert_ne!(report.limited_by, "acoustic");
             let taken = s.counters.substeps - substeps_before;

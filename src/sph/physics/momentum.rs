@@ -543,7 +543,7 @@ mod tests {
         let (background, dt) = (20.0, 1e-4);
         let mut separate = Vec::new();
         pressure_gradient::background_displacement(&p, &nl, background, dt, &mut separate);
-        pressure_gradient::sums_to_displacements(&p, background, dt, &mut sums);
+        pressure_gradient::sums_to_displacements(&p, background, (dt, dt), &mut sums);
         assert_eq!(sums, separate);
         assert!(sums.iter().any(|d| d.length() > 0.0));
         let scale = all.iter().map(|a| a.length()).fold(0.0, Real::max);

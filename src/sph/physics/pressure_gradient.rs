@@ -69,17 +69,24 @@ pub fn background_displacement(
         }
         *dr = sum;
     });
-    sums_to_displacements(p, background, dt, out);
+    sums_to_displacements(p, background, (dt, dt), out);
 }
 
 /// Turns each particle's background sum `-Σ_j (V_i² + V_j²) ∇_i W_ij` (as
 /// [`background_displacement`] takes it, or a pair loop that takes it on the way) into its
-/// displacement `dt² (P_b / m_i) sum`, in place.
-pub fn sums_to_displacements(p: &Particles, background: Real, dt: Real, sums: &mut [Vec2]) {
+/// displacement `dt dt_ref (P_b / m_i) sum`, in place: `dt_ref` is `dt` at the
+/// predictor–corrector's step, and that scheme's stable step for a dual-criteria sub-step
+/// `dt`, so that the push per unit time does not grow with the sub-step.
+pub fn sums_to_displacements(
+    p: &Particles,
+    background: Real,
+    (dt, dt_ref): (Real, Real),
+    sums: &mut [Vec2],
+) {
     let mass = &p.mass[..sums.len()];
     sums.par_iter_mut()
         .zip(mass)
-        .for_each(|(dr, &m)| *dr = *dr * (background / m) * dt * dt);
+        .for_each(|(dr, &m)| *dr = *dr * (background / m) * dt * dt_ref);
 }
 
 #[cfg(test)]

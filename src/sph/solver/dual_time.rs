@@ -10,11 +10,13 @@
 //! slow accelerations):
 //!
 //! 1. enthalpy from that state (the predictor–corrector also takes it once a step);
-//! 2. `k = ⌈dt / dt_acoustic⌉` sub-steps of `h = dt / k`, each symmetric (drift, kick,
+//! 2. `k = ⌈dt / dt_acoustic⌉` sub-steps of `h = dt / k` (the acoustic limit at
+//!    `numerics.substep_cfl`), each symmetric (drift, kick,
 //!    drift): `r += v h/2`; number density by summation, EOS, walls and ghosts, and the
 //!    pressure, repulsion and viscous forces and the transport-velocity displacement
-//!    `h² a_b` and the shifting displacement (its step `h`) at the half step;
-//!    `v += (a_slow + a_acoustic) h`; `r += v h/2 + h² a_b + δr_shift`;
+//!    `h h_pc a_b` (`h_pc` the predictor–corrector's stable step) and the shifting
+//!    displacement (its step `h`) at the half step; `v += (a_slow + a_acoustic) h`;
+//!    `r += v h/2 + h h_pc a_b + δr_shift`;
 //! 3. the caller then evaluates every term at the new positions, which is the next step's
 //!    start.
 //!
@@ -65,9 +67,15 @@ impl Solver {
     pub(super) fn advect_in_acoustic_substeps(&mut self, dt: Real) {
         let n = self.particles.n_fluid;
         let u = self.flow_speed();
-        let substeps = (dt / self.acoustic_limit(u).dt).ceil().max(1.0);
+        let substeps = (dt / self.acoustic_limit_at(self.cfg.substep_cfl, u).dt)
+            .ceil()
+            .max(1.0);
         let h = dt / substeps;
         let substeps = substeps as u64;
+        // The transport displacement pushes as it would at the predictor–corrector's stable
+        // step: `h²` a sub-step would push harder per unit time the longer the sub-step
+        // (hysing1's maximum rise velocity 0.6 points higher at a sub-step CFL of 0.4).
+        let transport_step = self.predictor_corrector_step(u);
 
         // What the predictor–corrector also takes once a step, from the state at the start.
         if let Some(thermal) = &mut self.thermal {
@@ -86,7 +94,7 @@ impl Solver {
                 self.run(pass);
                 self.counters.add(pass, started);
             }
-            self.transport_displacement(h);
+            self.transport_displacement((h, transport_step));
             self.shifting_displacement(h);
             let started = Instant::now();
             let fast = self
@@ -109,10 +117,10 @@ impl Solver {
         self.counters.add(Pass::Integrate, started);
     }
 
-    /// The transport-velocity displacement of a sub-step of `h`, `h² a_b`, at its half step
-    /// (as the predictor–corrector takes it at its step), from the background sums the
-    /// acoustic force took.
-    fn transport_displacement(&mut self, h: Real) {
+    /// The transport-velocity displacement of a sub-step of `h`, `h h_ref a_b` with `h_ref`
+    /// the predictor–corrector's step, at its half step (as the predictor–corrector takes
+    /// it at its step), from the background sums the acoustic force took.
+    fn transport_displacement(&mut self, (h, h_ref): (Real, Real)) {
         let (Some(background), Some(transport)) =
             (self.cfg.transport_background, &mut self.transport)
         else {
@@ -120,7 +128,7 @@ impl Solver {
         };
         let started = Instant::now();
         let p = &self.particles;
-        pressure_gradient::sums_to_displacements(p, background, h, transport);
+        pressure_gradient::sums_to_displacements(p, background, (h, h_ref), transport);
         if self.openings.is_some() {
             hold_buffers(&p.kind[..p.n_fluid], transport);
         }
