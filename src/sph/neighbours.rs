@@ -15,6 +15,9 @@ use std::slice;
 /// Query particles per parallel work item; fixed so the result never depends on threads.
 const CHUNK: usize = 512;
 
+/// Cells per list radius: smaller cells fit the disc a build tests more closely.
+const CELLS_PER_RADIUS: Real = 3.0;
+
 /// A uniform grid of square cells over a rectangle.
 #[derive(Clone, Copy, Debug)]
 pub struct Grid {
@@ -72,12 +75,23 @@ impl Grid {
 /// Neighbour lists of the first `n_query` particles among all particles (ghosts included).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
-    offsets: Vec<u32>,
-    indices: Vec<u32>,
+    /// The lists of [`CHUNK`] query particles each, in query order.
+    blocks: Vec<Block>,
+    n_query: usize,
     cell_start: Vec<u32>,
     cell_members: Vec<u32>,
     particle_cell: Vec<u32>,
     radius: Real,
+    precision: FactorPrecision,
+}
+
+/// The lists of one chunk of query particles in CSR form, held apart so that a chunk is
+/// built in one pass over its cells on its own: it needs no count of the chunks before it.
+#[derive(Clone, Debug, Default)]
+struct Block {
+    /// `offsets[k]..offsets[k + 1]` are the chunk's `k`-th particle's pairs.
+    offsets: Vec<u32>,
+    indices: Vec<u32>,
     /// Per pair, `F_ij = W'(r)/r` so that `∇_i W_ij = F_ij r_ij` (0 beyond the support):
     /// filled by the density pass, then read by every later pass of the stage.
     factors: Factors,
@@ -111,13 +125,6 @@ impl Default for Factors {
 }
 
 impl Factors {
-    fn precision(&self) -> FactorPrecision {
-        match self {
-            Factors::F64(_) => FactorPrecision::F64,
-            Factors::F32(_) => FactorPrecision::F32,
-        }
-    }
-
     fn capacity_bytes(&self) -> usize {
         match self {
             Factors::F64(v) => v.capacity() * size_of::<f64>(),
@@ -184,10 +191,10 @@ impl NeighbourList {
     /// Rebuilds the lists: for each `i < n_query`, every `j != i` with `|r_i - r_j| < radius`.
     /// All positions must lie in `[lo, hi]` (points outside are clamped to the edge cells).
     ///
-    /// Two passes over the same cells: one counts each particle's neighbours, the second
-    /// writes them into their final place, so the lists are held once and at their exact size.
+    /// Each chunk of query particles is built in one pass over its cells into a scratch list
+    /// and then copied into its block at its exact size: the lists are held once.
     pub fn build(&mut self, pos: &[Vec2], n_query: usize, radius: Real, lo: Vec2, hi: Vec2) {
-        let grid = Grid::new(lo, hi, radius);
+        let grid = Grid::new(lo, hi, radius / CELLS_PER_RADIUS);
         self.radius = radius;
         self.bin(pos, &grid);
         let cells = Cells {
@@ -195,49 +202,30 @@ impl NeighbourList {
             start: &self.cell_start,
             members: &self.cell_members,
             r2: radius * radius,
+            reach: radius / grid.cell * (1.0 + 1e-9),
         };
-
-        resize_exact(&mut self.offsets, n_query + 1, 0);
-        self.offsets[0] = 0;
-        self.offsets[1..]
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, counts)| {
-                for (k, count) in counts.iter_mut().enumerate() {
-                    let i = c * CHUNK + k;
-                    let mut n = 0;
-                    cells.for_each_neighbour(pos, i, |_| n += 1);
-                    *count = n;
+        self.n_query = n_query;
+        let precision = self.precision;
+        self.blocks
+            .resize_with(n_query.div_ceil(CHUNK), || Block::new(precision));
+        self.blocks.par_iter_mut().enumerate().for_each_init(
+            Vec::new,
+            |scratch: &mut Vec<u32>, (c, block)| {
+                let queries = c * CHUNK..((c + 1) * CHUNK).min(n_query);
+                resize_exact(&mut block.offsets, queries.len() + 1, 0);
+                scratch.clear();
+                for (k, i) in queries.enumerate() {
+                    let first = scratch.len();
+                    cells.for_each_neighbour(pos, i, |j| scratch.push(j));
+                    // Index order: the same pairs in the same order whenever the list is built.
+                    scratch[first..].sort_unstable();
+                    block.offsets[k + 1] = scratch.len() as u32;
                 }
-            });
-        for i in 0..n_query {
-            self.offsets[i + 1] += self.offsets[i];
-        }
-
-        let total = self.offsets[n_query] as usize;
-        self.indices.clear();
-        resize_exact(&mut self.indices, total, 0);
-        let offsets = &self.offsets;
-        let mut rest = &mut self.indices[..];
-        let mut parts = Vec::with_capacity(n_query.div_ceil(CHUNK));
-        for c in 0..n_query.div_ceil(CHUNK) {
-            let (a, b) = (offsets[c * CHUNK], offsets[((c + 1) * CHUNK).min(n_query)]);
-            let (part, tail) = rest.split_at_mut((b - a) as usize);
-            parts.push(part);
-            rest = tail;
-        }
-        parts.into_par_iter().enumerate().for_each(|(c, part)| {
-            let mut k = 0;
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n_query) {
-                let first = k;
-                cells.for_each_neighbour(pos, i, |j| {
-                    part[k] = j;
-                    k += 1;
-                });
-                // Index order: the same pairs in the same order whenever the list is built.
-                part[first..k].sort_unstable();
-            }
-        });
+                block.indices.clear();
+                resize_exact(&mut block.indices, scratch.len(), 0);
+                block.indices.copy_from_slice(scratch);
+            },
+        );
     }
 
     /// Counting sort of all particles into cells (ascending index within each cell).
@@ -266,10 +254,19 @@ impl NeighbourList {
         self.cell_start[grid.len()] = pos.len() as u32;
     }
 
+    /// The block holding query particle `i`'s list, and the list's range in it.
+    #[inline(always)]
+    fn locate(&self, i: usize) -> (&Block, std::ops::Range<usize>) {
+        let block = &self.blocks[i / CHUNK];
+        let k = i % CHUNK;
+        (block, block.offsets[k] as usize..block.offsets[k + 1] as usize)
+    }
+
     /// Neighbours of query particle `i` (self excluded).
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+        let (block, range) = self.locate(i);
+        &block.indices[range]
     }
 
     /// The neighbours `j` of query particle `i` with their pair's kernel-gradient factor
@@ -278,9 +275,9 @@ impl NeighbourList {
     /// one loop per storage precision was left out of line, its sums kept in memory).
     #[inline(always)]
     pub fn pairs(&self, i: usize) -> Pairs<'_> {
-        let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        let neighbours = self.indices[range.clone()].iter();
-        match &self.factors {
+        let (block, range) = self.locate(i);
+        let neighbours = block.indices[range.clone()].iter();
+        match &block.factors {
             Factors::F64(v) => Pairs::F64(neighbours.zip(v[range].iter())),
             Factors::F32(v) => Pairs::F32(neighbours.zip(v[range].iter())),
         }
@@ -288,19 +285,15 @@ impl NeighbourList {
 
     /// Empty lists whose factors will be stored as `precision` says.
     pub fn with_precision(precision: FactorPrecision) -> NeighbourList {
-        let factors = match precision {
-            FactorPrecision::F64 => Factors::F64(Vec::new()),
-            FactorPrecision::F32 => Factors::F32(Vec::new()),
-        };
         NeighbourList {
-            factors,
+            precision,
             ..NeighbourList::default()
         }
     }
 
     /// How the factors are stored.
     pub fn precision(&self) -> FactorPrecision {
-        self.factors.precision()
+        self.precision
     }
 
     /// Runs `f(i, neighbours of i, &mut out[i], &mut factors of i)` for every query particle,
@@ -311,22 +304,33 @@ impl NeighbourList {
         out: &mut [A],
         f: impl Fn(usize, &[u32], &mut A, &mut [F]) + Sync,
     ) {
-        let n = self.n_query();
-        assert_eq!(out.len(), n);
-        let factors = F::array(&mut self.factors).expect("factors stored as chosen");
-        resize_exact(factors, self.indices.len(), F::default());
-        let (offsets, indices) = (&self.offsets[..], &self.indices[..]);
-        split_recursively(offsets, indices, 0..n, out, factors, &f);
+        assert_eq!(out.len(), self.n_query);
+        (&mut self.blocks[..], out.par_chunks_mut(CHUNK))
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(c, (block, out))| {
+                let factors = F::array(&mut block.factors).expect("factors stored as chosen");
+                resize_exact(factors, block.indices.len(), F::default());
+                for (k, out) in out.iter_mut().enumerate() {
+                    let range = block.offsets[k] as usize..block.offsets[k + 1] as usize;
+                    f(
+                        c * CHUNK + k,
+                        &block.indices[range.clone()],
+                        out,
+                        &mut factors[range],
+                    );
+                }
+            });
     }
 
     /// Number of query particles the lists were built for.
     pub fn n_query(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
+        self.n_query
     }
 
     /// Total number of stored pairs.
     pub fn n_pairs(&self) -> usize {
-        self.indices.len()
+        self.blocks.iter().map(|b| b.indices.len()).sum()
     }
 
     /// Radius the lists were built with (kernel support plus skin).
@@ -336,75 +340,74 @@ impl NeighbourList {
 
     /// Bytes held (capacity) by the lists and the grid.
     pub fn heap_bytes(&self) -> usize {
-        4 * (self.offsets.capacity()
-            + self.indices.capacity()
-            + self.cell_start.capacity()
-            + self.cell_members.capacity()
-            + self.particle_cell.capacity())
-            + self.factors.capacity_bytes()
+        let blocks: usize = self
+            .blocks
+            .iter()
+            .map(|b| 4 * (b.offsets.capacity() + b.indices.capacity()) + b.factors.capacity_bytes())
+            .sum();
+        blocks
+            + self.blocks.capacity() * size_of::<Block>()
+            + 4 * (self.cell_start.capacity()
+                + self.cell_members.capacity()
+                + self.particle_cell.capacity())
     }
 }
 
-/// The binned cells, as the two passes of a build read them.
+impl Block {
+    fn new(precision: FactorPrecision) -> Block {
+        let factors = match precision {
+            FactorPrecision::F64 => Factors::F64(Vec::new()),
+            FactorPrecision::F32 => Factors::F32(Vec::new()),
+        };
+        Block {
+            factors,
+            ..Block::default()
+        }
+    }
+}
+
+/// The binned cells, as a build reads them.
 struct Cells<'a> {
     grid: Grid,
     start: &'a [u32],
     members: &'a [u32],
     r2: Real,
+    /// The radius in cells, a hair wider so that round-off in the cell coordinates never
+    /// leaves out a cell that holds a neighbour (the distance test decides).
+    reach: Real,
 }
 
 impl Cells<'_> {
-    /// Calls `f(j)` for every `j != i` closer to `pos[i]` than the radius, cells row by row
-    /// and ascending index within a cell.
+    /// Calls `f(j)` for every `j != i` closer to `pos[i]` than the radius, row by row and in
+    /// cell order within a row. Each row's cells are those the disc of the radius crosses,
+    /// one contiguous run of members (cells are binned row-major), so with cells a fraction
+    /// of the radius the area tested stays close to the disc's (4.9 r² at a third of the
+    /// radius, against 9 r² for 3 × 3 cells of the radius).
     #[inline]
     fn for_each_neighbour(&self, pos: &[Vec2], i: usize, mut f: impl FnMut(u32)) {
         let grid = &self.grid;
         let p = pos[i];
-        let (cx, cy) = grid.coords(p);
-        for y in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
-            for x in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
-                let cell = y * grid.nx + x;
-                let members =
-                    &self.members[self.start[cell] as usize..self.start[cell + 1] as usize];
-                for &j in members {
-                    if j as usize != i && (pos[j as usize] - p).length_squared() < self.r2 {
-                        f(j);
-                    }
+        let c = (p - grid.origin) / grid.cell;
+        let last_row = grid.ny - 1;
+        let row = |y: Real| (y.max(0.0) as usize).min(last_row);
+        let column = |x: Real| (x.max(0.0) as usize).min(grid.nx - 1);
+        for y in row(c.y - self.reach)..=row(c.y + self.reach) {
+            // The gap from the point to the row's band; the edge rows also hold every point
+            // beyond them (clamped), so their bands reach out to infinity.
+            let below = if y == 0 { 0.0 } else { y as Real - c.y };
+            let above = if y == last_row { 0.0 } else { c.y - (y + 1) as Real };
+            let gap = below.max(above).max(0.0);
+            let half_width = (self.reach * self.reach - gap * gap).max(0.0).sqrt();
+            let first = y * grid.nx + column(c.x - half_width);
+            let end = y * grid.nx + column(c.x + half_width) + 1;
+            let members = &self.members[self.start[first] as usize..self.start[end] as usize];
+            for &j in members {
+                if j as usize != i && (pos[j as usize] - p).length_squared() < self.r2 {
+                    f(j);
                 }
             }
         }
     }
-}
-
-/// Splits particles (and their pair slices) in halves until a chunk is small, then runs `f`.
-fn split_recursively<A: Send, F: Send>(
-    offsets: &[u32],
-    indices: &[u32],
-    range: std::ops::Range<usize>,
-    out: &mut [A],
-    factors: &mut [F],
-    f: &(impl Fn(usize, &[u32], &mut A, &mut [F]) + Sync),
-) {
-    if range.len() <= CHUNK {
-        let base = offsets[range.start] as usize;
-        for (k, i) in range.enumerate() {
-            let (a, b) = (offsets[i] as usize, offsets[i + 1] as usize);
-            f(
-                i,
-                &indices[a..b],
-                &mut out[k],
-                &mut factors[a - base..b - base],
-            );
-        }
-        return;
-    }
-    let mid = range.start + range.len() / 2;
-    let (out_lo, out_hi) = out.split_at_mut(mid - range.start);
-    let (f_lo, f_hi) = factors.split_at_mut((offsets[mid] - offsets[range.start]) as usize);
-    rayon::join(
-        || split_recursively(offsets, indices, range.start..mid, out_lo, f_lo, f),
-        || split_recursively(offsets, indices, mid..range.end, out_hi, f_hi, f),
-    );
 }
 
 /// The order that sorts `pos` by cell (row-major), stable within a cell: applying it keeps
@@ -436,9 +439,14 @@ mod tests {
     fn lists_equal_brute_force_in_order() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let (lo, hi) = (Vec2::new(-1.0, 0.0), Vec2::new(2.0, 1.5));
-        let pos: Vec<Vec2> = (0..3000)
+        let mut pos: Vec<Vec2> = (0..3000)
             .map(|_| Vec2::new(rng.random_range(-1.0..2.0), rng.random_range(0.0..1.5)))
             .collect();
+        // Some beyond the grid's rectangle, which the edge cells hold.
+        for k in 0..60 {
+            let p = &mut pos[2 * k + 1];
+            *p = Vec2::new(rng.random_range(-1.2..2.2), rng.random_range(-0.2..1.7));
+        }
         let radius = 0.11;
         let mut nl = NeighbourList::default();
         nl.build(&pos, 2000, radius, lo, hi);
