@@ -23,7 +23,7 @@ use crate::sph::physics::momentum::{self, MomentumTerms};
 use crate::sph::physics::openings::{
     FluidAround, Openings, OpeningsConfig, OpeningsReport, OpeningsState,
 };
-use crate::sph::physics::shifting::Shifting;
+use crate::sph::physics::shifting::{ShiftSum, Shifting};
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
 use crate::sph::physics::viscosity::{TransposeShear, ViscousForm};
 use crate::sph::physics::walls::{PressureSeen, Walls};
@@ -1174,14 +1174,20 @@ impl Solver {
                     resize_exact(sums, n, Vec2::ZERO);
                     &mut sums[..]
                 });
+                let kernel = &self.cfg.kernel;
+                let shifting = self.cfg.shifting.as_mut().map(|shifting| {
+                    let empty = shifting.pairs(kernel);
+                    resize_exact(&mut shifting.sums, n, Default::default());
+                    (empty, &mut shifting.sums[..])
+                });
                 momentum::acoustic_accelerations(
                     p,
                     &self.neighbours,
-                    &self.cfg.kernel,
+                    kernel,
                     &self.cfg.momentum,
                     self.walls_by_phase.as_ref(),
                     acoustic,
-                    ordering,
+                    (ordering, shifting),
                 );
                 if self.openings.is_some() {
                     hold_buffers(&p.kind[..n], acoustic);
@@ -1374,11 +1380,9 @@ impl Solver {
             + self.transpose.as_ref().map_or(0, |t| work(&t.force))
             + self.thermal.as_ref().map_or(0, Thermal::heap_bytes)
             + self.transport.as_ref().map_or(0, work)
-            + self
-                .cfg
-                .shifting
-                .as_ref()
-                .map_or(0, |s| work(&s.displacement))
+            + self.cfg.shifting.as_ref().map_or(0, |s| {
+                work(&s.displacement) + s.sums.capacity() * size_of::<ShiftSum>()
+            })
             + (self.order.capacity() + self.order_counts.capacity()) * 4
             + self.acoustic_acc.as_ref().map_or(0, work)
     }
