@@ -228,7 +228,6 @@ impl Scene {
                 velocity: real(ch.velocity),
                 neighbours: s.neighbours,
                 displacement: Vec::new(),
-                sums: Vec::new(),
             });
         let b = &self.boundary;
         let boundaries = Boundaries {

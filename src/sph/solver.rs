@@ -23,7 +23,7 @@ use crate::sph::physics::momentum::{self, MomentumTerms};
 use crate::sph::physics::openings::{
     FluidAround, Openings, OpeningsConfig, OpeningsReport, OpeningsState,
 };
-use crate::sph::physics::shifting::{ShiftSum, Shifting};
+use crate::sph::physics::shifting::Shifting;
 use crate::sph::physics::surface_tension::{SurfaceTension, SurfaceTensionParams};
 use crate::sph::physics::viscosity::{TransposeShear, ViscousForm};
 use crate::sph::physics::walls::{PressureSeen, Walls};
@@ -1174,20 +1174,14 @@ impl Solver {
                     resize_exact(sums, n, Vec2::ZERO);
                     &mut sums[..]
                 });
-                let kernel = &self.cfg.kernel;
-                let shifting = self.cfg.shifting.as_mut().map(|shifting| {
-                    let empty = shifting.pairs(kernel);
-                    resize_exact(&mut shifting.sums, n, Default::default());
-                    (empty, &mut shifting.sums[..])
-                });
                 momentum::acoustic_accelerations(
                     p,
                     &self.neighbours,
-                    kernel,
+                    &self.cfg.kernel,
                     &self.cfg.momentum,
                     self.walls_by_phase.as_ref(),
                     acoustic,
-                    (ordering, shifting),
+                    ordering,
                 );
                 if self.openings.is_some() {
                     hold_buffers(&p.kind[..n], acoustic);
@@ -1380,9 +1374,11 @@ impl Solver {
             + self.transpose.as_ref().map_or(0, |t| work(&t.force))
             + self.thermal.as_ref().map_or(0, Thermal::heap_bytes)
             + self.transport.as_ref().map_or(0, work)
-            + self.cfg.shifting.as_ref().map_or(0, |s| {
-                work(&s.displacement) + s.sums.capacity() * size_of::<ShiftSum>()
-            })
+            + self
+                .cfg
+                .shifting
+                .as_ref()
+                .map_or(0, |s| work(&s.displacement))
             + (self.order.capacity() + self.order_counts.capacity()) * 4
             + self.acoustic_acc.as_ref().map_or(0, work)
     }

@@ -2,11 +2,7 @@
 //! tension and gravity summed into each fluid particle's acceleration in one neighbour loop.
 
 use super::{
-    pressure_gradient, repulsion,
-    shifting::{ShiftPairs, ShiftSum},
-    surface_tension::SurfaceForce,
-    viscosity,
-    walls::PressureSeen,
+    pressure_gradient, repulsion, surface_tension::SurfaceForce, viscosity, walls::PressureSeen,
 };
 use crate::real::{Real, Vec2};
 use crate::sph::{kernel::Kernel, neighbours::NeighbourList, particles::Particles};
@@ -30,10 +26,6 @@ pub struct MomentumTerms {
     pub gradient_offset: Real,
 }
 
-/// Where the fused acoustic loop writes each fluid particle's shifting sum, with the sum of
-/// no pairs it starts from.
-pub type ShiftSums<'a> = Option<(ShiftPairs, &'a mut [ShiftSum])>;
-
 /// Writes `a_i` for every fluid particle into `acc`. With `walls_by_phase` the pressure
 /// gradient takes a wall's or ghost's pressure as it shows the phase of `i`.
 pub fn accelerations(
@@ -46,7 +38,7 @@ pub fn accelerations(
     acc: &mut [Vec2],
 ) {
     let forces = (surface_tension, walls_by_phase);
-    sum::<true, true, true, false, false>(p, nl, kernel, terms, forces, acc, &mut [], None);
+    sum::<true, true, true, false>(p, nl, kernel, terms, forces, acc, &mut []);
 }
 
 /// The terms the dual-criteria scheme's acoustic sub-steps advance, as [`accelerations`]
@@ -57,11 +49,7 @@ pub fn accelerations(
 /// With `ordering`, the same loop also writes each particle's background sum (the
 /// transport displacement before its scale,
 /// [`sums_to_displacements`](pressure_gradient::sums_to_displacements)): in a pass of its
-/// own it took a third as long as the force (hysing2, one thread). With `shifting`, it
-/// writes each particle's shifting sum as well, in the same operations as
-/// [`Shifting::compute`](super::shifting::Shifting::compute): its square root and divisions
-/// a pair then overlap the force's arithmetic (in a pass of their own they waited on the
-/// divider, 30 % of the 80 000-particle scene's step).
+/// own it took a third as long as the force (hysing2, one thread).
 pub fn acoustic_accelerations(
     p: &Particles,
     nl: &NeighbourList,
@@ -69,29 +57,14 @@ pub fn acoustic_accelerations(
     terms: &MomentumTerms,
     walls_by_phase: Option<&PressureSeen>,
     acc: &mut [Vec2],
-    (ordering, shifting): (Option<&mut [Vec2]>, ShiftSums<'_>),
+    ordering: Option<&mut [Vec2]>,
 ) {
     let forces = (None, walls_by_phase);
-    match (ordering, shifting) {
-        (Some(ordering), None) => {
-            sum::<true, true, false, true, false>(p, nl, kernel, terms, forces, acc, ordering, None)
+    match ordering {
+        Some(ordering) => {
+            sum::<true, true, false, true>(p, nl, kernel, terms, forces, acc, ordering)
         }
-        (None, None) => {
-            sum::<true, true, false, false, false>(p, nl, kernel, terms, forces, acc, &mut [], None)
-        }
-        (Some(ordering), shifting) => sum::<true, true, false, true, true>(
-            p, nl, kernel, terms, forces, acc, ordering, shifting,
-        ),
-        (None, shifting) => sum::<true, true, false, false, true>(
-            p,
-            nl,
-            kernel,
-            terms,
-            forces,
-            acc,
-            &mut [],
-            shifting,
-        ),
+        None => sum::<true, true, false, false>(p, nl, kernel, terms, forces, acc, &mut []),
     }
 }
 
@@ -106,22 +79,15 @@ pub fn slow_accelerations(
     acc: &mut [Vec2],
 ) {
     let forces = (surface_tension, None);
-    sum::<false, false, true, false, false>(p, nl, kernel, terms, forces, acc, &mut [], None);
+    sum::<false, false, true, false>(p, nl, kernel, terms, forces, acc, &mut []);
 }
 
 /// The pair loop, with the pressure and repulsion (`PRESSURE`), the viscosity (`VISCOUS`) and
 /// the body forces (`BODY`: surface tension, gravity) chosen at compile time; with all three,
 /// every sum is taken in the same order as with one loop of all. With `ORDERING`, the
 /// background sum of every particle goes to `ordering` (else it is not taken and `ordering`
-/// is not touched); with `SHIFT`, the shifting sum of every particle to `shifting`'s slice.
-#[allow(clippy::too_many_arguments)]
-fn sum<
-    const PRESSURE: bool,
-    const VISCOUS: bool,
-    const BODY: bool,
-    const ORDERING: bool,
-    const SHIFT: bool,
->(
+/// is not touched).
+fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool, const ORDERING: bool>(
     p: &Particles,
     nl: &NeighbourList,
     kernel: &Kernel,
@@ -129,10 +95,8 @@ fn sum<
     (surface_tension, walls_by_phase): (Option<SurfaceForce<'_>>, Option<&PressureSeen>),
     acc: &mut [Vec2],
     ordering: &mut [Vec2],
-    shifting: ShiftSums<'_>,
 ) {
     let eps_h2 = (viscosity::EPSILON * kernel.h()).powi(2);
-    let (empty_shift, sums) = shifting.unwrap_or_default();
     let first_seen = walls_by_phase.map_or(usize::MAX, PressureSeen::first);
     // V_j² of every particle, ghosts included, once: a division a pair otherwise.
     let vol2: Vec<Real> = p
@@ -158,7 +122,6 @@ fn sum<
             .map_or(0.0, |r| r.pressure(p.pressure[i]) * vol2_i);
         let mut force = Vec2::ZERO;
         let mut background = Vec2::ZERO;
-        let mut shift = empty_shift;
         // A pair beyond the support (the lists' skin) has a factor of ±0, so each of its
         // terms is ±0 and adds nothing: no jump to skip it (a sixth of the listed pairs, an
         // unpredictable one), the same sums.
@@ -169,9 +132,6 @@ fn sum<
             if ORDERING {
                 // In `background_displacement`'s order of operations, for its bits.
                 background -= (vol2_i + vol2_j) * rij * factor;
-            }
-            if SHIFT {
-                shift.add(rij, ph_i, p.phase[j]);
             }
             if PRESSURE {
                 let p_j = if j >= first_seen {
@@ -210,31 +170,18 @@ fn sum<
                 total += st.acceleration(i, p.density(i));
             }
         }
-        (total, background, shift.sum())
+        (total, background)
     };
     if ORDERING {
         assert_eq!(ordering.len(), acc.len());
-    }
-    if SHIFT {
-        assert_eq!(sums.len(), acc.len());
-    }
-    match (ORDERING, SHIFT) {
-        (true, true) => (acc, ordering, sums)
+        (acc, ordering)
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (a, b, s))| (*a, *b, *s) = particle(i)),
-        (true, false) => (acc, ordering)
-            .into_par_iter()
+            .for_each(|(i, (a, b))| (*a, *b) = particle(i));
+    } else {
+        acc.par_iter_mut()
             .enumerate()
-            .for_each(|(i, (a, b))| (*a, *b, _) = particle(i)),
-        (false, true) => (acc, sums)
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(i, (a, s))| (*a, _, *s) = particle(i)),
-        (false, false) => acc
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, a)| *a = particle(i).0),
+            .for_each(|(i, a)| *a = particle(i).0);
     }
 }
 
@@ -244,7 +191,6 @@ mod tests {
     use crate::sph::kernel::KernelKind;
     use crate::sph::phase_matrix::PhaseMatrix;
     use crate::sph::physics::repulsion::Repulsion;
-    use crate::sph::physics::shifting::{ShiftNeighbours, Shifting};
     use crate::sph::physics::test_support::neighbours_and_density;
 
     use crate::sph::physics::viscosity::{
@@ -581,17 +527,9 @@ mod tests {
             vec![Vec2::ZERO; n],
         );
         accelerations(&p, &nl, &kernel, &terms, None, None, &mut all);
-        acoustic_accelerations(&p, &nl, &kernel, &terms, None, &mut acoustic, (None, None));
+        acoustic_accelerations(&p, &nl, &kernel, &terms, None, &mut acoustic, None);
         slow_accelerations(&p, &nl, &kernel, &terms, None, &mut slow);
         let (mut with_sums, mut sums) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
-        let mut shifting = Shifting {
-            coefficient: 0.5,
-            velocity: 2.0,
-            neighbours: ShiftNeighbours::SamePhase,
-            displacement: Vec::new(),
-            sums: vec![ShiftSum::default(); n],
-        };
-        let empty = shifting.pairs(&kernel);
         acoustic_accelerations(
             &p,
             &nl,
@@ -599,15 +537,9 @@ mod tests {
             &terms,
             None,
             &mut with_sums,
-            (Some(&mut sums), Some((empty, &mut shifting.sums))),
+            Some(&mut sums),
         );
         assert_eq!(with_sums, acoustic);
-        // The shifting sums the loop took give the displacements of the pass of its own.
-        shifting.displace_by_sums(1e-4);
-        let fused = std::mem::take(&mut shifting.displacement);
-        shifting.compute(&p, &nl, &kernel, 1e-4);
-        assert_eq!(fused, shifting.displacement);
-        assert!(fused.iter().any(|d| d.length() > 0.0));
         let (background, dt) = (20.0, 1e-4);
         let mut separate = Vec::new();
         pressure_gradient::background_displacement(&p, &nl, background, dt, &mut separate);

@@ -135,9 +135,8 @@ impl Solver {
         self.counters.add(Pass::TransportVelocity, started);
     }
 
-    /// The shifting displacement of a sub-step of `h` at its half step, from the sums the
-    /// acoustic force took at the positions there. Taken once from the advection step's
-    /// start and spread over its sub-steps, it
+    /// The shifting displacement of a sub-step of `h` at its half step, from the positions
+    /// there. Taken once from the advection step's start and spread over its sub-steps, it
     /// pushed a particle that had come close to another away open-loop, 35 times the
     /// acoustic step's push at once: the heated cavity lost a particle through its wall at
     /// t = 2.03 s (docs/validation.md).
@@ -146,9 +145,9 @@ impl Solver {
             return;
         };
         let started = Instant::now();
-        shifting.displace_by_sums(h);
+        let p = &self.particles;
+        shifting.compute(p, &self.neighbours, &self.cfg.kernel, h);
         if self.openings.is_some() {
-            let p = &self.particles;
             hold_buffers(&p.kind[..p.n_fluid], &mut shifting.displacement);
         }
         self.counters.add(Pass::Shifting, started);
