@@ -159,9 +159,10 @@ fn coarse_droplet_state(text: &str, scheme: &str) -> u64 {
 /// and 0xaf27_77cb_02f4_496a from 5641157, the version before the σ matrix), and naming the
 /// one pair in `[surface_tension.pairs]` instead of `coefficient` changes no bit. That hash
 /// is the predictor–corrector's; the default scheme's was recorded when its sub-steps went
-/// to a CFL number of 0.5 with the transport displacement measured against the acoustic
-/// step (2026-12-24; 0x8ec3_5859_ced1_0140 when it became the default). A change meant to move two-phase results updates the recorded
-/// hash and says so in its commit.
+/// to a CFL number of 0.5 with the transport displacement measured against the
+/// predictor–corrector's stable step (2026-12-24; 0x8ec3_5859_ced1_0140 when it became the
+/// default). A change meant to move two-phase results updates the recorded hash and says so
+/// in its commit.
 #[test]
 fn two_phase_scenes_keep_their_bits() {
     const RECORDED: u64 = 0xbe66_acaf_c813_7068;

@@ -258,8 +258,7 @@ impl NeighbourList {
     #[inline(always)]
     fn locate(&self, i: usize) -> (&Block, std::ops::Range<usize>) {
         let block = &self.blocks[i / CHUNK];
-        let k = i % CHUNK;
-        (block, block.offsets[k] as usize..block.offsets[k + 1] as usize)
+        (block, block.range(i % CHUNK))
     }
 
     /// Neighbours of query particle `i` (self excluded).
@@ -354,6 +353,12 @@ impl NeighbourList {
 }
 
 impl Block {
+    /// The range of the block's `k`-th particle's pairs.
+    #[inline(always)]
+    fn range(&self, k: usize) -> std::ops::Range<usize> {
+        self.offsets[k] as usize..self.offsets[k + 1] as usize
+    }
+
     fn new(precision: FactorPrecision) -> Block {
         let factors = match precision {
             FactorPrecision::F64 => Factors::F64(Vec::new()),
@@ -395,7 +400,11 @@ impl Cells<'_> {
             // The gap from the point to the row's band; the edge rows also hold every point
             // beyond them (clamped), so their bands reach out to infinity.
             let below = if y == 0 { 0.0 } else { y as Real - c.y };
-            let above = if y == last_row { 0.0 } else { c.y - (y + 1) as Real };
+            let above = if y == last_row {
+                0.0
+            } else {
+                c.y - (y + 1) as Real
+            };
             let gap = below.max(above).max(0.0);
             let half_width = (self.reach * self.reach - gap * gap).max(0.0).sqrt();
             let first = y * grid.nx + column(c.x - half_width);
