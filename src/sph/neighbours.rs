@@ -311,6 +311,7 @@ impl NeighbourList {
                 let factors = F::array(&mut block.factors).expect("factors stored as chosen");
                 resize_exact(factors, block.indices.len(), F::default());
                 for (k, out) in out.iter_mut().enumerate() {
+                    // Not `block.range(k)`: `factors` holds `block` borrowed mutably.
                     let range = block.offsets[k] as usize..block.offsets[k + 1] as usize;
                     f(
                         c * CHUNK + k,
@@ -393,9 +394,9 @@ impl Cells<'_> {
         let grid = &self.grid;
         let p = pos[i];
         let c = (p - grid.origin) / grid.cell;
-        let last_row = grid.ny - 1;
+        let (last_row, last_column) = (grid.ny - 1, grid.nx - 1);
         let row = |y: Real| (y.max(0.0) as usize).min(last_row);
-        let column = |x: Real| (x.max(0.0) as usize).min(grid.nx - 1);
+        let column = |x: Real| (x.max(0.0) as usize).min(last_column);
         for y in row(c.y - self.reach)..=row(c.y + self.reach) {
             // The gap from the point to the row's band; the edge rows also hold every point
             // beyond them (clamped), so their bands reach out to infinity.
