@@ -83,6 +83,20 @@ pub enum Command {
         #[arg(long, default_value_t = 800)]
         width: u32,
     },
+    /// Write a recording's particle clouds and contours as a ParaView time series: one
+    /// .vtp file per output (every cloud field a point array) and a .pvd per series. A
+    /// resumed run's parts are separate recordings: export each.
+    Export {
+        /// The MCAP recording of a `bubbly run`.
+        recording: PathBuf,
+        /// The directory to write (created if need be): particles.pvd, contours.pvd and
+        /// their particles_NNNNN.vtp, contours_NNNNN.vtp.
+        #[arg(long, value_name = "DIR")]
+        vtk: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Replay a recording of `bubbly run`: rebuild the scene and node settings stored in it,
     /// feed every message the node received again at the simulation time it arrived, and
     /// run offline as fast as the solver goes (a resumed part replays from the first part).

@@ -44,6 +44,7 @@ pub mod cosim;
 pub mod export;
 pub mod msgs;
 pub mod output;
+pub mod paraview;
 pub mod real;
 pub mod record;
 pub mod render;

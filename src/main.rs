@@ -198,6 +198,11 @@ fn dispatch(command: Command) -> Result<Exit> {
             color,
             width,
         } => render(&recording, time, &out, RenderOptions { color, width }).map(|()| Exit::Done),
+        Command::Export {
+            recording,
+            vtk,
+            json,
+        } => export_vtk(&recording, &vtk, json).map(|()| Exit::Done),
         Command::Bench(args) => run_bench(args),
     }
 }
@@ -674,6 +679,29 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
             println!("     zenoh {}", r["zenoh_key"].as_str().unwrap_or(""));
         }
     }
+    Ok(())
+}
+
+fn export_vtk(recording: &Path, dir: &Path, json: bool) -> Result<()> {
+    let report = bubbly::paraview::export_vtk(recording, dir)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let (first, last) = report.span;
+    println!(
+        "{}: {} clouds of {} ({first} to {last} s) and {} contour sets written to {}",
+        recording.display(),
+        report.clouds,
+        report.topic,
+        report.contours,
+        dir.display()
+    );
+    println!("  point arrays: {}", report.fields.join(", "));
+    println!(
+        "  open {} in ParaView (and contours.pvd beside it)",
+        dir.join("particles.pvd").display()
+    );
     Ok(())
 }
 

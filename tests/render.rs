@@ -1,4 +1,5 @@
-//! `bubbly render`: a short recorded run drawn with each colouring its cloud supports.
+//! `bubbly render` and `bubbly export`: a short recorded run drawn with each colouring its
+//! cloud supports, and written as ParaView files that read back as the cloud.
 
 use bubbly::render::colour::phase_colour;
 use std::collections::HashSet;
@@ -402,5 +403,111 @@ fn replay_compares_a_recording_from_the_command_line() {
     );
     let out = bubbly(&["replay", golden, "--compare"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `bubbly export --vtk` of a run under `/tank` (found by type) writes one .vtp a cloud and
+/// a contours set, listed with their times in the .pvd files; read back by vtkio, each
+/// cloud file holds the cloud's positions, velocity and fields, each contours file one
+/// closed line a body with its area.
+#[test]
+fn export_writes_a_paraview_series_that_reads_back_as_the_cloud() {
+    use vtkio::model::{Attribute, DataSet, IOBuffer, Piece, VertexNumbers};
+    let dir = std::env::temp_dir().join(format!("bubbly-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mcap = record(&dir);
+    let vtk = dir.join("vtk");
+    let out = bubbly(&[
+        "export",
+        mcap.to_str().unwrap(),
+        "--vtk",
+        vtk.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let pvd = std::fs::read_to_string(vtk.join("particles.pvd")).unwrap();
+    let times: Vec<&str> = pvd
+        .split("timestep=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    assert_eq!(times, ["0", "0.05"], "{pvd}");
+    let piece = |file: &str| {
+        let vtk = vtkio::Vtk::import(vtk.join(file)).unwrap();
+        let DataSet::PolyData { mut pieces, .. } = vtk.data else {
+            panic!("{file} is not PolyData");
+        };
+        let Piece::Inline(piece) = pieces.remove(0) else {
+            panic!("{file}: not an inline piece");
+        };
+        *piece
+    };
+    let array = |arrays: &[Attribute], name: &str| -> IOBuffer {
+        arrays
+            .iter()
+            .find_map(|a| match a {
+                Attribute::DataArray(d) if d.name == name => Some(d.data.clone()),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("no array {name}"))
+    };
+    let f32s = |b: IOBuffer| -> Vec<f32> { b.cast_into::<f32>().unwrap() };
+    for (k, time) in [0.0, 0.05].into_iter().enumerate() {
+        let snapshot = bubbly::record::read::snapshot_at(&mcap, time).unwrap();
+        let cloud = &snapshot.cloud;
+        let field = |name: &str| -> Vec<f32> {
+            cloud
+                .field_values(name)
+                .unwrap()
+                .iter()
+                .map(|&v| v as f32)
+                .collect()
+        };
+        let particles = piece(&format!("particles_{k:05}.vtp"));
+        assert_eq!(particles.num_points(), cloud.point_count());
+        let points = f32s(particles.points.clone());
+        let (x, y) = (field("x"), field("y"));
+        for i in 0..cloud.point_count() {
+            assert_eq!(points[3 * i..3 * i + 3], [x[i], y[i], 0.0], "point {i}");
+        }
+        let velocity = f32s(array(&particles.data.point, "velocity"));
+        let (vx, vy) = (field("vx"), field("vy"));
+        assert!((0..x.len()).all(|i| velocity[3 * i] == vx[i] && velocity[3 * i + 1] == vy[i]));
+        assert_eq!(
+            f32s(array(&particles.data.point, "pressure")),
+            field("pressure")
+        );
+        let IOBuffer::U32(ids) = array(&particles.data.point, "id") else {
+            panic!("id is not UInt32");
+        };
+        let recorded: Vec<u32> = field("id").iter().map(|&v| v as u32).collect();
+        assert_eq!(ids, recorded);
+        // The contours: one closed line a body, its area a cell array.
+        let bodies = snapshot.contours.expect("the run has contours");
+        let contours = piece(&format!("contours_{k:05}.vtp"));
+        let Some(VertexNumbers::XML { offsets, .. }) = contours.lines.clone() else {
+            panic!("contours_{k:05}.vtp has no lines");
+        };
+        assert_eq!(offsets.len(), bodies.contours.len());
+        let IOBuffer::F64(area) = array(&contours.data.cell, "area") else {
+            panic!("area is not Float64");
+        };
+        let expected: Vec<f64> = bodies.contours.iter().map(|c| c.area).collect();
+        assert_eq!(area, expected);
+        assert!(
+            !expected.is_empty(),
+            "the bubble has a contour at t = {time}"
+        );
+    }
+    // Not a recording: an error naming the file, nothing written.
+    let bad = dir.join("node.toml");
+    let out = bubbly(&[
+        "export",
+        bad.to_str().unwrap(),
+        "--vtk",
+        dir.join("bad").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("node.toml"), "{}", text(&out));
+    assert!(!dir.join("bad").exists());
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -318,6 +318,83 @@ impl Iterator for Records {
     }
 }
 
+/// One message of a recording, with its channel's topic and schema (type) name.
+#[derive(Clone, Debug)]
+pub struct RecordedMessage {
+    /// The channel's topic.
+    pub topic: String,
+    /// The full type name (`sensor_msgs/msg/PointCloud2`), if the channel has a schema.
+    pub schema: Option<String>,
+    /// Its log time in ns.
+    pub log_time: u64,
+    /// The CDR bytes.
+    pub data: Vec<u8>,
+}
+
+/// The output messages of a recording in file order, read as [`Records`] reads (bounded
+/// memory). Inputs the node rejected (`<topic>/rejected`) are passed over. A file that breaks
+/// off is read up to the break, with a warning.
+pub struct Messages {
+    records: Records,
+    schemas: BTreeMap<u16, String>,
+    /// Channel id to (topic, schema name); `None` for a rejected-input channel.
+    channels: BTreeMap<u16, Option<(String, Option<String>)>>,
+    read_any: bool,
+}
+
+impl Messages {
+    /// Opens the recording at `path`.
+    pub fn open(path: &Path) -> Result<Messages, ReadError> {
+        Ok(Messages {
+            records: Records::open(path, false)?,
+            schemas: BTreeMap::new(),
+            channels: BTreeMap::new(),
+            read_any: false,
+        })
+    }
+}
+
+impl Iterator for Messages {
+    type Item = Result<RecordedMessage, ReadError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        use mcap::records::Record;
+        loop {
+            let record = match self.records.next()? {
+                Ok(record) => record,
+                Err(e) if self.read_any => {
+                    tracing::warn!("read up to a damaged part: {e}");
+                    return None;
+                }
+                Err(e) => return Some(Err(e)),
+            };
+            match record {
+                Record::Schema { header, .. } => {
+                    self.schemas.insert(header.id, full_name(&header.name));
+                }
+                Record::Channel(c) => {
+                    let rejected = c.metadata.get("rejected").is_some_and(|v| v == "true");
+                    let schema = self.schemas.get(&c.schema_id).cloned();
+                    self.channels
+                        .insert(c.id, (!rejected).then_some((c.topic, schema)));
+                }
+                Record::Message { header, data } => {
+                    self.read_any = true;
+                    if let Some(Some((topic, schema))) = self.channels.get(&header.channel_id) {
+                        return Some(Ok(RecordedMessage {
+                            topic: topic.clone(),
+                            schema: schema.clone(),
+                            log_time: header.log_time,
+                            data: data.into_owned(),
+                        }));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
