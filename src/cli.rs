@@ -48,7 +48,9 @@ pub enum Command {
         /// Simulated seconds between two pictures of `--pictures`.
         #[arg(long, default_value_t = 0.5, value_name = "S")]
         picture_interval: f64,
-        /// Write the sampled time series to this CSV file (hysing1, hysing2, lens).
+        /// Write the sampled time series to this CSV file (hysing1, hysing2 and their TP2D
+        /// reference series, lens, laplace, pysph_square, conduction and stefan with their
+        /// analytic ones) for `bubbly plot`.
         #[arg(long)]
         series: Option<PathBuf>,
         /// Save the run to this file every 5 minutes and at the end, and resume from it when
@@ -82,6 +84,23 @@ pub enum Command {
         /// Picture width in pixels; the height follows from the domain's aspect ratio.
         #[arg(long, default_value_t = 800)]
         width: u32,
+    },
+    /// Plot time series as PNG or SVG: the columns of a `validate --series` CSV (each with
+    /// its `<name>_reference` column dashed beside it, where the case writes one) or the
+    /// metrics of a recording (levels, rise velocity, heater zones' temperature and heat
+    /// flow, ...), one panel a series over time.
+    Plot {
+        /// A `validate --series` CSV, or the MCAP recording of a `bubbly run`.
+        input: PathBuf,
+        /// The picture to write, .png or .svg.
+        #[arg(long, required_unless_present = "list")]
+        out: Option<PathBuf>,
+        /// The series to plot, in this order (default: every one that varies).
+        #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+        series: Vec<String>,
+        /// Print the input's series (those that vary marked) and draw nothing.
+        #[arg(long, conflicts_with = "out")]
+        list: bool,
     },
     /// Write a recording's particle clouds and contours as a ParaView time series: one
     /// .vtp file per output (every cloud field a point array) and a .pvd per series. A

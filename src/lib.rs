@@ -45,6 +45,7 @@ pub mod export;
 pub mod msgs;
 pub mod output;
 pub mod paraview;
+pub mod plot;
 pub mod real;
 pub mod record;
 pub mod render;

@@ -198,6 +198,12 @@ fn dispatch(command: Command) -> Result<Exit> {
             color,
             width,
         } => render(&recording, time, &out, RenderOptions { color, width }).map(|()| Exit::Done),
+        Command::Plot {
+            input,
+            out,
+            series,
+            list,
+        } => plot(&input, out.as_deref(), &series, list).map(|()| Exit::Done),
         Command::Export {
             recording,
             vtk,
@@ -679,6 +685,41 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
             println!("     zenoh {}", r["zenoh_key"].as_str().unwrap_or(""));
         }
     }
+    Ok(())
+}
+
+fn plot(input: &Path, out: Option<&Path>, series: &[String], list: bool) -> Result<()> {
+    use bubbly::plot::Table;
+    let table = Table::read(input)?;
+    let Some(out) = out.filter(|_| !list) else {
+        println!("{}: {} samples", table.source, table.time.len());
+        for s in &table.series {
+            let reference = if s.reference.is_some() {
+                ", with a reference"
+            } else {
+                ""
+            };
+            let varies = if s.varies() { "" } else { " (constant)" };
+            println!("  {}{varies}{reference}", s.name);
+        }
+        return Ok(());
+    };
+    let varying = table.series.iter().filter(|s| s.varies()).count();
+    let table = table.select(series)?;
+    bubbly::plot::draw(&table, out)?;
+    if series.is_empty() && varying > table.series.len() {
+        eprintln!(
+            "note: drew the first {} of {varying} series that vary; `--list` names them, `--series` picks",
+            table.series.len()
+        );
+    }
+    println!(
+        "{}: {} series over {} samples drawn to {}",
+        table.source,
+        table.series.len(),
+        table.time.len(),
+        out.display()
+    );
     Ok(())
 }
 

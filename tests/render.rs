@@ -511,3 +511,84 @@ fn export_writes_a_paraview_series_that_reads_back_as_the_cloud() {
     assert!(!dir.join("bad").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `bubbly plot`: a series CSV with a reference column draws one panel a series (PNG and
+/// SVG, the SVG naming each series and the key); a recording's metrics list and plot by
+/// name; an unknown series is refused, naming what there is.
+#[test]
+fn plot_draws_series_csvs_and_recorded_metrics() {
+    let dir = std::env::temp_dir().join(format!("bubbly-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("series.csv");
+    let rows: String = (0..=40)
+        .map(|k| {
+            let t = k as f64 * 0.05;
+            format!("{t},{},{},{}\n", t.sin(), t.sin() * 1.01, t * t)
+        })
+        .collect();
+    std::fs::write(&csv, format!("time,wave,wave_reference,square\n{rows}")).unwrap();
+    let png = dir.join("series.png");
+    let out = bubbly(&[
+        "plot",
+        csv.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let (width, height, pixels) = decode(&png);
+    assert_eq!((width, height), (900, 40 + 2 * 220));
+    // Both lines are drawn: the series' blue and the reference's orange.
+    for colour in [[31, 89, 166], [230, 120, 20]] {
+        let n = pixels.iter().filter(|&&p| p == colour).count();
+        assert!(n > 200, "{colour:?}: {n} pixels");
+    }
+    let svg = dir.join("series.svg");
+    let out = bubbly(&[
+        "plot",
+        csv.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+        "--series",
+        "square,wave",
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg"));
+    let at = |name: &str| {
+        svg_text
+            .find(&format!("\n{name}\n"))
+            .unwrap_or_else(|| panic!("no {name}"))
+    };
+    assert!(at("square") < at("wave"), "panels in the order asked for");
+    assert!(svg_text.contains("\nreference\n"));
+    // A recording: its metrics by name.
+    let mcap = record(&dir);
+    let out = bubbly(&["plot", mcap.to_str().unwrap(), "--list"]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("kinetic_energy"), "{}", text(&out));
+    let out = bubbly(&[
+        "plot",
+        mcap.to_str().unwrap(),
+        "--series",
+        "kinetic_energy,dispersed_centroid_height",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert_eq!(decode(&png).1, 40 + 2 * 220);
+    let out = bubbly(&[
+        "plot",
+        mcap.to_str().unwrap(),
+        "--series",
+        "levels",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out).contains("no series `levels`") && text(&out).contains("kinetic_energy"),
+        "{}",
+        text(&out)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -105,6 +105,12 @@ fn coarse_hysing2_stays_stable_and_rises() {
         (v / 0.1144 - 1.0).abs() < 0.15,
         "rise velocity {v} at t = 0.2"
     );
+    // Beside it, TP2D's rise velocity at the same time (what `bubbly plot` draws dashed).
+    assert!(
+        (last[2] / 0.1144 - 1.0).abs() < 1e-3,
+        "reference {}",
+        last[2]
+    );
     // No sample on the way is wild: the mean gas velocity stays between 0 and 0.2.
     for row in &rows {
         assert!(

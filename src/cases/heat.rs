@@ -21,6 +21,16 @@ embedded!(CAVITY, "cavity.toml");
 embedded!(ADIABATIC_BOX, "adiabatic_box.toml");
 embedded!(MELTING_BOX, "melting_box.toml");
 
+/// Where `--series` probes the conduction case's temperature: this share of the width from
+/// the held wall (0.1 m, inside the heated layer by t = 20 s: erf = 0.35 there).
+const CONDUCTION_PROBE: f64 = 0.1;
+
+/// Rows sampled at each output for `--series` (kept in a checkpoint with the run).
+#[derive(Default, serde::Serialize, serde::Deserialize)]
+struct Samples {
+    rows: Vec<Vec<f64>>,
+}
+
 /// Conduction target: max error 1 % of the temperature range.
 const CONDUCTION_TOLERANCE: f64 = 0.01;
 /// Stefan target: front within 2 %.
@@ -107,7 +117,30 @@ pub(crate) fn conduction(
     let alpha = diffusivity(&scene)?;
     let t0 = scene.heat_on().expect("a heat scene").initial_temperature;
     let x_wall = scene.domain.min[0];
-    let (sim, (), stats) = super::drive(scene, opts, progress, |_, _, _: &mut ()| Ok(()))?;
+    let probe = x_wall + CONDUCTION_PROBE * (scene.domain.max[0] - x_wall);
+    let dx = scene.numerics.dx;
+    // At each output: the mean temperature of the column of particles at the probe, and
+    // the erf solution's mean over the same particles.
+    let sample = |sim: &Simulation, t: f64, samples: &mut Samples| {
+        let t_wall = zone_temperature(sim, "left_wall")?;
+        let p = sim.solver().particles();
+        let thermal = sim.solver().thermal().expect("a heat scene");
+        let temperature = thermal.temperatures(p);
+        let (mut sum, mut exact, mut n) = (0.0, 0.0, 0.0);
+        for i in (0..p.n_fluid).filter(|&i| (p.pos[i].x as f64 - probe).abs() <= 0.5 * dx) {
+            let x = p.pos[i].x as f64 - x_wall;
+            sum += temperature[i] as f64;
+            exact += t_wall + (t0 - t_wall) * erf(x / (2.0 * (alpha * t.max(1e-300)).sqrt()));
+            n += 1.0;
+        }
+        samples.rows.push(vec![t, sum / n, exact / n]);
+        Ok(())
+    };
+    let (sim, samples, stats) = super::drive(scene, opts, progress, sample)?;
+    if let Some(path) = &opts.series {
+        let header = "time,probe_temperature,probe_temperature_reference";
+        super::write_series(path, header, samples.rows)?;
+    }
     let t_wall = zone_temperature(&sim, "left_wall")?;
     let time = sim.time();
     let p = sim.solver().particles();
@@ -144,11 +177,23 @@ pub(crate) fn stefan(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseR
         melting.latent_heat,
     );
     let length = scene.domain.max[0] - scene.domain.min[0];
-    let (sim, (), stats) = super::drive(scene, opts, progress, |_, _, _: &mut ()| Ok(()))?;
+    let sample = |sim: &Simulation, t: f64, samples: &mut Samples| {
+        samples.rows.push(vec![t, melted_fraction(sim) * length]);
+        Ok(())
+    };
+    let (sim, samples, stats) = super::drive(scene, opts, progress, sample)?;
     let t_wall = zone_temperature(&sim, "left_wall")?;
     let lambda = stefan_lambda(c * (t_wall - t_m) / latent);
-    let exact = 2.0 * lambda * (alpha * sim.time()).sqrt();
+    let front_at = |t: f64| 2.0 * lambda * (alpha * t).sqrt();
+    let exact = front_at(sim.time());
     let front = melted_fraction(&sim) * length;
+    if let Some(path) = &opts.series {
+        let rows = samples
+            .rows
+            .iter()
+            .map(|r| vec![r[0], r[1], front_at(r[0])]);
+        super::write_series(path, "time,melt_front,melt_front_reference", rows)?;
+    }
     Ok(vec![result(
         "stefan",
         "melt_front",

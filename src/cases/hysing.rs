@@ -3,7 +3,6 @@
 
 use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, result};
 use crate::analysis::phase_body;
-use std::io::Write;
 
 const RADIUS: f64 = 0.25;
 
@@ -21,6 +20,9 @@ pub(crate) struct Benchmark {
     centroid_at_3: f64,
     /// Allowed relative errors: velocity extremes, circularity minimum, centroid, times.
     tolerance: Tolerances,
+    /// TP2D's time series (`time,circularity,centroid_y,rise_velocity`), written beside the
+    /// run's by `--series` for `bubbly plot` (src/cases/reference/README.md).
+    reference_series: &'static str,
 }
 
 struct Tolerances {
@@ -48,6 +50,7 @@ pub(crate) const CASE_1: Benchmark = Benchmark {
         centroid: 0.015,
         time: 0.10,
     },
+    reference_series: include_str!("reference/hysing1_tp2d.csv"),
 };
 
 /// Test case 2: ρ 1000/1, μ 10/0.1, σ 1.96. The references are TP2D's finest level (the
@@ -72,6 +75,7 @@ pub(crate) const CASE_2: Benchmark = Benchmark {
         centroid: 0.05,
         time: 0.05,
     },
+    reference_series: include_str!("reference/hysing2_tp2d.csv"),
 };
 
 /// Width of the moving mean for the smoothed velocity maximum. The weakly compressible bubble
@@ -107,11 +111,14 @@ pub(crate) fn run(
         Ok(())
     })?;
     if let Some(path) = &opts.series {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(f, "time,rise_velocity,circularity,centroid_y,area")?;
-        for [t, v, c, y, a] in &track.series {
-            writeln!(f, "{t},{v},{c},{y},{a}")?;
-        }
+        let reference = ReferenceSeries::parse(case.reference_series);
+        let rows = track.series.iter().map(|&[t, v, c, y, a]| {
+            let [c_ref, y_ref, v_ref] = reference.at(t).unwrap_or([f64::NAN; 3]);
+            vec![t, v, v_ref, c, c_ref, y, y_ref, a]
+        });
+        let header = "time,rise_velocity,rise_velocity_reference,circularity,\
+                      circularity_reference,centroid_y,centroid_y_reference,area";
+        super::write_series(path, header, rows)?;
     }
     // The extreme of a column over the samples with `from < t <= until`, and its time.
     let extremum = |column: usize, from: f64, until: f64, better: fn(f64, f64) -> bool| {
@@ -240,6 +247,43 @@ pub(crate) fn run(
     Ok(out)
 }
 
+/// A reference time series: rows of (time, circularity, centroid height, rise velocity).
+struct ReferenceSeries {
+    rows: Vec<[f64; 4]>,
+}
+
+impl ReferenceSeries {
+    /// The embedded CSV (a header, then rows in time order).
+    fn parse(text: &str) -> ReferenceSeries {
+        let rows = text
+            .lines()
+            .skip(1)
+            .map(|line| {
+                let mut cells = line
+                    .split(',')
+                    .map(|c| c.trim().parse::<f64>().expect("a number"));
+                std::array::from_fn(|_| cells.next().expect("four columns"))
+            })
+            .collect();
+        ReferenceSeries { rows }
+    }
+
+    /// Circularity, centroid height and rise velocity at `t`, linear between the rows;
+    /// `None` outside their span.
+    fn at(&self, t: f64) -> Option<[f64; 3]> {
+        let after = self.rows.iter().position(|r| r[0] >= t)?;
+        let b = self.rows[after];
+        if after == 0 {
+            return (b[0] == t).then(|| [b[1], b[2], b[3]]);
+        }
+        let a = self.rows[after - 1];
+        let f = (t - a[0]) / (b[0] - a[0]);
+        Some(std::array::from_fn(|k| {
+            a[k + 1] + f * (b[k + 1] - a[k + 1])
+        }))
+    }
+}
+
 /// The maximum of the rise velocity's centred moving mean over [`SMOOTHING_WINDOW`], and its
 /// time. Near the ends of the series the window is cut to what exists on both sides.
 fn smoothed_maximum(series: &[[f64; 5]], interval: f64) -> (f64, f64) {
@@ -259,6 +303,38 @@ fn smoothed_maximum(series: &[[f64; 5]], interval: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The embedded TP2D series hold the reference table's numbers (the velocity maximum
+    /// to the series' 0.005 s sampling), and read between their rows linearly.
+    #[test]
+    fn the_reference_series_agree_with_the_reference_values() {
+        for case in [&CASE_1, &CASE_2] {
+            let reference = ReferenceSeries::parse(case.reference_series);
+            let (v, t) = case.max_velocity;
+            let [_, _, v_at] = reference.at(t).unwrap();
+            assert!(
+                (v_at / v - 1.0).abs() < 1e-3,
+                "{}: {v_at} against {v}",
+                case.name
+            );
+            let [_, y3, _] = reference.at(3.0).unwrap();
+            assert!(
+                (y3 / case.centroid_at_3 - 1.0).abs() < 1e-4,
+                "{}: {y3}",
+                case.name
+            );
+            let (c, tc) = case.min_circularity;
+            let [c_at, ..] = reference.at(tc).unwrap();
+            assert!(
+                (c_at / c - 1.0).abs() < 1e-3,
+                "{}: {c_at} against {c}",
+                case.name
+            );
+        }
+        let reference = ReferenceSeries::parse("time,c,y,v\n0,1,0.5,0\n1,0.5,1.5,2\n");
+        assert_eq!(reference.at(0.25), Some([0.875, 0.75, 0.5]));
+        assert_eq!(reference.at(1.5), None);
+    }
 
     #[test]
     fn smoothing_removes_a_single_spike_and_keeps_a_smooth_peak() {

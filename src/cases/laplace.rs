@@ -54,6 +54,13 @@ pub(crate) fn run(
         jumps.samples.push([t, jump as f64]);
         Ok(())
     })?;
+    if let Some(path) = &opts.series {
+        let rows = jumps
+            .samples
+            .iter()
+            .map(|&[t, jump]| vec![t, jump, sigma / radius]);
+        super::write_series(path, "time,pressure_jump,pressure_jump_reference", rows)?;
+    }
     let window: Vec<f64> = jumps
         .samples
         .iter()

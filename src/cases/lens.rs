@@ -4,7 +4,6 @@
 use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, result};
 use crate::analysis::lens::{LensAngles, lens_angles, neumann_angles};
 use crate::real::vec2;
-use std::io::Write;
 
 /// The shipped lens scene.
 pub(crate) const LENS: EmbeddedScene = EmbeddedScene {
@@ -55,15 +54,12 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
         Ok(())
     })?;
     if let Some(path) = &opts.series {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(
-            f,
-            "time,lens_angle,upper_angle,lower_angle,upper_radius,lower_radius"
-        )?;
-        for (t, a) in &track.samples {
+        let rows = track.samples.iter().map(|(t, a)| {
             let [ru, rl] = a.radii;
-            writeln!(f, "{t},{},{},{},{ru},{rl}", a.lens, a.upper, a.lower)?;
-        }
+            vec![*t, a.lens, a.upper, a.lower, ru, rl]
+        });
+        let header = "time,lens_angle,upper_angle,lower_angle,upper_radius,lower_radius";
+        super::write_series(path, header, rows)?;
     }
     let window: Vec<&LensAngles> = track
         .samples

@@ -153,6 +153,34 @@ pub enum CaseError {
     Measurement(String),
 }
 
+/// Writes a `--series` CSV: `header`, then one row a sample; a NaN is an empty cell (a
+/// reference that has no value there). A column `X_reference` is the reference of `X`, which
+/// `bubbly plot` draws dashed beside it.
+pub(crate) fn write_series(
+    path: &std::path::Path,
+    header: &str,
+    rows: impl IntoIterator<Item = Vec<f64>>,
+) -> Result<(), CaseError> {
+    use std::io::Write;
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(f, "{header}")?;
+    for row in rows {
+        let cells: Vec<String> = row
+            .iter()
+            .map(|v| {
+                if v.is_nan() {
+                    String::new()
+                } else {
+                    v.to_string()
+                }
+            })
+            .collect();
+        writeln!(f, "{}", cells.join(","))?;
+    }
+    f.flush()?;
+    Ok(())
+}
+
 /// A shipped scene embedded in the binary, so `validate` runs from any directory.
 pub(crate) struct EmbeddedScene {
     pub file: &'static str,

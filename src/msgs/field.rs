@@ -95,7 +95,7 @@ impl<T: RosField + Copy + Default, const N: usize> RosField for [T; N] {
 }
 
 /// A `uint8[]` written as one block (point-cloud data is megabytes).
-#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bytes(pub Vec<u8>);
 
 impl RosField for Bytes {

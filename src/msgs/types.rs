@@ -11,7 +11,7 @@ macro_rules! ros_message {
     ($(#[$meta:meta])* $name:ident = $ros:literal, $def:expr,
      { $($(#[$fmeta:meta])* $field:ident : $ty:ty),* $(,)? }) => {
         $(#[$meta])*
-        #[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+        #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
         pub struct $name { $($(#[$fmeta])* pub $field: $ty,)* }
 
         impl RosField for $name {

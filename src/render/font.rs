@@ -107,18 +107,28 @@ pub fn text_height(scale: i64) -> i64 {
     GLYPH_H * scale
 }
 
+/// The inked cells of `text` as (column, row) from its top-left corner, in cells (one
+/// cell is `scale` pixels): for text drawn turned, as plot axes want it.
+pub fn inked_cells(text: &str) -> impl Iterator<Item = (i64, i64)> + '_ {
+    text.chars().enumerate().flat_map(|(k, c)| {
+        glyph(c)
+            .split(' ')
+            .enumerate()
+            .flat_map(move |(row, cells)| {
+                cells
+                    .bytes()
+                    .enumerate()
+                    .filter(|(_, cell)| *cell == b'#')
+                    .map(move |(col, _)| (k as i64 * ADVANCE + col as i64, row as i64))
+            })
+    })
+}
+
 /// Draws `text` with its top-left corner at (`x`, `y`).
 pub fn draw_text(image: &mut Image, x: i64, y: i64, text: &str, scale: i64, colour: Rgb) {
-    for (k, c) in text.chars().enumerate() {
-        let left = x + k as i64 * ADVANCE * scale;
-        for (row, cells) in glyph(c).split(' ').enumerate() {
-            for (col, cell) in cells.bytes().enumerate() {
-                if cell == b'#' {
-                    let (px, py) = (left + col as i64 * scale, y + row as i64 * scale);
-                    image.fill_rect(px, py, px + scale, py + scale, colour);
-                }
-            }
-        }
+    for (col, row) in inked_cells(text) {
+        let (px, py) = (x + col * scale, y + row * scale);
+        image.fill_rect(px, py, px + scale, py + scale, colour);
     }
 }
 

@@ -8,7 +8,7 @@
 //! bitmap font, [`colour`] the colour ramp and the phase palette.
 
 pub mod colour;
-mod font;
+pub(crate) mod font;
 pub mod raster;
 
 use crate::msgs::cloud::CloudError;

@@ -55,6 +55,17 @@ impl Image {
         }
     }
 
+    /// Mixes `colour` into the pixel at (`x`, `y`) with weight `alpha` (0 to 1).
+    pub fn blend(&mut self, x: i64, y: i64, colour: Rgb, alpha: f64) {
+        if let Some(k) = self.index(x, y) {
+            let a = alpha.clamp(0.0, 1.0);
+            let old = self.pixels[k];
+            self.pixels[k] = std::array::from_fn(|c| {
+                (a * colour[c] as f64 + (1.0 - a) * old[c] as f64).round() as u8
+            });
+        }
+    }
+
     /// Fills the pixels with `x0 <= x < x1` and `y0 <= y < y1`.
     pub fn fill_rect(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, colour: Rgb) {
         let (x0, x1) = (x0.max(0), x1.min(self.width as i64));
