@@ -58,6 +58,23 @@ pub enum Command {
         #[arg(long)]
         checkpoint: Option<PathBuf>,
     },
+    /// Run a validation case over a grid of choices (resolution and any scene value, e.g.
+    /// kernel, h/Δx, scheme, CFL, shifting): each choice's error per metric and its cost
+    /// into DIR/study.csv, and per metric DIR/pareto_<metric>.png, error against cost with
+    /// the Pareto front marked. Started again with the same grid and DIR, it skips the
+    /// choices done and resumes a run cut off from its checkpoint.
+    Study {
+        /// Case, as `validate` takes it.
+        case: String,
+        /// The grid (TOML: `resolution = [..]`, optional `end_time`, and a `[set]` table of
+        /// scene keys, each with a list of values); default: the shipped resolution under
+        /// both time-stepping schemes.
+        #[arg(long, value_name = "FILE")]
+        grid: Option<PathBuf>,
+        /// The study's directory (default: out/study_<case>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
     /// List the node's topics: ROS names, types, DDS names, RIHS01 hashes and Zenoh keys.
     Topics {
         /// Node settings (default: the shipped config/node.toml).

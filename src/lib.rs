@@ -52,6 +52,7 @@ pub mod render;
 pub mod scene;
 mod simulation;
 pub mod sph;
+pub mod study;
 pub mod transport;
 
 /// The version and the git commit the binary was built from, as `bubbly --version` prints it

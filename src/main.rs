@@ -75,6 +75,7 @@ impl Exit {
         use bubbly::cases::CaseError;
         use bubbly::checkpoint::CheckpointError;
         use bubbly::cosim::runtime::RuntimeError;
+        use bubbly::study::StudyError;
         use bubbly::{SceneError, SimError, SimulationError};
         fn checkpoint(e: &CheckpointError) -> Exit {
             match e {
@@ -89,6 +90,13 @@ impl Exit {
                 SimulationError::Scene(_) => Exit::BadInput,
                 SimulationError::Sim(_) => Exit::Stopped,
                 SimulationError::Checkpoint(c) => checkpoint(c),
+            }
+        }
+        fn case(e: &CaseError) -> Exit {
+            match e {
+                CaseError::Unknown(_) => Exit::BadInput,
+                CaseError::Simulation(s) => simulation(s),
+                CaseError::Io(_) | CaseError::Measurement(_) => Exit::Failed,
             }
         }
         for cause in error.chain() {
@@ -111,10 +119,15 @@ impl Exit {
                 return simulation(e);
             }
             if let Some(e) = cause.downcast_ref::<CaseError>() {
+                return case(e);
+            }
+            if let Some(e) = cause.downcast_ref::<StudyError>() {
                 return match e {
-                    CaseError::Unknown(_) => Exit::BadInput,
-                    CaseError::Simulation(s) => simulation(s),
-                    CaseError::Io(_) | CaseError::Measurement(_) => Exit::Failed,
+                    StudyError::Grid { .. } | StudyError::Choice { .. } | StudyError::Other(_) => {
+                        Exit::BadInput
+                    }
+                    StudyError::Run { cause, .. } => case(cause),
+                    StudyError::Io { .. } => Exit::Failed,
                 };
             }
             if let Some(e) = cause.downcast_ref::<RuntimeError>() {
@@ -198,6 +211,9 @@ fn dispatch(command: Command) -> Result<Exit> {
             color,
             width,
         } => render(&recording, time, &out, RenderOptions { color, width }).map(|()| Exit::Done),
+        Command::Study { case, grid, out } => {
+            study(&case, grid.as_deref(), out).map(|()| Exit::Done)
+        }
         Command::Plot {
             input,
             out,
@@ -684,6 +700,54 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
             );
             println!("     zenoh {}", r["zenoh_key"].as_str().unwrap_or(""));
         }
+    }
+    Ok(())
+}
+
+fn study(case: &str, grid: Option<&Path>, out: Option<PathBuf>) -> Result<()> {
+    use bubbly::study::{Grid, StudyEvent};
+    let grid = match grid {
+        Some(path) => Grid::read(path)?,
+        None => Grid::default_grid(),
+    };
+    let dir = out.unwrap_or_else(|| PathBuf::from(format!("out/study_{case}")));
+    let total = grid.choices().len() as u64;
+    let grid_bar = ProgressBar::new(total);
+    grid_bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] choice {pos}/{len} {wide_bar} {msg}",
+        )
+        .expect("valid template"),
+    );
+    let mut since = None;
+    let report = bubbly::study::run(case, &grid, &dir, &mut |event| match event {
+        StudyEvent::Start { index, label, .. } => {
+            grid_bar.set_position(index as u64);
+            grid_bar.set_message(label.to_string());
+            since = None;
+        }
+        StudyEvent::Progress(t, end) => {
+            let (started, t0) = *since.get_or_insert((Instant::now(), t));
+            let rate = (t - t0) / started.elapsed().as_secs_f64().max(1e-9);
+            let left = if rate > 0.0 {
+                (end - t) / rate
+            } else {
+                f64::NAN
+            };
+            grid_bar.set_message(format!("t = {t:.3}/{end} s, {left:.0} s left in this run"));
+        }
+    });
+    grid_bar.finish_and_clear();
+    let report = report?;
+    println!(
+        "{case}: {} choices ({} run now, {} done before) in {}",
+        report.choices,
+        report.ran,
+        report.skipped,
+        report.csv.display()
+    );
+    for plot in &report.plots {
+        println!("  {}", plot.display());
     }
     Ok(())
 }

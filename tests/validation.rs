@@ -188,3 +188,64 @@ fn validate_exits_with_what_happened() {
     assert_eq!(code, Some(3), "{text}");
     assert!(text.contains("density"), "{text}");
 }
+
+/// `bubbly study`: a grid of two resolutions runs each choice once into study.csv (one row a
+/// metric, with its cost), draws the error-against-cost plot, skips what is done when run
+/// again, and refuses a grid whose key the scene lacks before running anything.
+#[test]
+fn a_study_runs_its_grid_once_and_refuses_a_bad_entry_first() {
+    use bubbly::study::{Grid, run};
+    let dir = std::env::temp_dir().join(format!("bubbly-study-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    let grid = Grid::parse("resolution = [50, 100]\nend_time = 4.0\n", "grid.toml").unwrap();
+    let mut started = Vec::new();
+    let report = run("conduction", &grid, &dir, &mut |e| {
+        if let bubbly::study::StudyEvent::Start { label, .. } = e {
+            started.push(label.to_string());
+        }
+    })
+    .unwrap();
+    assert_eq!(started, ["resolution=50", "resolution=100"]);
+    assert_eq!((report.choices, report.ran, report.skipped), (2, 2, 0));
+    let csv = std::fs::read_to_string(&report.csv).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    for row in &rows {
+        assert_eq!(row[2], "max_error_over_range");
+        let (error, per_sim): (f64, f64) = (row[5].parse().unwrap(), row[11].parse().unwrap());
+        assert!(error > 0.0 && error < 0.01 && per_sim > 0.0, "{row:?}");
+        assert_eq!(row[10], "4", "simulated seconds");
+    }
+    assert!(report.plots.iter().all(|p| p.exists()) && report.plots.len() == 1);
+    let again = run("conduction", &grid, &dir, &mut |_| {}).unwrap();
+    assert_eq!((again.ran, again.skipped), (0, 2));
+    assert_eq!(std::fs::read_to_string(&report.csv).unwrap(), csv);
+    // Another case's study in the same directory is refused; so is a key the scene lacks.
+    let other = Grid::parse(
+        "resolution = [25]\n[set]\n\"numerics.cfl\" = [0.2]\n",
+        "o.toml",
+    )
+    .unwrap();
+    let err = run("hysing1", &other, &dir, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("holds another case's study"), "{err}");
+    let bad = Grid::parse("[set]\n\"numerics.schem\" = [\"dual_time\"]\n", "bad.toml").unwrap();
+    let fresh = dir.join("fresh");
+    let err = run("conduction", &bad, &fresh, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("numerics.schem=dual_time") && err.contains("unknown field `schem`"),
+        "{err}"
+    );
+    assert!(
+        !fresh.exists(),
+        "nothing written before the grid is checked"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -247,6 +247,13 @@ pub(crate) fn run(
     Ok(out)
 }
 
+impl Benchmark {
+    /// The case's scene.
+    pub(crate) fn scene(&self) -> EmbeddedScene {
+        self.scene
+    }
+}
+
 /// A reference time series: rows of (time, circularity, centroid height, rise velocity).
 struct ReferenceSeries {
     rows: Vec<[f64; 4]>,

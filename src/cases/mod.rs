@@ -136,6 +136,32 @@ pub fn run(
     }
 }
 
+/// The scene case `name` runs under `opts`, built (its overrides applied and checked) but
+/// not run: the heat cases scale their resolution by the domain's width, the others by the
+/// scene's characteristic radius, as their runs do.
+pub fn scene_of(name: &str, opts: &CaseOptions) -> Result<Scene, CaseError> {
+    let (scene, by_width) = match name {
+        "laplace" => (laplace::SQUARE_DROPLET, false),
+        "pysph_square" => (laplace::PYSPH_SQUARE, false),
+        "lens" => (lens::LENS, false),
+        "hysing1" => (hysing::CASE_1.scene(), false),
+        "hysing2" => (hysing::CASE_2.scene(), false),
+        "conduction" => (heat::CONDUCTION, true),
+        "stefan" => (heat::STEFAN, true),
+        "cavity" => (heat::CAVITY, true),
+        "adiabatic_box" => (heat::ADIABATIC_BOX, true),
+        "melting_box" => (heat::MELTING_BOX, true),
+        other => return Err(CaseError::Unknown(other.to_string())),
+    };
+    let base = Scene::parse(scene.text, scene.file, &[]).map_err(SimulationError::from)?;
+    let length = if by_width {
+        base.domain.max[0] - base.domain.min[0]
+    } else {
+        base.characteristic.radius
+    };
+    Ok(scene.load(length, opts)?)
+}
+
 /// Why a case could not produce its metrics.
 #[derive(Debug, thiserror::Error)]
 pub enum CaseError {
@@ -182,6 +208,7 @@ pub(crate) fn write_series(
 }
 
 /// A shipped scene embedded in the binary, so `validate` runs from any directory.
+#[derive(Clone, Copy)]
 pub(crate) struct EmbeddedScene {
     pub file: &'static str,
     pub text: &'static str,

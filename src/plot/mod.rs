@@ -6,6 +6,7 @@
 //! over a shared time axis, as PNG or SVG.
 
 mod chart;
+pub mod pareto;
 mod raster_backend;
 
 pub use chart::draw;
