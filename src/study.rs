@@ -78,7 +78,7 @@ pub struct Grid {
     pub resolution: Vec<f64>,
     /// Every run stops here when given.
     pub end_time: Option<f64>,
-    /// Scene keys and the values each takes, in the file's order.
+    /// Scene keys (in alphabetical order, as TOML tables read) and the values each takes.
     pub set: Vec<(String, Vec<String>)>,
 }
 

@@ -98,7 +98,13 @@ fn short(v: f64) -> String {
 fn draw(metric: &str, points: &[Point], choices: &[String], out: &Path) -> Result<(), String> {
     let label = 2.0 * PLOTTERS_SIZE_PER_SCALE;
     let line_height = 20;
-    let (width, chart_height) = (900u32, 520u32);
+    // Wide enough for the longest line of the key.
+    let key_width = choices
+        .iter()
+        .map(|c| crate::render::font::text_width(&format!("00 front {c}"), 2))
+        .max()
+        .unwrap_or(0);
+    let (width, chart_height) = ((key_width as u32 + 40).max(900), 520u32);
     let height = chart_height + 20 + line_height * choices.len() as u32;
     let mut image = Image::new(width, height, WHITE);
     {
@@ -136,6 +142,8 @@ fn draw(metric: &str, points: &[Point], choices: &[String], out: &Path) -> Resul
             .configure_mesh()
             .x_desc("wall s per simulated s")
             .y_desc("relative error")
+            .x_labels(12)
+            .y_labels(12)
             .x_label_formatter(&|v| short(*v))
             .y_label_formatter(&|v| short(*v))
             .label_style(("sans-serif", label))
