@@ -215,11 +215,8 @@ fn dispatch(command: Command) -> Result<Exit> {
             study(&case, grid.as_deref(), out).map(|()| Exit::Done)
         }
         Command::Plot {
-            input,
-            out,
-            series,
-            list,
-        } => plot(&input, out.as_deref(), &series, list).map(|()| Exit::Done),
+            input, out, series, ..
+        } => plot(&input, out.as_deref(), &series).map(|()| Exit::Done),
         Command::Export {
             recording,
             vtk,
@@ -752,10 +749,11 @@ fn study(case: &str, grid: Option<&Path>, out: Option<PathBuf>) -> Result<()> {
     Ok(())
 }
 
-fn plot(input: &Path, out: Option<&Path>, series: &[String], list: bool) -> Result<()> {
+fn plot(input: &Path, out: Option<&Path>, series: &[String]) -> Result<()> {
     use bubbly::plot::Table;
     let table = Table::read(input)?;
-    let Some(out) = out.filter(|_| !list) else {
+    // clap asks for --out unless --list, and takes no --out beside it.
+    let Some(out) = out else {
         println!("{}: {} samples", table.source, table.time.len());
         for s in &table.series {
             let reference = if s.reference.is_some() {

@@ -13,7 +13,9 @@ use crate::msgs::RosMessage;
 use crate::msgs::cdr::CdrError;
 use crate::msgs::cloud::CloudError;
 use crate::msgs::types::{Contours, PointCloud2, PointField};
-use crate::record::read::{Messages, ReadError, SCENE_ATTACHMENT, attachments_of};
+use crate::record::read::{
+    Messages, ReadError, SCENE_ATTACHMENT, attachments_of, scene_phase_names,
+};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -189,19 +191,10 @@ pub fn export_vtk(recording: &Path, dir: &Path) -> Result<VtkReport, VtkError> {
     Ok(report)
 }
 
-/// The phase names of a scene's text in the solver's numbering (alphabetical).
+/// The phase names of a scene's text in the solver's numbering (none without a scene).
 fn scene_phases(text: Option<&str>) -> Vec<String> {
-    let table = text.and_then(|t| t.parse::<toml::Table>().ok());
-    let mut names: Vec<String> = table
-        .as_ref()
-        .and_then(|t| {
-            t.get("phase")?
-                .as_table()
-                .map(|p| p.keys().cloned().collect())
-        })
-        .unwrap_or_default();
-    names.sort();
-    names
+    text.and_then(|t| t.parse::<toml::Table>().ok())
+        .map_or_else(Vec::new, |table| scene_phase_names(&table))
 }
 
 /// A PolyData file of the given points, cells and arrays.

@@ -265,7 +265,7 @@ pub enum StudyEvent<'a> {
     Progress(f64, f64),
 }
 
-const HEADER: &str = "choice,metric,value,reference,rel_error,pass,particles,steps,wall_s,\
+const HEADER: &str = "case,choice,metric,value,reference,rel_error,pass,particles,steps,wall_s,\
                       simulated_s,wall_s_per_simulated_s,particle_steps_per_s";
 
 /// Runs `case` over `grid` into `dir`.
@@ -294,10 +294,9 @@ pub fn run(
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let csv = dir.join(CSV_NAME);
-    let header = format!("case,{HEADER}");
-    let done = done_choices(&csv, &header, case)?;
-    if done.is_empty() && !csv.exists() {
-        std::fs::write(&csv, format!("{header}\n")).map_err(io(&csv))?;
+    let done = done_choices(&csv, case)?;
+    if !csv.exists() {
+        std::fs::write(&csv, format!("{HEADER}\n")).map_err(io(&csv))?;
     }
     let mut report = StudyReport {
         csv: csv.clone(),
@@ -337,12 +336,12 @@ pub fn run(
 }
 
 /// The choices `csv` already holds (none when it does not exist).
-fn done_choices(csv: &Path, header: &str, case: &str) -> Result<BTreeSet<String>, StudyError> {
+fn done_choices(csv: &Path, case: &str) -> Result<BTreeSet<String>, StudyError> {
     let Ok(text) = std::fs::read_to_string(csv) else {
         return Ok(BTreeSet::new());
     };
     let mut lines = text.lines();
-    if lines.next() != Some(header) {
+    if lines.next() != Some(HEADER) {
         return Err(StudyError::Other(csv.to_path_buf()));
     }
     let mut done = BTreeSet::new();

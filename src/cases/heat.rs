@@ -46,9 +46,7 @@ const ENERGY_TOLERANCE: f64 = 1e-6;
 
 /// The case's scene at `L/Δx = resolution`, with the options' overrides.
 fn load(scene: EmbeddedScene, opts: &CaseOptions) -> Result<Scene, CaseError> {
-    let base = Scene::parse(scene.text, scene.file, &[]).map_err(SimulationError::from)?;
-    let width = base.domain.max[0] - base.domain.min[0];
-    Ok(scene.load(width, opts)?)
+    scene.load_scaled(super::Scale::Width, opts)
 }
 
 /// A row for a quantity that must stay below `limit` (an error; its reference is 0 and its

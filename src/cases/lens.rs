@@ -24,9 +24,7 @@ struct Track {
 
 /// Runs the lens to the scene's end and averages its angles over the last quarter.
 pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResult>, CaseError> {
-    let base =
-        crate::Scene::parse(LENS.text, LENS.file, &[]).map_err(crate::SimulationError::from)?;
-    let scene = LENS.load(base.characteristic.radius, opts)?;
+    let scene = LENS.load_scaled(super::Scale::Radius, opts)?;
     let names = scene.phase_names();
     let index = |name: &str| {
         names

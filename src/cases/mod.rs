@@ -137,29 +137,23 @@ pub fn run(
 }
 
 /// The scene case `name` runs under `opts`, built (its overrides applied and checked) but
-/// not run: the heat cases scale their resolution by the domain's width, the others by the
-/// scene's characteristic radius, as their runs do.
+/// not run, as its run builds it.
 pub fn scene_of(name: &str, opts: &CaseOptions) -> Result<Scene, CaseError> {
-    let (scene, by_width) = match name {
-        "laplace" => (laplace::SQUARE_DROPLET, false),
-        "pysph_square" => (laplace::PYSPH_SQUARE, false),
-        "lens" => (lens::LENS, false),
-        "hysing1" => (hysing::CASE_1.scene(), false),
-        "hysing2" => (hysing::CASE_2.scene(), false),
-        "conduction" => (heat::CONDUCTION, true),
-        "stefan" => (heat::STEFAN, true),
-        "cavity" => (heat::CAVITY, true),
-        "adiabatic_box" => (heat::ADIABATIC_BOX, true),
-        "melting_box" => (heat::MELTING_BOX, true),
+    use Scale::{Radius, Width};
+    let (scene, scale) = match name {
+        "laplace" => (laplace::SQUARE_DROPLET, Radius),
+        "pysph_square" => (laplace::PYSPH_SQUARE, Radius),
+        "lens" => (lens::LENS, Radius),
+        "hysing1" => (hysing::CASE_1.scene(), Radius),
+        "hysing2" => (hysing::CASE_2.scene(), Radius),
+        "conduction" => (heat::CONDUCTION, Width),
+        "stefan" => (heat::STEFAN, Width),
+        "cavity" => (heat::CAVITY, Width),
+        "adiabatic_box" => (heat::ADIABATIC_BOX, Width),
+        "melting_box" => (heat::MELTING_BOX, Width),
         other => return Err(CaseError::Unknown(other.to_string())),
     };
-    let base = Scene::parse(scene.text, scene.file, &[]).map_err(SimulationError::from)?;
-    let length = if by_width {
-        base.domain.max[0] - base.domain.min[0]
-    } else {
-        base.characteristic.radius
-    };
-    Ok(scene.load(length, opts)?)
+    scene.load_scaled(scale, opts)
 }
 
 /// Why a case could not produce its metrics.
@@ -207,6 +201,14 @@ pub(crate) fn write_series(
     Ok(())
 }
 
+/// What a case's resolution divides: R/Δx the scene's characteristic radius (the
+/// two-phase cases and the lens), L/Δx its domain's width (the heat cases).
+#[derive(Clone, Copy)]
+pub(crate) enum Scale {
+    Radius,
+    Width,
+}
+
 /// A shipped scene embedded in the binary, so `validate` runs from any directory.
 #[derive(Clone, Copy)]
 pub(crate) struct EmbeddedScene {
@@ -216,6 +218,17 @@ pub(crate) struct EmbeddedScene {
 
 impl EmbeddedScene {
     /// The scene with Δx set from `resolution = R/Δx` and the extra overrides applied.
+    /// The scene with `opts`, its resolution taken against the length `scale` names in the
+    /// shipped scene.
+    pub(crate) fn load_scaled(&self, scale: Scale, opts: &CaseOptions) -> Result<Scene, CaseError> {
+        let base = Scene::parse(self.text, self.file, &[]).map_err(SimulationError::from)?;
+        let length = match scale {
+            Scale::Radius => base.characteristic.radius,
+            Scale::Width => base.domain.max[0] - base.domain.min[0],
+        };
+        Ok(self.load(length, opts)?)
+    }
+
     pub(crate) fn load(&self, radius: f64, opts: &CaseOptions) -> Result<Scene, SimulationError> {
         let mut overrides = opts.overrides.clone();
         if let Some(n) = opts.resolution {

@@ -100,19 +100,12 @@ where
 
 /// The finite range of `values`, widened where it is a point.
 fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    match (lo.is_finite(), hi > lo) {
-        (false, _) => None,
-        (true, true) => Some((lo, hi)),
-        (true, false) => {
-            let pad = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
-            Some((lo - pad, hi + pad))
-        }
+    let (lo, hi) = super::finite_span(values)?;
+    if hi > lo {
+        return Some((lo, hi));
     }
+    let pad = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+    Some((lo - pad, hi + pad))
 }
 
 /// The points of `values` at `time` where both are finite.

@@ -87,12 +87,18 @@ pub struct Series {
 impl Series {
     /// False when every finite value is the same (or none is finite): nothing to see.
     pub fn varies(&self) -> bool {
-        let finite = || self.values.iter().copied().filter(|v| v.is_finite());
-        let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-        hi > lo
+        finite_span(self.values.iter().copied()).is_some_and(|(lo, hi)| hi > lo)
     }
+}
+
+/// The least and the greatest finite value, if any is finite.
+fn finite_span(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .filter(|v| v.is_finite())
+        .fold(None, |span, v| match span {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((f64::min(lo, v), f64::max(hi, v))),
+        })
 }
 
 /// Samples over time: the input's name, the sample times in s and the series.

@@ -120,9 +120,9 @@ fn draw(metric: &str, points: &[Point], choices: &[String], out: &Path) -> Resul
             .min(1e-3)
             / 2.0;
         let error = |p: &Point| p.error.max(floor);
+        // Costs and floored errors are positive and finite: a span always exists.
         let span = |values: Vec<f64>| {
-            let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let (lo, hi) = super::finite_span(values.into_iter()).unwrap_or((1.0, 1.0));
             (lo / 1.5, hi * 1.5)
         };
         let (c0, c1) = span(points.iter().map(|p| p.cost).collect());

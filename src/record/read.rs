@@ -16,6 +16,18 @@ use thiserror::Error;
 /// The attachment that holds the scene as run (see [`super::Recorder::create`]'s callers).
 pub const SCENE_ATTACHMENT: &str = "scene.toml";
 
+/// The phase names of a scene attachment's table in the solver's numbering: the solver
+/// numbers the phases in the alphabetical order of their names.
+pub fn scene_phase_names(scene: &toml::Table) -> Vec<String> {
+    let mut phases: Vec<String> = scene
+        .get("phase")
+        .and_then(|p| p.as_table())
+        .map(|t| t.keys().cloned().collect())
+        .unwrap_or_default();
+    phases.sort();
+    phases
+}
+
 /// Why a recording could not be read.
 #[derive(Debug, Error)]
 pub enum ReadError {

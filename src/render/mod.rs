@@ -251,13 +251,7 @@ impl SceneInfo {
             }
             _ => None,
         };
-        // The solver numbers the phases in the alphabetical order of their names.
-        let mut phases: Vec<String> = table
-            .get("phase")
-            .and_then(|p| p.as_table())
-            .map(|t| t.keys().cloned().collect())
-            .unwrap_or_default();
-        phases.sort();
+        let phases = crate::record::read::scene_phase_names(&table);
         let point = |v: &toml::Value| -> Option<[f64; 2]> {
             let a = v.as_array()?;
             Some([number(a.first()?)?, number(a.get(1)?)?])
