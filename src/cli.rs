@@ -41,6 +41,10 @@ pub enum Command {
         /// Override a scene value of the case (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Numerical choices by name (fast, balanced, accurate) or from a file, applied
+        /// before --set.
+        #[arg(long, value_name = "NAME|FILE")]
+        preset: Option<String>,
         /// Draw the run into this directory as it goes (PNGs as `bubbly render` draws them,
         /// `<scene>_t<time>.png`).
         #[arg(long, value_name = "DIR")]
@@ -74,6 +78,14 @@ pub enum Command {
         /// The study's directory (default: out/study_<case>).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Run every choice at this resolution instead of the grid's (R/Δx, or L/Δx for
+        /// the heat cases).
+        #[arg(long)]
+        resolution: Option<f64>,
+        /// With `extremes`: the matrix at the size CI runs (R/Δx 8 to t = 0.15 s) instead of
+        /// the full one (R/Δx 16 to t = 1 s).
+        #[arg(long)]
+        quick: bool,
     },
     /// List the node's topics: ROS names, types, DDS names, RIHS01 hashes and Zenoh keys.
     Topics {
@@ -173,6 +185,10 @@ pub struct RunArgs {
     /// Override a scene value, e.g. --set numerics.dx=0.01 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Numerical choices by name (fast, balanced, accurate) or from a file, applied before
+    /// --set.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub preset: Option<String>,
     /// Open no transport (ROS 2, Zenoh, iceoryx2, Foxglove): record only.
     #[arg(long)]
     pub offline: bool,
@@ -224,6 +240,10 @@ pub struct BenchArgs {
     /// Override a value of --scene's scene, as `run --set` does (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", requires = "scene")]
     pub overrides: Vec<String>,
+    /// Numerical choices for --scene by name (fast, balanced, accurate) or from a file,
+    /// applied before --set.
+    #[arg(long, value_name = "NAME|FILE", requires = "scene")]
+    pub preset: Option<String>,
     /// Steps to time per thread count with --scene (default: 1.5e7 particle-steps' worth,
     /// at least 3).
     #[arg(long, requires = "scene")]

@@ -42,6 +42,7 @@ pub mod command;
 pub mod contract;
 pub mod cosim;
 pub mod export;
+pub mod extremes;
 pub mod msgs;
 pub mod output;
 pub mod paraview;

@@ -6,6 +6,7 @@ use bubbly::cosim::runtime::Runtime;
 use bubbly::cosim::{CoSim, NodeConfig};
 use bubbly::output::DiagnosticsCsv;
 use bubbly::render::RenderOptions;
+use bubbly::scene::preset;
 use bubbly::{Scene, Simulation, bench};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -164,11 +165,13 @@ fn dispatch(command: Command) -> Result<Exit> {
             resolution,
             json,
             overrides,
+            preset,
             series,
             checkpoint,
             pictures,
             picture_interval,
         } => {
+            let overrides = preset::with_overrides(preset.as_deref(), &overrides)?;
             require(
                 picture_interval > 0.0 && picture_interval.is_finite(),
                 || {
@@ -211,8 +214,25 @@ fn dispatch(command: Command) -> Result<Exit> {
             color,
             width,
         } => render(&recording, time, &out, RenderOptions { color, width }).map(|()| Exit::Done),
-        Command::Study { case, grid, out } => {
-            study(&case, grid.as_deref(), out).map(|()| Exit::Done)
+        Command::Study {
+            case,
+            grid,
+            out,
+            resolution,
+            quick,
+        } => {
+            if case == "extremes" {
+                require(grid.is_none() && resolution.is_none(), || {
+                    "the extremes matrix is fixed: it takes no --grid or --resolution".into()
+                })?;
+                extremes(out, quick)
+            } else {
+                require(!quick, || "--quick is for `study extremes` only".into())?;
+                require(resolution.is_none_or(|r| r > 0.0 && r.is_finite()), || {
+                    "--resolution must be a positive number".into()
+                })?;
+                study(&case, grid.as_deref(), resolution, out).map(|()| Exit::Done)
+            }
         }
         Command::Plot {
             input, out, series, ..
@@ -273,12 +293,14 @@ fn run(args: RunArgs) -> Result<()> {
         node,
         out,
         overrides,
+        preset,
         offline,
         checkpoint,
         force,
         commands,
         remap,
     } = args;
+    let overrides = preset::with_overrides(preset.as_deref(), &overrides)?;
     // The inputs of another recording to drive this run with, read before anything starts.
     let remap: Vec<(String, String)> = remap
         .iter()
@@ -701,12 +723,20 @@ fn topics(node: Option<PathBuf>, json: bool) -> Result<()> {
     Ok(())
 }
 
-fn study(case: &str, grid: Option<&Path>, out: Option<PathBuf>) -> Result<()> {
+fn study(
+    case: &str,
+    grid: Option<&Path>,
+    resolution: Option<f64>,
+    out: Option<PathBuf>,
+) -> Result<()> {
     use bubbly::study::{Grid, StudyEvent};
-    let grid = match grid {
+    let mut grid = match grid {
         Some(path) => Grid::read(path)?,
         None => Grid::default_grid(),
     };
+    if let Some(r) = resolution {
+        grid.resolution = vec![r];
+    }
     let dir = out.unwrap_or_else(|| PathBuf::from(format!("out/study_{case}")));
     let total = grid.choices().len() as u64;
     let grid_bar = ProgressBar::new(total);
@@ -747,6 +777,63 @@ fn study(case: &str, grid: Option<&Path>, out: Option<PathBuf>) -> Result<()> {
         println!("  {}", plot.display());
     }
     Ok(())
+}
+
+/// `study extremes`: every case of the matrix, its table on stdout and in DIR/extremes.md,
+/// its rows in DIR/extremes.csv; exit 1 when a case gave a silent wrong answer.
+fn extremes(out: Option<PathBuf>, quick: bool) -> Result<Exit> {
+    use bubbly::extremes::{self, Outcome, Size};
+    let size = if quick { Size::Ci } else { Size::Full };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out/study_extremes"));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let cases = extremes::matrix(size);
+    let bar = ProgressBar::new(cases.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] case {pos}/{len} {wide_bar} {msg}",
+        )
+        .expect("valid template"),
+    );
+    let mut reports = Vec::new();
+    for (k, case) in cases.iter().enumerate() {
+        bar.set_position(k as u64);
+        let label = format!("{} {}", case.axis, case.value);
+        bar.set_message(label.clone());
+        let report = extremes::run(case, &mut |t, end| {
+            bar.set_message(format!("{label}: t = {t:.3}/{end} s"));
+        });
+        let line = format!(
+            "{label}: {} in {:.0} s {}",
+            report.outcome.label(),
+            report.wall_s,
+            report.outcome.detail()
+        );
+        // A hidden bar (stderr not a terminal) prints nothing: the log gets the line.
+        if bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            bar.println(line);
+        }
+        reports.push(report);
+    }
+    bar.finish_and_clear();
+    let table = extremes::table(&reports);
+    let md = dir.join("extremes.md");
+    std::fs::write(&md, &table).with_context(|| format!("writing {}", md.display()))?;
+    let csv = dir.join("extremes.csv");
+    std::fs::write(&csv, extremes::csv(&reports))
+        .with_context(|| format!("writing {}", csv.display()))?;
+    println!("{table}");
+    println!("{} and {}", md.display(), csv.display());
+    let failed = reports
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Failed(_)))
+        .count();
+    if failed > 0 {
+        eprintln!("{failed} case(s) ran on past a failed check: a silent wrong answer");
+        return Ok(Exit::Missed);
+    }
+    Ok(Exit::Done)
 }
 
 fn plot(input: &Path, out: Option<&Path>, series: &[String]) -> Result<()> {
@@ -859,6 +946,7 @@ fn run_bench(args: BenchArgs) -> Result<Exit> {
         separator: separator_only,
         scene,
         overrides,
+        preset,
         steps,
         threads,
         compare,
@@ -867,6 +955,7 @@ fn run_bench(args: BenchArgs) -> Result<Exit> {
         hash_checkpoint,
         compare_args,
     } = args;
+    let overrides = preset::with_overrides(preset.as_deref(), &overrides)?;
     if let Some(threads) = &threads {
         require(!threads.is_empty() && !threads.contains(&0), || {
             "--threads takes thread counts of at least 1".into()

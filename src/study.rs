@@ -8,6 +8,7 @@
 //! ```toml
 //! resolution = [6.25, 12.5]     # R/Δx (L/Δx for the heat cases); absent: the scene's own
 //! end_time = 1.0                # optional: every run stops here
+//! preset = ["fast", "balanced"] # optional: presets by name or file, before the [set] keys
 //! [set]                         # each key a list of values, as `--set KEY=VALUE` takes them
 //! "numerics.scheme" = ["dual_time", "predictor_corrector"]
 //! ```
@@ -19,10 +20,14 @@
 //! mid-way resumes from its checkpoint (`run_N.ck`, saved every 5 minutes).
 
 use crate::cases::{self, CaseError, CaseOptions, CaseResult};
+use crate::scene::preset;
 use std::collections::BTreeSet;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
+
+/// The grid entry that takes presets by name (`preset = ["fast", "balanced"]`).
+const PRESET: &str = "preset";
 
 /// The file a study writes its rows to, in its directory.
 pub const CSV_NAME: &str = "study.csv";
@@ -110,7 +115,14 @@ impl Choice {
         CaseOptions {
             resolution: self.resolution,
             end_time,
-            overrides: self.set.iter().map(|(k, v)| format!("{k}={v}")).collect(),
+            overrides: self
+                .set
+                .iter()
+                .flat_map(|(k, v)| match k.as_str() {
+                    PRESET => preset::overrides(v).expect("checked when the grid was read"),
+                    _ => vec![format!("{k}={v}")],
+                })
+                .collect(),
             ..CaseOptions::default()
         }
     }
@@ -157,6 +169,22 @@ impl Grid {
                         }
                     }
                 }
+                PRESET => {
+                    let names = value
+                        .as_array()
+                        .filter(|a| !a.is_empty())
+                        .ok_or_else(|| err("`preset` must be a non-empty list of names".into()))?;
+                    let mut list = Vec::new();
+                    for name in names {
+                        let name = name
+                            .as_str()
+                            .ok_or_else(|| err(format!("preset {name} is not a name")))?;
+                        preset::overrides(name).map_err(|e| err(e.to_string()))?;
+                        list.push(name.to_string());
+                    }
+                    // The presets vary slowest of the set, and come before its keys.
+                    grid.set.insert(0, (PRESET.to_string(), list));
+                }
                 "end_time" => match number(value) {
                     Some(t) if t > 0.0 => grid.end_time = Some(t),
                     _ => return Err(err(format!("end_time {value} is not a positive number"))),
@@ -176,7 +204,7 @@ impl Grid {
                 }
                 other => {
                     return Err(err(format!(
-                        "unknown entry `{other}` (a grid holds resolution, end_time and [set])"
+                        "unknown entry `{other}` (a grid holds resolution, end_time, preset and [set])"
                     )));
                 }
             }
@@ -266,7 +294,7 @@ pub enum StudyEvent<'a> {
 }
 
 const HEADER: &str = "case,choice,metric,value,reference,rel_error,pass,particles,steps,wall_s,\
-                      simulated_s,wall_s_per_simulated_s,particle_steps_per_s";
+                      simulated_s,wall_s_per_simulated_s,particle_steps_per_s,bytes_per_particle";
 
 /// Runs `case` over `grid` into `dir`.
 pub fn run(
@@ -373,7 +401,7 @@ fn append_rows(
         let per_sim = r.wall_s / simulated;
         let rate = r.particles as f64 * r.steps as f64 / r.wall_s.max(1e-9);
         rows.push_str(&format!(
-            "{case},{label},{},{},{},{},{},{},{},{},{},{per_sim},{rate}\n",
+            "{case},{label},{},{},{},{},{},{},{},{},{},{per_sim},{rate},{}\n",
             r.metric,
             r.value,
             r.reference,
@@ -382,7 +410,8 @@ fn append_rows(
             r.particles,
             r.steps,
             r.wall_s,
-            simulated
+            simulated,
+            r.bytes_per_particle.round()
         ));
     }
     let mut f = std::fs::OpenOptions::new()
@@ -418,5 +447,33 @@ mod tests {
         assert!(err("resolution = [0]").contains("resolution 0 is not a positive number"));
         assert!(err("[set]\nk = []").contains("set.\"k\" must be a non-empty list"));
         assert_eq!(Grid::default_grid().choices().len(), 2);
+    }
+
+    #[test]
+    fn a_grid_takes_presets_by_name_and_runs_their_keys_before_its_own() {
+        let grid = Grid::parse(
+            "preset = [\"fast\", \"accurate\"]\n[set]\n\"numerics.cfl\" = [0.2]\n",
+            "g.toml",
+        )
+        .unwrap();
+        let choices = grid.choices();
+        let labels: Vec<String> = choices.iter().map(Choice::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "preset=fast numerics.cfl=0.2",
+                "preset=accurate numerics.cfl=0.2"
+            ]
+        );
+        let fast = choices[0].options(None).overrides;
+        assert_eq!(
+            fast[..fast.len() - 1],
+            preset::overrides("fast").unwrap()[..]
+        );
+        assert_eq!(fast.last().unwrap(), "numerics.cfl=0.2");
+        let err = Grid::parse("preset = [\"fastest\"]", "g.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--preset fastest"), "{err}");
     }
 }

@@ -619,7 +619,7 @@ fn shell_words(line: &str) -> Vec<String> {
 
 /// Checks one command of a `sh` block: a `bubbly` command (or `cargo run --release --` one)
 /// parses with the binary's own definitions, names files that exist and scenes that load
-/// with its `--set`s, and a case `validate` knows; an example exists; `cargo test` and
+/// with its `--preset` and `--set`s, and a case `validate` knows; an example exists; `cargo test` and
 /// `bash .ci/run` stand as they are.
 fn check_command(words: &[String]) -> Result<(), String> {
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
@@ -644,17 +644,21 @@ fn check_command(words: &[String]) -> Result<(), String> {
             return Err(format!("no {file}"));
         }
     }
-    let scene = |path: &std::path::Path, sets: &[String]| {
-        Scene::load(path, sets).map(drop).map_err(|e| e.to_string())
+    let scene = |path: &std::path::Path, preset: Option<&str>, sets: &[String]| {
+        let sets =
+            bubbly::scene::preset::with_overrides(preset, sets).map_err(|e| e.to_string())?;
+        Scene::load(path, &sets)
+            .map(drop)
+            .map_err(|e| e.to_string())
     };
     match parsed.command {
-        cli::Command::Run(run) => scene(&run.scene, &run.overrides),
+        cli::Command::Run(run) => scene(&run.scene, run.preset.as_deref(), &run.overrides),
         cli::Command::Validate { case, .. } => bubbly::cases::CASES
             .contains(&case.as_str())
             .then_some(())
             .ok_or(format!("no case {case}")),
         cli::Command::Bench(bench) => match bench.scene {
-            Some(path) => scene(&path, &bench.overrides),
+            Some(path) => scene(&path, bench.preset.as_deref(), &bench.overrides),
             None => Ok(()),
         },
         _ => Ok(()),

@@ -219,6 +219,8 @@ fn a_study_runs_its_grid_once_and_refuses_a_bad_entry_first() {
         let (error, per_sim): (f64, f64) = (row[5].parse().unwrap(), row[11].parse().unwrap());
         assert!(error > 0.0 && error < 0.01 && per_sim > 0.0, "{row:?}");
         assert_eq!(row[10], "4", "simulated seconds");
+        let bytes: f64 = row[13].parse().unwrap();
+        assert!(bytes > 100.0 && bytes < 1e5, "bytes per particle {bytes}");
     }
     assert!(report.plots.iter().all(|p| p.exists()) && report.plots.len() == 1);
     let again = run("conduction", &grid, &dir, &mut |_| {}).unwrap();

@@ -32,6 +32,9 @@ pub struct CaseResult {
     pub steps: u64,
     /// Wall-clock seconds of the run.
     pub wall_s: f64,
+    /// Bytes the solver holds per particle at the end (per-particle storage and neighbour
+    /// lists, by capacity; walls and ghosts count towards the bytes, not the particles).
+    pub bytes_per_particle: f64,
 }
 
 /// A case's knobs: resolution and how strict to be.
@@ -358,6 +361,7 @@ pub(crate) fn result(
         particles: run.particles,
         steps: run.steps,
         wall_s: run.wall_s,
+        bytes_per_particle: run.bytes_per_particle,
     }
 }
 
@@ -366,15 +370,18 @@ pub(crate) struct RunStats {
     pub particles: usize,
     pub steps: u64,
     pub wall_s: f64,
+    pub bytes_per_particle: f64,
 }
 
 impl RunStats {
     /// The simulation's size and steps, and the wall time since `start`.
     pub(crate) fn of(sim: &crate::Simulation, start: std::time::Instant) -> Self {
+        let particles = sim.shown_particles().len(); // fluid and solid, not walls
         RunStats {
-            particles: sim.shown_particles().len(), // fluid and solid, not walls
+            particles,
             steps: sim.solver().step_count(),
             wall_s: start.elapsed().as_secs_f64(),
+            bytes_per_particle: sim.solver().heap_bytes() as f64 / particles.max(1) as f64,
         }
     }
 }

@@ -418,31 +418,42 @@ impl Scene {
             .expect("validated: the outlet's wall is a rectangle")
     }
 
-    /// The sound speeds are set for the characteristic velocity at Mach 0.1: an inlet's
-    /// fastest column (its mean times the peak of its [`inlet_profile`]) may not be
-    /// commanded faster into the slowest phase it carries.
-    fn check_inlet_speeds(&self, config: &SolverConfig) -> Result<(), SceneError> {
+    /// The fastest mean inflow the inlet called `name` may carry (`inlet.NAME.max_velocity`
+    /// at most), with its phases' sound speeds from `config`: the sound speeds are set for
+    /// the characteristic velocity at Mach 0.1, so the inlet's fastest column (its mean
+    /// times the peak of its [`inlet_profile`]) may not be faster than 0.1 of the slowest
+    /// sound speed of the phases it carries. Returns that speed and the slowest sound speed.
+    pub fn inlet_speed_limit(&self, name: &str, config: &SolverConfig) -> Option<(f64, f64)> {
+        let inlet = self.inlet.get(name)?;
         let names = self.phase_names();
+        let slowest = self
+            .inflow_roles(inlet)
+            .iter()
+            .flatten()
+            .filter_map(|phase| names.iter().position(|p| p == phase))
+            .map(|k| config.phases[k].sound_speed as f64)
+            .fold(f64::INFINITY, f64::min);
+        let segment = Self::segment(self.side_line(inlet.side), inlet.range);
+        let peak = inlet_profile(&segment, config.dx)
+            .into_iter()
+            .fold(0.0, f64::max);
+        Some((MAX_MACH * slowest / peak, slowest))
+    }
+
+    /// Refuses an inlet whose `max_velocity` is beyond [`Scene::inlet_speed_limit`].
+    fn check_inlet_speeds(&self, config: &SolverConfig) -> Result<(), SceneError> {
         for (name, inlet) in &self.inlet {
-            let slowest = self
-                .inflow_roles(inlet)
-                .iter()
-                .flatten()
-                .filter_map(|phase| names.iter().position(|p| p == phase))
-                .map(|k| config.phases[k].sound_speed as f64)
-                .fold(f64::INFINITY, f64::min);
-            let segment = Self::segment(self.side_line(inlet.side), inlet.range);
-            let peak = inlet_profile(&segment, config.dx)
-                .into_iter()
-                .fold(0.0, f64::max);
-            if inlet.max_velocity * peak > MAX_MACH * slowest {
+            let (limit, slowest) = self
+                .inlet_speed_limit(name, config)
+                .expect("the inlet is the scene's");
+            if inlet.max_velocity > limit {
                 return Err(SceneError::Invalid {
                     file: self.file_label(),
                     key: format!("inlet.{name}.max_velocity"),
                     value: inlet.max_velocity.to_string(),
                     allowed: format!(
-                        "must be at most {MAX_MACH} of the slowest sound speed of its phases \
-                         ({slowest:.4} m/s) over {peak:.3}, its middle's speed over its mean \
+                        "must be at most {limit:.4} m/s, {MAX_MACH} of the slowest sound speed \
+                         of its phases ({slowest:.4} m/s) over its middle's speed over its mean \
                          (it slows by its ends): raise characteristic.velocity (or \
                          eos.sound_speed) with it"
                     ),

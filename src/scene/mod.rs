@@ -8,6 +8,7 @@ mod build;
 mod droplets;
 mod overrides;
 mod pairs;
+pub mod preset;
 mod validate;
 
 pub use build::BuiltScene;
@@ -45,6 +46,14 @@ pub enum SceneError {
         file: String,
         /// The parser's message (it names the key and, for tags, the allowed ones).
         message: String,
+    },
+    /// A `--preset` that cannot be read.
+    #[error("--preset {name}: {reason}")]
+    Preset {
+        /// The preset as given.
+        name: String,
+        /// Why it cannot be used.
+        reason: String,
     },
     /// A `--set KEY=VALUE` that cannot be applied.
     #[error("--set {assignment}: {reason}")]
@@ -823,6 +832,12 @@ pub struct Numerics {
     /// Re-sort particles by cell every this many steps (0: never).
     #[serde(default = "default_reorder")]
     pub reorder_interval: u64,
+    /// Divides `dx` when the scene is read (a preset's resolution knob: 1.25 gives about
+    /// 1.6 times the particles, 0.8 about 0.64 times), then reads as 1: the scene as run
+    /// holds the refined `dx`. Only 1 in a scene with walls or openings, whose rows are
+    /// sized in whole Δx.
+    #[serde(default = "default_refinement")]
+    pub refinement: f64,
 }
 
 fn default_min_temperature() -> f64 {
@@ -873,6 +888,9 @@ fn default_max_density_error() -> f64 {
 fn default_reorder() -> u64 {
     10
 }
+fn default_refinement() -> f64 {
+    1.0
+}
 
 impl Scene {
     /// Reads, overrides (`KEY=VALUE` each) and validates a scene file.
@@ -914,11 +932,41 @@ impl Scene {
             let merged = toml::to_string(&table).expect("a TOML table serialises");
             toml::from_str(&merged).map_err(schema)?
         };
+        let mut scene = scene;
+        scene.refine(file)?;
         scene.validate(file)?;
         Ok(Scene {
             source: file.to_string(),
             ..scene
         })
+    }
+
+    /// Applies `numerics.refinement` to `dx` and sets it back to 1 (so that the scene as
+    /// run, read again, is not refined twice).
+    fn refine(&mut self, file: &str) -> Result<(), SceneError> {
+        let r = self.numerics.refinement;
+        if r == 1.0 {
+            return Ok(());
+        }
+        let invalid = |allowed: &str| SceneError::Invalid {
+            file: file.to_string(),
+            key: "numerics.refinement".into(),
+            value: r.to_string(),
+            allowed: allowed.into(),
+        };
+        if !(r.is_finite() && (0.25..=4.0).contains(&r)) {
+            return Err(invalid("must lie in [0.25, 4]"));
+        }
+        if !(self.wall.is_empty() && self.inlet.is_empty() && self.outlet.is_empty()) {
+            return Err(invalid(
+                "must be 1 in a scene with walls or openings, whose rows are sized in whole \
+                 Δx: set numerics.dx there, and `--set numerics.refinement=1` after a preset \
+                 keeps its other choices",
+            ));
+        }
+        self.numerics.dx /= r;
+        self.numerics.refinement = 1.0;
+        Ok(())
     }
 
     /// The scene as run, as TOML with its end time and its density-error bound set to 0:
