@@ -835,8 +835,9 @@ pub struct Numerics {
     /// Divides `dx` when the scene is read (a preset's resolution knob: 1.25 gives about
     /// 1.6 times the particles, 0.8 about 0.64 times), then reads as 1: the scene as run
     /// holds the refined `dx`. Only 1 in a scene with walls or openings, whose rows are
-    /// sized in whole Δx.
-    #[serde(default = "default_refinement")]
+    /// sized in whole Δx. Not written when 1 (as it always is once read), so that a scene
+    /// as run writes as it did before the key came in: its checkpoints and recordings match.
+    #[serde(default = "default_refinement", skip_serializing_if = "is_one")]
     pub refinement: f64,
 }
 
@@ -890,6 +891,9 @@ fn default_reorder() -> u64 {
 }
 fn default_refinement() -> f64 {
     1.0
+}
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
 }
 
 impl Scene {

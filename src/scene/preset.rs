@@ -114,7 +114,9 @@ mod tests {
         assert_eq!(scene.numerics.dx, 0.01 / 1.25);
         assert_eq!(scene.numerics.refinement, 1.0);
         // The scene as run, read again (a checkpoint's or a recording's), is not refined twice.
-        let again = crate::Scene::parse(&toml::to_string(&scene).unwrap(), "again", &[]).unwrap();
+        let text = toml::to_string(&scene).unwrap();
+        assert!(!text.contains("refinement"), "{text}");
+        let again = crate::Scene::parse(&text, "again", &[]).unwrap();
         assert_eq!(again.numerics.dx, scene.numerics.dx);
         let e = crate::Scene::load(&scene_file("channel"), &["numerics.refinement=1.25".into()])
             .unwrap_err()
