@@ -16,7 +16,7 @@
 //!   (the maximum principle of conduction).
 
 use crate::sph::fields::ParticleKind;
-use crate::{Scene, Simulation};
+use crate::{Scene, SceneError, Simulation};
 use std::time::Instant;
 
 /// How large the matrix's scenes are.
@@ -34,14 +34,26 @@ pub struct Case {
     pub axis: &'static str,
     /// Its value here, as the table prints it.
     pub value: String,
+    /// Where the scene comes from (a shipped file, or `extremes` for one made here), for
+    /// messages.
+    pub file: &'static str,
     /// The scene text (TOML).
     pub text: String,
+    /// `KEY=VALUE` overrides of the text.
+    pub overrides: Vec<String>,
     /// Length of the fluid–fluid interfaces at the start, in m (per metre of depth), for
     /// the surface energy the case may release.
     pub interface_length: f64,
     /// The peak speed the inflow can drive (1.5 times the mean inflow: the developed plane
     /// Poiseuille profile), 0 without openings.
     pub flow_speed: f64,
+}
+
+impl Case {
+    /// The case's scene, or why it cannot be read.
+    pub fn scene(&self) -> Result<Scene, SceneError> {
+        Scene::parse(&self.text, self.file, &self.overrides)
+    }
 }
 
 /// The kinetic energy a case may reach, in J per metre of depth, from what its physics can
@@ -188,16 +200,15 @@ impl Disc {
         let lining = self.lining as f64 * dx;
         // The bottom of the fluid, and where the disc's circle crosses it.
         let centre = lining + self.centre;
-        let walls = if self.lining == 0 {
-            String::new()
+        // A lined floor, with the background pressure of a few ρ g H it needs
+        // (docs/scenes.md).
+        let (walls, background) = if self.lining == 0 {
+            (String::new(), String::new())
         } else {
-            format!("[[wall]]\nrectangle = {{ min = [0.0, 0.0], max = [1.0, {lining}] }}\n")
-        };
-        // A lined floor needs a background pressure of a few ρ g H (docs/scenes.md).
-        let background = if self.lining == 0 {
-            String::new()
-        } else {
-            format!("background_pressure = {}\n", 3.0 * HEAVY * GRAVITY)
+            (
+                format!("[[wall]]\nrectangle = {{ min = [0.0, 0.0], max = [1.0, {lining}] }}\n"),
+                format!("background_pressure = {}\n", 3.0 * HEAVY * GRAVITY),
+            )
         };
         let text = format!(
             r#"name = "extremes_{axis}"
@@ -246,7 +257,9 @@ output_interval = {interval}
         Case {
             axis,
             value,
+            file: "extremes",
             text,
+            overrides: Vec::new(),
             interface_length: circle_arc_above(self.centre, RADIUS),
             flow_speed: 0.0,
         }
@@ -315,8 +328,7 @@ pub fn matrix(size: Size) -> Vec<Case> {
 }
 
 /// The paraffin deposit on its heated wall (`config/scenes/paraffin_deposit.toml`, wax
-/// melting at 325–335 K, with its modules and background pressure) with the heater held at
-/// `set_point` from the start.
+/// melting at 325–335 K) with the heater held at `set_point` from the start.
 fn heater(set_point: f64, size: Size) -> Case {
     let (dx, end_time) = match size {
         // The scene's own Δx (0.1 mm) takes 10^5 sub-steps a second: the full matrix keeps
@@ -324,71 +336,19 @@ fn heater(set_point: f64, size: Size) -> Case {
         Size::Ci => (0.0002, 0.2),
         Size::Full => (0.0002, 1.0),
     };
-    let text = format!(
-        r#"name = "extremes_heater"
-[domain]
-min = [0.0, 0.0]
-max = [0.008, 0.004]
-[boundary]
-left = "periodic"
-right = "periodic"
-bottom = "no_slip"
-top = "no_slip"
-[phase.water]
-density = 1000.0
-viscosity = 5.0e-4
-conductivity = 0.65
-heat_capacity = 4180.0
-thermal_expansion = 3.0e-4
-[phase.wax]
-density = 900.0
-viscosity = 3.0e-3
-conductivity = 0.25
-heat_capacity = 2100.0
-[phase.wax.melting]
-solidus = 325.0
-liquidus = 335.0
-latent_heat = 2.0e5
-[[body]]
-phase = "water"
-rectangle = {{ min = [0.0, 0.0], max = [0.008, 0.004] }}
-[[body]]
-phase = "wax"
-rectangle = {{ min = [0.002, 0.0], max = [0.006, 0.0006] }}
-[characteristic]
-velocity = 0.05
-length = 0.004
-radius = 0.0005
-[eos]
-background_alpha = 60.0
-[gravity]
-acceleration = [0.0, -9.81]
-[surface_tension]
-coefficient = 0.04
-[repulsion]
-coefficient = 0.02
-[shifting]
-coefficient = 0.01
-[numerics]
-dx = {dx}
-end_time = {end_time}
-output_interval = {interval}
-[heat]
-initial_temperature = 320.0
-[heat.side_temperature]
-top = 320.0
-[heater.pipe_wall]
-side = "bottom"
-temperature = {set_point}
-min_temperature = 100.0
-max_temperature = 1000.0
-"#,
-        interval = end_time / 10.0,
-    );
     Case {
         axis: "heater",
         value: format!("{set_point} K"),
-        text,
+        file: "config/scenes/paraffin_deposit.toml",
+        text: include_str!("../config/scenes/paraffin_deposit.toml").into(),
+        overrides: vec![
+            format!("numerics.dx={dx}"),
+            format!("numerics.end_time={end_time}"),
+            format!("numerics.output_interval={}", end_time / 10.0),
+            format!("heater.pipe_wall.temperature={set_point}"),
+            "heater.pipe_wall.min_temperature=100.0".into(),
+            "heater.pipe_wall.max_temperature=1000.0".into(),
+        ],
         // The wax layer's top and its two ends (its foot is on the wall).
         interface_length: 0.004 + 2.0 * 0.0006,
         flow_speed: 0.0,
@@ -402,47 +362,27 @@ fn inflow(share: f64, size: Size) -> Case {
         Size::Ci => (0.001, 0.5),
         Size::Full => (0.0005, 2.0),
     };
-    let text = |speed: f64, max: f64| {
-        format!(
-            r#"name = "extremes_inflow"
-[domain]
-min = [0.0, 0.0]
-max = [0.04, 0.01]
-[boundary]
-left = "free_slip"
-right = "free_slip"
-bottom = "no_slip"
-top = "no_slip"
-[phase.water]
-density = 1000.0
-viscosity = 0.02
-[[body]]
-phase = "water"
-rectangle = {{ min = [0.0, 0.0], max = [0.04, 0.01] }}
-velocity = [{speed}, 0.0]
-[inlet.feed]
-side = "left"
-velocity = {speed}
-max_velocity = {max}
-[outlet.drain]
-side = "right"
-pressure = 0.0
-[characteristic]
-velocity = 0.015
-length = 0.04
-[eos]
-sound_speed = 0.4
-[numerics]
-dx = {dx}
-end_time = {end_time}
-output_interval = {interval}
-"#,
-            interval = end_time / 10.0,
-        )
+    let case = |speed: f64, max: f64| Case {
+        axis: "inflow",
+        value: format!("{share} of the margin ({speed:.4} m/s)"),
+        file: "config/scenes/channel.toml",
+        text: include_str!("../config/scenes/channel.toml").into(),
+        overrides: vec![
+            format!("numerics.dx={dx}"),
+            format!("numerics.end_time={end_time}"),
+            format!("numerics.output_interval={}", end_time / 10.0),
+            // The water starts as a plug at the inflow speed, as in the scene.
+            format!("body.0.velocity=[{speed}, 0.0]"),
+            format!("inlet.feed.velocity={speed}"),
+            format!("inlet.feed.max_velocity={max}"),
+        ],
+        interface_length: 0.0,
+        flow_speed: 1.5 * speed,
     };
     // The limit depends on the built sound speed and the inlet's profile: asked of the
     // scene at rest.
-    let limit = Scene::parse(&text(0.0, 1e-9), "extremes", &[])
+    let limit = case(0.0, 1e-9)
+        .scene()
         .ok()
         .and_then(|scene| {
             let sim = Simulation::new(scene.clone()).ok()?;
@@ -452,13 +392,7 @@ output_interval = {interval}
     // Up to the margin the inlet may be commanded to it; beyond it, its own speed is asked.
     let speed = share * limit;
     let max = if share <= 1.0 { 0.999 * limit } else { speed };
-    Case {
-        axis: "inflow",
-        value: format!("{share} of the margin ({speed:.4} m/s)"),
-        text: text(speed.min(max), max),
-        interface_length: 0.0,
-        flow_speed: 1.5 * speed,
-    }
+    case(speed, max)
 }
 
 /// Each phase's mass, over the fluid, solid and buffer particles (solids are stored with
@@ -536,14 +470,10 @@ fn budget(sim: &Simulation, case: &Case) -> EnergyBudget {
             let [cold, hot] = temperature_range(sim);
             let swing = (hot - reference).abs().max((reference - cold).abs());
             let height = hi[1] - lo[1];
+            // The scene's phases in their index order (the builder's).
+            let beta: Vec<f64> = scene.phase.values().map(|s| s.thermal_expansion).collect();
             for i in (0..p.n_real()).filter(fluid) {
-                // The scene's phases in their index order (the builder's).
-                let beta = scene
-                    .phase
-                    .values()
-                    .nth(p.phase[i] as usize)
-                    .map_or(0.0, |s| s.thermal_expansion);
-                b.buoyancy += p.mass[i] as f64 * g * beta * swing * height;
+                b.buoyancy += p.mass[i] as f64 * g * beta[p.phase[i] as usize] * swing * height;
             }
         }
     }
@@ -593,8 +523,7 @@ pub fn run(case: &Case, progress: &mut dyn FnMut(f64, f64)) -> Report {
         mass_drift: 0.0,
         wall_s: 0.0,
     };
-    let built =
-        Scene::parse(&case.text, &format!("extremes {}", case.axis), &[]).and_then(Simulation::new);
+    let built = case.scene().and_then(Simulation::new);
     let mut sim = match built {
         Ok(sim) => sim,
         Err(e) => {
@@ -782,7 +711,7 @@ mod tests {
     fn each_check_fails_when_its_bound_is_broken() {
         let cases = matrix(Size::Ci);
         let disc = cases.iter().find(|c| c.axis == "density_ratio").unwrap();
-        let mut sim = Simulation::new(Scene::parse(&disc.text, "extremes", &[]).unwrap()).unwrap();
+        let mut sim = Simulation::new(disc.scene().unwrap()).unwrap();
         let budget0 = budget(&sim, disc);
         let masses = phase_masses(&sim);
         let held = sim.diagnostics().total_mass;
@@ -796,8 +725,7 @@ mod tests {
         assert!(e.contains("mass drifted"), "{e}");
 
         let heater = cases.iter().find(|c| c.axis == "heater").unwrap();
-        let mut sim =
-            Simulation::new(Scene::parse(&heater.text, "extremes", &[]).unwrap()).unwrap();
+        let mut sim = Simulation::new(heater.scene().unwrap()).unwrap();
         let (budget0, masses) = (budget(&sim, heater), phase_masses(&sim));
         let range = temperature_range(&sim);
         assert_eq!(range, [200.0, 320.0]);
@@ -820,7 +748,7 @@ mod tests {
     #[test]
     fn every_case_of_the_matrix_parses_but_the_inflow_beyond_its_margin() {
         for case in matrix(Size::Ci) {
-            let parsed = Scene::parse(&case.text, "extremes", &[]);
+            let parsed = case.scene();
             if case.value.starts_with("1.5 ") {
                 // Refused when built (the sound speed is known then), not when parsed.
                 assert!(Simulation::new(parsed.unwrap()).is_err());
