@@ -7,7 +7,7 @@
 
 use bubbly::cases::{self, CaseOptions};
 use bubbly::sph::fields::ParticleKind;
-use bubbly::sph::solver::Pass;
+use bubbly::sph::solver::{Pass, Stage};
 use bubbly::{Scene, Simulation};
 
 fn case(name: &str, opts: CaseOptions) -> Vec<cases::CaseResult> {
@@ -172,7 +172,7 @@ fn melted_wax_resumes_bit_identically_from_a_checkpoint() {
 
 #[test]
 fn a_scene_without_heat_has_no_temperature_and_no_thermal_pass() {
-    let sim = Simulation::new(
+    let mut sim = Simulation::new(
         Scene::load(
             "config/scenes/hysing1.toml".as_ref(),
             &["numerics.dx=0.05".into()],
@@ -180,15 +180,12 @@ fn a_scene_without_heat_has_no_temperature_and_no_thermal_pass() {
         .unwrap(),
     )
     .unwrap();
+    sim.step().unwrap();
     let solver = sim.solver();
-    for pass in [
-        Pass::Temperature,
-        Pass::Buoyancy,
-        Pass::Conduction,
-        Pass::Melting,
-    ] {
+    for pass in [Pass::Temperature, Pass::Buoyancy, Pass::Conduction] {
         assert!(!solver.passes().contains(&pass), "{}", pass.name());
     }
+    assert!(solver.counters().time(Stage::Melting).is_zero());
     assert!(solver.thermal().is_none());
     let p = solver.particles();
     assert!(p.columns().all(|(spec, _)| spec.name != "temperature"));
