@@ -248,10 +248,11 @@ fn coarse_cavity_convects() {
     assert!((hot - cold).abs() < 0.3 * hot, "{rows:?}");
 }
 
-/// Regression: under the dual-criteria scheme the cavity's shifting was taken once from the
-/// advection step's start and spread over its sub-steps, 35 times the acoustic step's push
-/// at once, and at L/Δx 40 a particle left through the wall at t = 2.03 s. Taken at each
-/// sub-step it runs (to t = 40: Nu −1.85 % and −1.93 %, docs/validation.md).
+/// Regression: under the dual-criteria scheme the cavity's shifting (which its scene then
+/// turned on) was taken once from the advection step's start and spread over its sub-steps,
+/// 35 times the acoustic step's push at once, and at L/Δx 40 a particle left through the
+/// wall at t = 2.03 s. Taken at each sub-step it runs (to t = 40: Nu −1.85 % and −1.93 %,
+/// docs/validation.md).
 #[test]
 fn the_cavity_keeps_its_particles_under_the_dual_criteria_scheme() {
     let rows = case(
@@ -259,7 +260,10 @@ fn the_cavity_keeps_its_particles_under_the_dual_criteria_scheme() {
         CaseOptions {
             resolution: Some(40.0),
             end_time: Some(3.0),
-            overrides: vec!["numerics.scheme=\"dual_time\"".into()],
+            overrides: vec![
+                "numerics.scheme=\"dual_time\"".into(),
+                "shifting.coefficient=0.01".into(),
+            ],
             ..Default::default()
         },
     );

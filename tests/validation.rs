@@ -75,6 +75,25 @@ fn short_coarse_hysing1_rise_velocity() {
     assert!(tmax.rel_error < 0.2, "{tmax:?}");
 }
 
+/// The oscillating drop, coarse (R/Δx 10) and short (two periods): it oscillates at Lamb's
+/// period within 5 % (−1.4 % when this was written; the case's target is 2 %), and its
+/// damping is a measurement beside the irrotational estimate, not a target.
+#[test]
+fn coarse_oscillating_drop_keeps_lambs_period() {
+    let opts = CaseOptions {
+        resolution: Some(10.0),
+        end_time: Some(2.0),
+        tolerance_scale: 2.5,
+        ..Default::default()
+    };
+    let results = cases::run("oscillating_drop", &opts, &mut |_, _| {}).unwrap();
+    let period = results.iter().find(|r| r.metric == "period").unwrap();
+    assert!(period.pass, "{period:?}");
+    assert!((period.reference - 0.9516).abs() < 1e-4, "{period:?}");
+    let damping = results.iter().find(|r| r.metric == "damping_rate").unwrap();
+    assert!(damping.value > 0.0, "the oscillation decays: {damping:?}");
+}
+
 /// Hysing's test case 2 (density ratio 1000) stays stable and accelerates as the reference
 /// does. The regression test for the gas noise at that ratio: with the viscous transpose term
 /// shared evenly between the phases, the gas velocity noise grew a hundredfold by t = 0.04

@@ -5,6 +5,7 @@ pub mod heat;
 mod hysing;
 mod laplace;
 mod lens;
+mod oscillation;
 
 use crate::{Scene, SimulationError};
 use serde::Serialize;
@@ -106,9 +107,10 @@ impl Default for CaseOptions {
 pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
 
 /// The case names `bubbly validate` accepts.
-pub const CASES: [&str; 10] = [
+pub const CASES: [&str; 11] = [
     "laplace",
     "lens",
+    "oscillating_drop",
     "hysing1",
     "hysing2",
     "pysph_square",
@@ -128,6 +130,7 @@ pub fn run(
     match name {
         "laplace" => laplace::run(laplace::SQUARE_DROPLET, "laplace", opts, progress),
         "lens" => lens::run(opts, progress),
+        "oscillating_drop" => oscillation::run(opts, progress),
         "pysph_square" => laplace::run(laplace::PYSPH_SQUARE, "pysph_square", opts, progress),
         "hysing1" => hysing::run(&hysing::CASE_1, opts, progress),
         "hysing2" => hysing::run(&hysing::CASE_2, opts, progress),
@@ -147,6 +150,7 @@ pub fn scene_of(name: &str, opts: &CaseOptions) -> Result<Scene, CaseError> {
         "laplace" => (laplace::SQUARE_DROPLET, Radius),
         "pysph_square" => (laplace::PYSPH_SQUARE, Radius),
         "lens" => (lens::LENS, Radius),
+        "oscillating_drop" => (oscillation::OSCILLATING_DROP, Radius),
         "hysing1" => (hysing::CASE_1.scene(), Radius),
         "hysing2" => (hysing::CASE_2.scene(), Radius),
         "conduction" => (heat::CONDUCTION, Width),
