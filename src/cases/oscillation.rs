@@ -31,10 +31,12 @@ const TOLERANCE: f64 = 0.02;
 /// The mode.
 const MODE: f64 = 2.0;
 
-/// `(time, deformation)` at every output time.
+/// `(time, deformation)` at every output time, with the energies the series shows.
 #[derive(Default, serde::Serialize, serde::Deserialize)]
 struct Track {
     samples: Vec<[f64; 2]>,
+    /// Kinetic energy of the liquid and of the gas, and σ times the drop's perimeter, J/m.
+    energies: Vec<[f64; 3]>,
 }
 
 /// Lamb's angular frequency and the irrotational damping rate of mode [`MODE`].
@@ -145,6 +147,18 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
             .filter(move |&i| p.phase[i] == liquid)
             .map(move |i| [p.pos[i].x as f64, p.pos[i].y as f64]);
         track.samples.push([t, deformation(points)]);
+        let mut kinetic = [0.0; 2];
+        for i in 0..p.n_fluid {
+            let v = p.vel[i].length() as f64;
+            kinetic[usize::from(p.phase[i] != liquid)] += 0.5 * p.mass[i] as f64 * v * v;
+        }
+        let perimeter = sim
+            .bodies()
+            .first()
+            .map_or(f64::NAN, |b| b.perimeter as f64);
+        track
+            .energies
+            .push([kinetic[0], kinetic[1], sigma * perimeter]);
         Ok(())
     })?;
     let (period, damping) = period_and_damping(&track.samples).ok_or_else(|| {
@@ -155,12 +169,18 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
     if let Some(path) = &opts.series {
         let d0 = track.samples.first().map_or(f64::NAN, |s| s[1]);
         let omega = 2.0 * PI / lamb.period();
-        let rows = track.samples.iter().map(|&[t, d]| {
-            // Lamb's oscillation from the first sample's deformation, damped at the estimate.
-            let reference = d0 * (-lamb.damping * t).exp() * (omega * t).cos();
-            vec![t, d, reference]
-        });
-        super::write_series(path, "time,deformation,deformation_reference", rows)?;
+        let rows = track
+            .samples
+            .iter()
+            .zip(&track.energies)
+            .map(|(&[t, d], e)| {
+                // Lamb's oscillation from the first sample's deformation, damped at the estimate.
+                let reference = d0 * (-lamb.damping * t).exp() * (omega * t).cos();
+                vec![t, d, reference, e[0], e[1], e[2]]
+            });
+        let header = "time,deformation,deformation_reference,kinetic_energy_liquid,\
+                      kinetic_energy_gas,surface_energy";
+        super::write_series(path, header, rows)?;
     }
     tracing::info!(
         "damping rate {damping:.4} 1/s against the irrotational estimate {:.4} 1/s",
