@@ -327,6 +327,16 @@ pub fn matrix(size: Size) -> Vec<Case> {
     cases
 }
 
+/// The overrides that put a shipped scene on the lattice `dx` to `end_time`, sampled ten
+/// times.
+fn sized(dx: f64, end_time: f64) -> Vec<String> {
+    vec![
+        format!("numerics.dx={dx}"),
+        format!("numerics.end_time={end_time}"),
+        format!("numerics.output_interval={}", end_time / 10.0),
+    ]
+}
+
 /// The paraffin deposit on its heated wall (`config/scenes/paraffin_deposit.toml`, wax
 /// melting at 325–335 K) with the heater held at `set_point` from the start.
 fn heater(set_point: f64, size: Size) -> Case {
@@ -341,14 +351,15 @@ fn heater(set_point: f64, size: Size) -> Case {
         value: format!("{set_point} K"),
         file: "config/scenes/paraffin_deposit.toml",
         text: include_str!("../config/scenes/paraffin_deposit.toml").into(),
-        overrides: vec![
-            format!("numerics.dx={dx}"),
-            format!("numerics.end_time={end_time}"),
-            format!("numerics.output_interval={}", end_time / 10.0),
-            format!("heater.pipe_wall.temperature={set_point}"),
-            "heater.pipe_wall.min_temperature=100.0".into(),
-            "heater.pipe_wall.max_temperature=1000.0".into(),
-        ],
+        overrides: [
+            sized(dx, end_time),
+            vec![
+                format!("heater.pipe_wall.temperature={set_point}"),
+                "heater.pipe_wall.min_temperature=100.0".into(),
+                "heater.pipe_wall.max_temperature=1000.0".into(),
+            ],
+        ]
+        .concat(),
         // The wax layer's top and its two ends (its foot is on the wall).
         interface_length: 0.004 + 2.0 * 0.0006,
         flow_speed: 0.0,
@@ -367,15 +378,16 @@ fn inflow(share: f64, size: Size) -> Case {
         value: format!("{share} of the margin ({speed:.4} m/s)"),
         file: "config/scenes/channel.toml",
         text: include_str!("../config/scenes/channel.toml").into(),
-        overrides: vec![
-            format!("numerics.dx={dx}"),
-            format!("numerics.end_time={end_time}"),
-            format!("numerics.output_interval={}", end_time / 10.0),
-            // The water starts as a plug at the inflow speed, as in the scene.
-            format!("body.0.velocity=[{speed}, 0.0]"),
-            format!("inlet.feed.velocity={speed}"),
-            format!("inlet.feed.max_velocity={max}"),
-        ],
+        overrides: [
+            sized(dx, end_time),
+            vec![
+                // The water starts as a plug at the inflow speed, as in the scene.
+                format!("body.0.velocity=[{speed}, 0.0]"),
+                format!("inlet.feed.velocity={speed}"),
+                format!("inlet.feed.max_velocity={max}"),
+            ],
+        ]
+        .concat(),
         interface_length: 0.0,
         flow_speed: 1.5 * speed,
     };
