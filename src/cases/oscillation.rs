@@ -200,19 +200,17 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
 }
 
 /// The damping rate beside its irrotational estimate: a measurement, not a target (the
-/// estimate leaves out the interface's boundary layer), so it always passes.
+/// estimate leaves out the interface's boundary layer), so no tolerance bounds it.
 fn damping_row(measured: f64, estimate: f64, stats: &super::RunStats) -> CaseResult {
-    let mut row = result(
+    let unbounded = f64::INFINITY;
+    result(
         "oscillating_drop",
         "damping_rate",
         measured,
         estimate,
-        0.0,
+        unbounded,
         stats,
-    );
-    row.tolerance = f64::INFINITY;
-    row.pass = true;
-    row
+    )
 }
 
 #[cfg(test)]
