@@ -27,12 +27,13 @@ pub enum Command {
     Run(RunArgs),
     /// Run a reference case and compare with its reference values.
     Validate {
-        /// Case: laplace, hysing1, hysing2, pysph_square, oscillating_drop (two-phase); lens
-        /// (three-phase); conduction, stefan, cavity, adiabatic_box, melting_box (heat).
+        /// Case: laplace, hysing1, hysing2, pysph_square, oscillating_drop, capillary_wave
+        /// (two-phase); lens (three-phase); conduction, stefan, cavity, adiabatic_box,
+        /// melting_box (heat).
         case: String,
         /// Resolution: R/Δx (bubble radius over particle spacing) for the two-phase cases and
         /// the lens (the radius of the disc it starts from), L/Δx (particles across the
-        /// domain) for the heat cases.
+        /// domain) for the heat cases and the capillary wave (whose box is a wavelength).
         #[arg(long)]
         resolution: Option<f64>,
         /// Print one JSON object (or an array for several metrics).
@@ -53,8 +54,8 @@ pub enum Command {
         #[arg(long, default_value_t = 0.5, value_name = "S")]
         picture_interval: f64,
         /// Write the sampled time series to this CSV file (hysing1, hysing2 and their TP2D
-        /// reference series, lens, laplace, pysph_square, oscillating_drop, conduction and
-        /// stefan with their analytic ones) for `bubbly plot`.
+        /// reference series, lens, laplace, pysph_square, oscillating_drop, capillary_wave,
+        /// conduction and stefan with their analytic ones) for `bubbly plot`.
         #[arg(long)]
         series: Option<PathBuf>,
         /// Save the run to this file every 5 minutes and at the end, and resume from it when

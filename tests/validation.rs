@@ -94,6 +94,28 @@ fn coarse_oscillating_drop_keeps_lambs_period() {
     assert!(damping.value > 0.0, "the oscillation decays: {damping:?}");
 }
 
+/// The capillary wave at λ/Δx 50 for about two and a half periods: it oscillates at
+/// Prosperetti's period within 5 % (−0.3 % when this was written; the case's target is 2 %)
+/// and decays, faster than Prosperetti's rate (+36 %: the case's target of 10 % is missed,
+/// docs/validation.md). The reference is pinned too: 0.4286 s and 0.786 1/s for the
+/// scene's fluids, which the case measures on the exact solution as on the run.
+#[test]
+fn capillary_wave_keeps_prosperettis_period() {
+    let opts = CaseOptions {
+        resolution: Some(50.0),
+        end_time: Some(1.0),
+        tolerance_scale: 2.5,
+        ..Default::default()
+    };
+    let results = cases::run("capillary_wave", &opts, &mut |_, _| {}).unwrap();
+    let period = results.iter().find(|r| r.metric == "period").unwrap();
+    assert!(period.pass, "{period:?}");
+    assert!((period.reference - 0.4286).abs() < 2e-3, "{period:?}");
+    let damping = results.iter().find(|r| r.metric == "damping_rate").unwrap();
+    assert!(damping.value > 0.0, "the wave decays: {damping:?}");
+    assert!((damping.reference - 0.786).abs() < 0.01, "{damping:?}");
+}
+
 /// Hysing's test case 2 (density ratio 1000) stays stable and accelerates as the reference
 /// does. The regression test for the gas noise at that ratio: with the viscous transpose term
 /// shared evenly between the phases, the gas velocity noise grew a hundredfold by t = 0.04

@@ -1,11 +1,13 @@
 //! Reference cases for `bubbly validate`: each drives a [`Simulation`] of a shipped scene
 //! and compares what it measures with an analytic or published number.
 
+mod capillary_wave;
 pub mod heat;
 mod hysing;
 mod laplace;
 mod lens;
 mod oscillation;
+mod prosperetti;
 
 use crate::{Scene, SimulationError};
 use serde::Serialize;
@@ -41,7 +43,8 @@ pub struct CaseResult {
 /// A case's knobs: resolution and how strict to be.
 #[derive(Clone, Debug)]
 pub struct CaseOptions {
-    /// R/Δx (droplet and bubble cases) or L/Δx (heat cases); `None` keeps the scene's.
+    /// R/Δx (droplet and bubble cases), L/Δx (heat cases) or λ/Δx (the capillary wave);
+    /// `None` keeps the scene's.
     pub resolution: Option<f64>,
     /// Stop at this time instead of the case's end (for short test runs).
     pub end_time: Option<f64>,
@@ -107,10 +110,11 @@ impl Default for CaseOptions {
 pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
 
 /// The case names `bubbly validate` accepts.
-pub const CASES: [&str; 11] = [
+pub const CASES: [&str; 12] = [
     "laplace",
     "lens",
     "oscillating_drop",
+    "capillary_wave",
     "hysing1",
     "hysing2",
     "pysph_square",
@@ -131,6 +135,7 @@ pub fn run(
         "laplace" => laplace::run(laplace::SQUARE_DROPLET, "laplace", opts, progress),
         "lens" => lens::run(opts, progress),
         "oscillating_drop" => oscillation::run(opts, progress),
+        "capillary_wave" => capillary_wave::run(opts, progress),
         "pysph_square" => laplace::run(laplace::PYSPH_SQUARE, "pysph_square", opts, progress),
         "hysing1" => hysing::run(&hysing::CASE_1, opts, progress),
         "hysing2" => hysing::run(&hysing::CASE_2, opts, progress),
@@ -151,6 +156,7 @@ pub fn scene_of(name: &str, opts: &CaseOptions) -> Result<Scene, CaseError> {
         "pysph_square" => (laplace::PYSPH_SQUARE, Radius),
         "lens" => (lens::LENS, Radius),
         "oscillating_drop" => (oscillation::OSCILLATING_DROP, Radius),
+        "capillary_wave" => (capillary_wave::CAPILLARY_WAVE, Width),
         "hysing1" => (hysing::CASE_1.scene(), Radius),
         "hysing2" => (hysing::CASE_2.scene(), Radius),
         "conduction" => (heat::CONDUCTION, Width),
@@ -209,7 +215,8 @@ pub(crate) fn write_series(
 }
 
 /// What a case's resolution divides: R/Δx the scene's characteristic radius (the
-/// two-phase cases and the lens), L/Δx its domain's width (the heat cases).
+/// two-phase cases and the lens), L/Δx its domain's width (the heat cases and the
+/// capillary wave, whose box is one wavelength across).
 #[derive(Clone, Copy)]
 pub(crate) enum Scale {
     Radius,
@@ -342,6 +349,29 @@ where
     let mut stats = RunStats::of(&sim, start);
     stats.wall_s += wall_before;
     Ok((sim, state, stats))
+}
+
+/// `(density, viscosity)` of the phase `name` of a case's scene, or the error naming it.
+pub(crate) fn phase_properties(
+    scene: &Scene,
+    case: &str,
+    name: &str,
+) -> Result<(f64, f64), CaseError> {
+    scene
+        .phase
+        .get(name)
+        .map(|p| (p.density, p.viscosity))
+        .ok_or_else(|| CaseError::Measurement(format!("the {case} case needs a phase `{name}`")))
+}
+
+/// The kinetic energy of the fluid particles of `phase` and of all the others, J/m.
+pub(crate) fn kinetic_energies(p: &crate::sph::particles::Particles, phase: u8) -> [f64; 2] {
+    let mut kinetic = [0.0; 2];
+    for i in 0..p.n_fluid {
+        let v = p.vel[i].length() as f64;
+        kinetic[usize::from(p.phase[i] != phase)] += 0.5 * p.mass[i] as f64 * v * v;
+    }
+    kinetic
 }
 
 /// Builds a result row.

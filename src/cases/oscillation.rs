@@ -96,7 +96,7 @@ fn zero_crossings(samples: &[[f64; 2]]) -> Vec<f64> {
 /// The period (twice the mean spacing of the zero crossings) and the damping rate (the
 /// least-squares slope of `ln |D|` at the largest `|D|` of each half period, the start's
 /// included), or `None` with fewer than three crossings.
-fn period_and_damping(samples: &[[f64; 2]]) -> Option<(f64, f64)> {
+pub(super) fn period_and_damping(samples: &[[f64; 2]]) -> Option<(f64, f64)> {
     let crossings = zero_crossings(samples);
     if crossings.len() < 3 {
         return None;
@@ -132,14 +132,12 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
     let sigma = scene
         .surface_tension_coefficient()
         .ok_or_else(|| CaseError::Measurement("the drop needs surface tension".into()))?;
-    let props = |name: &str| {
-        scene
-            .phase
-            .get(name)
-            .map(|p| (p.density, p.viscosity))
-            .ok_or_else(|| CaseError::Measurement(format!("the drop case needs a phase `{name}`")))
-    };
-    let lamb = Lamb::new(sigma, radius, props("liquid")?, props("gas")?);
+    let lamb = Lamb::new(
+        sigma,
+        radius,
+        super::phase_properties(&scene, "oscillating_drop", "liquid")?,
+        super::phase_properties(&scene, "oscillating_drop", "gas")?,
+    );
     let (_, track, stats) = super::drive(scene, opts, progress, |sim, t, track: &mut Track| {
         let liquid = sim.phase_index("liquid").expect("the phase exists");
         let p = sim.solver().particles();
@@ -147,11 +145,7 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
             .filter(move |&i| p.phase[i] == liquid)
             .map(move |i| [p.pos[i].x as f64, p.pos[i].y as f64]);
         track.samples.push([t, deformation(points)]);
-        let mut kinetic = [0.0; 2];
-        for i in 0..p.n_fluid {
-            let v = p.vel[i].length() as f64;
-            kinetic[usize::from(p.phase[i] != liquid)] += 0.5 * p.mass[i] as f64 * v * v;
-        }
+        let kinetic = super::kinetic_energies(p, liquid);
         let perimeter = sim
             .bodies()
             .first()
