@@ -96,9 +96,9 @@ fn coarse_oscillating_drop_keeps_lambs_period() {
 
 /// The capillary wave at λ/Δx 50 for about two and a half periods: it oscillates at
 /// Prosperetti's period within 5 % (−0.3 % when this was written; the case's target is 2 %)
-/// and decays, faster than Prosperetti's rate (+36 %: the case's target of 10 % is missed,
-/// docs/validation.md). The reference is pinned too: 0.4286 s and 0.786 1/s for the
-/// scene's fluids, which the case measures on the exact solution as on the run.
+/// and decays, faster than Prosperetti's rate (+36 % then, `bubbly validate capillary_wave
+/// --resolution 50 --set numerics.end_time=1.0`: the case's target of 10 % is missed). The
+/// references are pinned too, so that the scene's fluids reach the exact solution.
 #[test]
 fn capillary_wave_keeps_prosperettis_period() {
     let opts = CaseOptions {

@@ -11,9 +11,11 @@
 //! in the same way on the run and on Prosperetti's solution at the same sample times, and
 //! compared: the period within 2 %, the damping within 10 % (issue 38's targets).
 
-use super::oscillation::period_and_damping;
+use super::period::period_and_damping;
 use super::prosperetti::CapillaryWave;
 use super::{CaseError, CaseOptions, CaseResult, EmbeddedScene, Progress, result};
+use crate::SimulationError;
+use crate::sph::particles::Particles;
 use std::f64::consts::PI;
 
 /// The shipped scene.
@@ -40,6 +42,30 @@ fn first_mode(points: impl Iterator<Item = (f64, f64)>, wavelength: f64) -> f64 
     2.0 / wavelength * points.map(|(x, v)| v * (k * x).cos()).sum::<f64>()
 }
 
+/// What the amplitude is measured on: the liquid phase's index and rest density, the box's
+/// left side and the wavelength.
+struct Interface {
+    liquid: u8,
+    rho_liquid: f64,
+    x0: f64,
+    wavelength: f64,
+}
+
+impl Interface {
+    /// The interface's first mode, over the liquid's particles of volume `m_i / ρ_liquid`.
+    fn amplitude(&self, p: &Particles) -> f64 {
+        let points = (0..p.n_fluid)
+            .filter(|&i| p.phase[i] == self.liquid)
+            .map(|i| {
+                (
+                    p.pos[i].x as f64 - self.x0,
+                    p.mass[i] as f64 / self.rho_liquid,
+                )
+            });
+        first_mode(points, self.wavelength)
+    }
+}
+
 /// Runs the wave to the scene's end and measures its period and damping.
 pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResult>, CaseError> {
     let scene = CAPILLARY_WAVE.load_scaled(super::Scale::Width, opts)?;
@@ -47,47 +73,44 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
     let sigma = scene
         .surface_tension_coefficient()
         .ok_or_else(|| CaseError::Measurement("the wave needs surface tension".into()))?;
-    let (liquid, light) = (
-        super::phase_properties(&scene, "capillary_wave", "liquid")?,
-        super::phase_properties(&scene, "capillary_wave", "light")?,
-    );
-    let nu = liquid.1 / liquid.0;
-    if ((light.1 / light.0) / nu - 1.0).abs() > 1e-9 {
+    let (rho_liquid, mu_liquid) = super::phase_properties(&scene, "capillary_wave", "liquid")?;
+    let (rho_light, mu_light) = super::phase_properties(&scene, "capillary_wave", "light")?;
+    let (nu, nu_light) = (mu_liquid / rho_liquid, mu_light / rho_light);
+    if (nu_light / nu - 1.0).abs() > 1e-9 {
         return Err(CaseError::Measurement(format!(
             "Prosperetti's solution needs one kinematic viscosity: the liquid's is {nu}, \
-             the light phase's {}",
-            light.1 / light.0
+             the light phase's {nu_light}"
         )));
     }
-    let (x0, rho_liquid) = (scene.domain.min[0], liquid.0);
-    let wave = CapillaryWave::new(sigma, 2.0 * PI / wavelength, [liquid.0, light.0], nu);
+    let wave = CapillaryWave::new(sigma, 2.0 * PI / wavelength, [rho_liquid, rho_light], nu);
+    // The amplitude at release (t = 0, before the first output time), from the scene's
+    // initial particles: the reference starts from it.
+    let start = scene.build().map_err(SimulationError::from)?;
+    let liquid = start
+        .phase_names
+        .iter()
+        .position(|n| n == "liquid")
+        .expect("the phase exists") as u8;
+    let interface = Interface {
+        liquid,
+        rho_liquid,
+        x0: scene.domain.min[0],
+        wavelength,
+    };
+    let a0 = interface.amplitude(&start.particles);
     let (_, track, stats) = super::drive(scene, opts, progress, |sim, t, track: &mut Track| {
-        let liquid = sim.phase_index("liquid").expect("the phase exists");
         let p = sim.solver().particles();
-        let points = (0..p.n_fluid)
-            .filter(|&i| p.phase[i] == liquid)
-            .map(|i| (p.pos[i].x as f64 - x0, p.mass[i] as f64 / rho_liquid));
-        track.samples.push([t, first_mode(points, wavelength)]);
-        let kinetic = super::kinetic_energies(p, liquid);
-        track.energies.push(kinetic);
+        track.samples.push([t, interface.amplitude(p)]);
+        track.energies.push(super::kinetic_energies(p, liquid));
         Ok(())
     })?;
-    let no_period = |what: &str| {
-        CaseError::Measurement(format!(
-            "{what} changed sign fewer than three times: no period"
-        ))
-    };
-    let a0 = track.samples.first().map_or(f64::NAN, |s| s[1]);
-    // The run starts from its first sample; the reference is sampled at the same times.
     let reference: Vec<[f64; 2]> = track
         .samples
         .iter()
-        .map(|&[t, _]| [t, a0 * wave.amplitude(t - track.samples[0][0])])
+        .map(|&[t, _]| [t, a0 * wave.amplitude(t)])
         .collect();
-    let (period, damping) =
-        period_and_damping(&track.samples).ok_or_else(|| no_period("the wave's amplitude"))?;
-    let (period_ref, damping_ref) =
-        period_and_damping(&reference).ok_or_else(|| no_period("Prosperetti's amplitude"))?;
+    let (period, damping) = period_and_damping(&track.samples, "the wave's amplitude")?;
+    let (period_ref, damping_ref) = period_and_damping(&reference, "Prosperetti's amplitude")?;
     if let Some(path) = &opts.series {
         let rows = track
             .samples
@@ -100,8 +123,8 @@ pub(crate) fn run(opts: &CaseOptions, progress: Progress) -> Result<Vec<CaseResu
         super::write_series(path, header, rows)?;
     }
     tracing::info!(
-        "Prosperetti's wave: period {period_ref:.4} s (inviscid {:.4} s), damping rate \
-         {damping_ref:.4} 1/s",
+        "Prosperetti's wave from a0 = {a0:.5}: period {period_ref:.4} s (inviscid {:.4} s), \
+         damping rate {damping_ref:.4} 1/s",
         2.0 * PI / wave.omega0
     );
     let scale = opts.tolerance_scale;

@@ -7,6 +7,7 @@ mod hysing;
 mod laplace;
 mod lens;
 mod oscillation;
+mod period;
 mod prosperetti;
 
 use crate::{Scene, SimulationError};

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A complex number: only what the solution needs.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Complex {
     pub re: f64,
     pub im: f64,
@@ -100,8 +100,8 @@ const FADDEEVA_TERMS: usize = 32;
 
 /// The Faddeeva function `w(z) = exp(−z²) erfc(−iz)` by Weideman's rational series
 /// (Weideman 1994, SIAM J. Numer. Anal. 31, 1497) in the upper half plane, and
-/// `w(z) = 2 exp(−z²) − w(−z)` below it. With 32 terms its relative error is about 1e-12
-/// near the axes (the tests check it against Dawson's integral and `erfc`).
+/// `w(z) = 2 exp(−z²) − w(−z)` below it, 32 terms (the tests hold it to 1e-10 of Dawson's
+/// integral and `erfc` on the axes, and to its differential equation off them).
 pub(crate) fn faddeeva(z: Complex) -> Complex {
     if z.im < 0.0 {
         return (-(z * z)).exp() * 2.0 - faddeeva(-z);
@@ -173,6 +173,10 @@ fn quartic_roots(coefficients: [Complex; 4]) -> [Complex; 4] {
             break;
         }
     }
+    debug_assert!(
+        roots.iter().all(|&z| poly(z).abs() <= 1e-9 * bound.powi(4)),
+        "Durand–Kerner did not converge: {roots:?}"
+    );
     roots
 }
 
@@ -183,7 +187,8 @@ pub(crate) struct CapillaryWave {
     /// Inviscid angular frequency `ω0`, 1/s.
     pub omega0: f64,
     nu_k2: f64,
-    first: f64,
+    /// The weight of the `erfc(√(νk²t))` term.
+    erfc_weight: f64,
     roots: [Complex; 4],
     /// `z_i ω0² / (Z_i (z_i² − νk²))`.
     weights: [Complex; 4],
@@ -203,16 +208,16 @@ impl CapillaryWave {
         ]);
         let weights = [0, 1, 2, 3].map(|i| {
             let z = roots[i];
-            let big_z = (0..4)
+            let root_product = (0..4)
                 .filter(|&j| j != i)
                 .fold(Complex::real(1.0), |p, j| p * (roots[j] - z));
-            z * omega0_sq / (big_z * (z * z - Complex::real(nu_k2)))
+            z * omega0_sq / (root_product * (z * z - Complex::real(nu_k2)))
         });
         let viscous = 4.0 * (1.0 - 4.0 * beta) * nu_k2 * nu_k2;
         CapillaryWave {
             omega0: omega0_sq.sqrt(),
             nu_k2,
-            first: viscous / (2.0 * viscous + omega0_sq),
+            erfc_weight: viscous / (2.0 * viscous + omega0_sq),
             roots,
             weights,
         }
@@ -228,7 +233,7 @@ impl CapillaryWave {
         let modes = (0..4).fold(Complex::real(0.0), |sum, i| {
             sum + self.weights[i] * faddeeva(I * self.roots[i] * root_t) * decay
         });
-        self.first * erfc + modes.re
+        self.erfc_weight * erfc + modes.re
     }
 }
 
@@ -251,7 +256,7 @@ mod tests {
         ];
         for (x, d) in dawson {
             let w = faddeeva(c(x, 0.0));
-            assert!(close(w.re, (-x * x as f64).exp(), 1e-10), "{x}: {w:?}");
+            assert!(close(w.re, (-x * x).exp(), 1e-10), "{x}: {w:?}");
             assert!(close(w.im, 2.0 / PI.sqrt() * d, 1e-10), "{x}: {w:?}");
         }
         // e·erfc(1) and e⁴·erfc(2).
@@ -321,5 +326,44 @@ mod tests {
                 wave.amplitude(t)
             );
         }
+    }
+
+    /// The oscillating root (`Re z < 0`, whose `erfc` tends to 2) is a weakly damped mode,
+    /// `exp(s t)` with `s = z² − νk²`: its frequency within 3 % of ω0 (2.4 % below it: the
+    /// viscous boundary layers shift it by a fraction of `√(νk²/ω0)` = 0.16) and its decay
+    /// within 1 % of the free surface's 2νk². The case's estimator reads the mode's period off the solution from its
+    /// start, to t = 2 at the case's sampling, and a damping rate within 3 % of the mode's,
+    /// and those are the numbers the case reports as its references.
+    #[test]
+    fn the_wave_decays_as_its_normal_mode_and_gives_the_cases_reference() {
+        use crate::cases::period::period_and_damping;
+        let (k, nu) = (2.0 * PI, 0.01);
+        let wave = CapillaryWave::new(1.0, k, [1.0, 0.1], nu);
+        let z = wave
+            .roots
+            .iter()
+            .copied()
+            .find(|z| z.re < 0.0 && (*z * *z).im > 0.0)
+            .expect("an oscillating root");
+        let s = z * z - Complex::real(wave.nu_k2);
+        assert!(
+            close(s.im, wave.omega0, 0.03),
+            "{s:?} against {}",
+            wave.omega0
+        );
+        assert!(close(-s.re, 2.0 * nu * k * k, 0.01), "{s:?}");
+        let samples: Vec<[f64; 2]> = (1..=400)
+            .map(|n| n as f64 * 0.005)
+            .map(|t| [t, wave.amplitude(t)])
+            .collect();
+        let (period, damping) = period_and_damping(&samples, "it").unwrap();
+        assert!(
+            close(period, 2.0 * PI / s.im, 2e-3),
+            "{period} against {}",
+            2.0 * PI / s.im
+        );
+        assert!(close(damping, -s.re, 0.03), "{damping} against {}", -s.re);
+        assert!(close(period, 0.4286, 1e-3), "{period}");
+        assert!(close(damping, 0.790, 5e-3), "{damping}");
     }
 }
