@@ -12,7 +12,8 @@ pub(crate) struct Benchmark {
     scene: EmbeddedScene,
     /// The (first) maximum of the rise velocity and its time.
     max_velocity: (f64, f64),
-    /// The second maximum and its time, searched after `after` (test case 2 only).
+    /// The second maximum and its time, searched after `after` (test case 2 only); with it,
+    /// the dip between the two maxima against the reference series' own.
     second_max_velocity: Option<(f64, f64, f64)>,
     /// The minimum circularity and its time.
     min_circularity: (f64, f64),
@@ -57,8 +58,9 @@ pub(crate) const CASE_1: Benchmark = Benchmark {
 /// FeatFlow data, `c2g1l8`); the three groups agree on the first velocity maximum
 /// (0.2502–0.2524 at t = 0.728–0.733), the second (0.2393–0.2440 at 1.98–2.07) and the
 /// centroid at t = 3 (1.1249–1.1380), not on the circularity minimum (0.4647–0.5869, at 2.4
-/// to 3), which comes after the skirts thin and break. Targets 5 % on the velocities, the
-/// centroid and the first maximum's time, 20 % on the circularity and the other times.
+/// to 3), which comes after the skirts thin and break. Between the maxima TP2D's rise
+/// velocity dips to 0.2249 at t = 1.44. Targets 5 % on the velocities (the dip's included),
+/// the centroid and the first maximum's time, 20 % on the circularity and the other times.
 pub(crate) const CASE_2: Benchmark = Benchmark {
     name: "hysing2",
     scene: EmbeddedScene {
@@ -191,6 +193,26 @@ pub(crate) fn run(
         && end >= t2_ref + 0.2
     {
         let (v2, t2) = extremum(1, after, f64::INFINITY, larger);
+        // The dip between the two maxima, the reference's between its own.
+        let (dip, t_dip) = extremum(1, t_vmax, t2, smaller);
+        let (dip_ref, t_dip_ref) =
+            ReferenceSeries::parse(case.reference_series).velocity_minimum(t_ref, t2_ref);
+        out.push(result(
+            name,
+            "dip_rise_velocity",
+            dip,
+            dip_ref,
+            tol.velocity * s,
+            &stats,
+        ));
+        out.push(result(
+            name,
+            "dip_rise_velocity_time",
+            t_dip,
+            t_dip_ref,
+            tol.circularity.max(tol.time) * s,
+            &stats,
+        ));
         out.push(result(
             name,
             "second_max_rise_velocity",
@@ -275,6 +297,16 @@ impl ReferenceSeries {
         ReferenceSeries { rows }
     }
 
+    /// The smallest rise velocity of the rows with `from < t < until`, and its time.
+    fn velocity_minimum(&self, from: f64, until: f64) -> (f64, f64) {
+        self.rows
+            .iter()
+            .filter(|r| r[0] > from && r[0] < until)
+            .fold((f64::INFINITY, f64::NAN), |best, r| {
+                if r[3] < best.0 { (r[3], r[0]) } else { best }
+            })
+    }
+
     /// Circularity, centroid height and rise velocity at `t`, linear between the rows;
     /// `None` outside their span.
     fn at(&self, t: f64) -> Option<[f64; 3]> {
@@ -338,6 +370,13 @@ mod tests {
                 case.name
             );
         }
+        // Test case 2's dip between its maxima: TP2D's 0.2249 at t = 1.44.
+        let reference = ReferenceSeries::parse(CASE_2.reference_series);
+        let (v, t) = reference.velocity_minimum(CASE_2.max_velocity.1, 2.0705);
+        assert!(
+            (v - 0.224948).abs() < 1e-6 && (t - 1.44004).abs() < 1e-5,
+            "{v} at {t}"
+        );
         let reference = ReferenceSeries::parse("time,c,y,v\n0,1,0.5,0\n1,0.5,1.5,2\n");
         assert_eq!(reference.at(0.25), Some([0.875, 0.75, 0.5]));
         assert_eq!(reference.at(1.5), None);
