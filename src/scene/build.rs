@@ -207,6 +207,7 @@ impl Scene {
                     zeta,
                     uniform_pressure: (r.pressure == Some(RepulsionPressure::Background))
                         .then_some(background),
+                    range2: r.range.map_or(Real::INFINITY, |s| real(s * dx).powi(2)),
                 }),
             gravity: gravity.map_or(Vec2::ZERO, vec2),
             hydrostatic_ghosts: self

@@ -771,6 +771,10 @@ pub struct RepulsionSpec {
     /// default) or `background` (P_b at every depth).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pressure: Option<crate::sph::physics::repulsion::RepulsionPressure>,
+    /// How far the repulsion reaches, in Δx (default: the kernel's support). Not set by any
+    /// shipped scene: under study (docs/validation.md, session 39).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<f64>,
 }
 
 /// `[shifting]`.

@@ -450,6 +450,9 @@ impl Scene {
         )?;
         if let Some(r) = self.repulsion.as_ref().filter(|r| r.enabled) {
             c.within("repulsion.coefficient", r.coefficient, 0.0, 1.0)?;
+            if let Some(range) = r.range {
+                c.positive("repulsion.range", range)?;
+            }
             self.repulsion_matrix(file)?;
             for (a, row) in &r.pairs.0 {
                 for (b, &zeta) in row {

@@ -157,6 +157,7 @@ fn sum<const PRESSURE: bool, const VISCOUS: bool, const BODY: bool, const ORDERI
                 && let Some(r) = &terms.repulsion
                 && p.phase[j] != ph_i
                 && p.kind[j].participation().interface
+                && rij.length_squared() < r.range2
             {
                 let apv2_j = r.pressure(p.pressure[j]) * vol2_j;
                 let zeta = r.zeta.get(ph_i, p.phase[j]);
@@ -413,6 +414,7 @@ mod tests {
         let repulsion = Repulsion {
             zeta: PhaseMatrix::between(2, 0.05),
             uniform_pressure: None,
+            range2: Real::INFINITY,
         };
         let zeta = Some(&repulsion);
         let (with, without) = (accel(zeta, 0.0), accel(None, 0.0));
@@ -439,6 +441,7 @@ mod tests {
         let repulsion = Repulsion {
             zeta: PhaseMatrix::between(2, 0.05),
             uniform_pressure: None,
+            range2: Real::INFINITY,
         };
         let zeta = Some(&repulsion);
         let (with, without) = (accel(zeta), accel(None));
@@ -455,6 +458,41 @@ mod tests {
         assert!(checked >= 10);
     }
 
+    /// With a range of 1.5 Δx only the rows beside the interface repel; with infinite range
+    /// (the kernel's support) the rows behind them too.
+    #[test]
+    fn the_repulsion_reaches_its_range_only() {
+        let (mut p, nl, kernel) = lattice(|x| x.x > 0.0, |_| Vec2::ZERO);
+        p.pressure = vec![50.0; p.n_fluid];
+        let accel = |repulsion| pressure_and_repulsion(&p, &nl, &kernel, repulsion, 0.0);
+        let reaching = |range2| Repulsion {
+            zeta: PhaseMatrix::between(2, 0.05),
+            uniform_pressure: None,
+            range2,
+        };
+        let (short, long) = (reaching((1.5 * DX).powi(2)), reaching(Real::INFINITY));
+        let (short, long, without) = (accel(Some(&short)), accel(Some(&long)), accel(None));
+        let mut rows = [0; 2];
+        for i in 0..p.n_fluid {
+            let x = p.pos[i];
+            if x.y.abs() >= 0.5 {
+                continue;
+            }
+            let (near, far) = ((short[i] - without[i]).x, (long[i] - without[i]).x);
+            if x.x.abs() < DX {
+                // Beside the interface both push the phases apart.
+                assert!(near * x.x > 0.0 && far * x.x > 0.0, "at {x}: {near}, {far}");
+                rows[0] += 1;
+            } else if x.x.abs() < 2.0 * DX {
+                // 1.5 Δx from the nearest particle of the other phase: the short range
+                // adds nothing.
+                assert!(near == 0.0 && far * x.x > 0.0, "at {x}: {near}, {far}");
+                rows[1] += 1;
+            }
+        }
+        assert!(rows[0] >= 10 && rows[1] >= 10, "{rows:?}");
+    }
+
     /// With `pressure = "background"` the repulsion takes `P_b` at every depth: on a
     /// pressure that grows downwards it pushes as it does on a uniform `P_b`, where `|P|`
     /// pushes harder below.
@@ -467,6 +505,7 @@ mod tests {
         let [absolute, uniform] = [None, Some(background)].map(|uniform_pressure| Repulsion {
             zeta: PhaseMatrix::between(2, 0.05),
             uniform_pressure,
+            range2: Real::INFINITY,
         });
         let (absolute, uniform) = (Some(&absolute), Some(&uniform));
         p.pressure = vec![background; p.n_fluid];
@@ -515,6 +554,7 @@ mod tests {
             repulsion: Some(Repulsion {
                 zeta: PhaseMatrix::between(2, 0.05),
                 uniform_pressure: None,
+                range2: Real::INFINITY,
             }),
             gravity: Vec2::new(0.0, -9.8),
             hydrostatic_ghosts: false,

@@ -25,6 +25,9 @@ pub struct Repulsion {
     pub zeta: PhaseMatrix,
     /// `Some(P_b)` to use `P_b` in place of every `|P|`; `None` for `|P|`.
     pub uniform_pressure: Option<Real>,
+    /// The square of the distance below which a pair repels (infinite: every pair in the
+    /// kernel's support).
+    pub range2: Real,
 }
 
 impl Repulsion {
