@@ -112,8 +112,8 @@ pub(crate) fn run(
         track.series.push([t, v, c, centroid, body.area as f64]);
         Ok(())
     })?;
+    let reference = ReferenceSeries::parse(case.reference_series);
     if let Some(path) = &opts.series {
-        let reference = ReferenceSeries::parse(case.reference_series);
         let rows = track.series.iter().map(|&[t, v, c, y, a]| {
             let [c_ref, y_ref, v_ref] = reference.at(t).unwrap_or([f64::NAN; 3]);
             vec![t, v, v_ref, c, c_ref, y, y_ref, a]
@@ -195,8 +195,7 @@ pub(crate) fn run(
         let (v2, t2) = extremum(1, after, f64::INFINITY, larger);
         // The dip between the two maxima, the reference's between its own.
         let (dip, t_dip) = extremum(1, t_vmax, t2, smaller);
-        let (dip_ref, t_dip_ref) =
-            ReferenceSeries::parse(case.reference_series).velocity_minimum(t_ref, t2_ref);
+        let (dip_ref, t_dip_ref) = reference.velocity_minimum(t_ref, t2_ref);
         out.push(result(
             name,
             "dip_rise_velocity",
